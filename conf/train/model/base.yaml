@@ -1,0 +1,39 @@
+# Shared defaults of every inference model; each model file below overrides what differs.
+seed: 0
+max_epochs: 6
+# training batches; null = no step limit
+max_steps: null
+accelerator: auto
+devices: auto
+num_threads: null
+lr: 2.0e-4
+lr_d: null
+betas: [0.5, 0.999]
+lambda_rec: 10.0
+lambda_adv: 1.0
+base_channels: 24
+max_channels: 128
+bottleneck_size: 2
+norm: batch
+dropout: 0.0
+spectral_norm: true
+d_base_channels: 16
+d_max_channels: 128
+d_n_layers: 3
+batch_size: 32
+# training conditions, drawn fresh every epoch
+rho: 0.10
+noise: 0.0
+# probability that a training map has half of its rooms' seeds deleted (0 = the paper's protocol)
+p_missing: 0.5
+# probability of path-shaped seeds instead of uniform ones
+p_path: 0.0
+path_steps: null
+path_radius: 0
+augment: true
+# validation conditions (fixed, seeded)
+val_rho: null
+val_noise: null
+val_missing: false
+# validation plans (a subset keeps validation cheap)
+val_plans: 100

@@ -1,0 +1,4 @@
+defaults:
+  - base
+  - _self_
+mode: sngan

@@ -1,0 +1,3 @@
+"""SpCoMapGAN: spatial-concept-based semantic mapping with generative adversarial networks."""
+
+__version__ = "0.1.0"

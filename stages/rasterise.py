@@ -1,0 +1,8 @@
+"""Stage `rasterise`: plans → G x G occupancy / ground-truth shards, index, preview, statistics."""
+
+from _common import main_section
+
+from spcomapgan.stages import run_rasterise
+
+if __name__ == "__main__":
+    run_rasterise(main_section("rasterise"))

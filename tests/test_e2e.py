@@ -1,0 +1,62 @@
+"""End to end: `dvc repro` with the smoke configuration in a temporary copy of the repository."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+pytestmark = pytest.mark.skipif(shutil.which("dvc") is None, reason="dvc is not installed")
+
+
+def run(cmd: list[str], cwd) -> str:
+    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
+    assert proc.returncode == 0, f"{' '.join(cmd)} failed:\n{proc.stdout}\n{proc.stderr}"
+    return proc.stdout + proc.stderr
+
+
+@pytest.fixture(scope="module")
+def smoke_repo(tmp_path_factory):
+    """A copy of the tracked (and untracked, not ignored) files, with the smoke params composed."""
+    dest = tmp_path_factory.mktemp("repo")
+    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"], cwd=ROOT,
+                           capture_output=True, text=True, check=True).stdout.split("\0")
+    for rel in filter(None, files):
+        src = ROOT / rel
+        if src.is_file() and not rel.startswith(("data/", "reports/")):
+            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / rel)
+    (dest / "dvc.lock").unlink(missing_ok=True)
+    run(["git", "init", "-q"], dest)
+    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke"], dest)
+    run(["dvc", "repro"], dest)
+    return dest
+
+
+def test_smoke_repro_builds_outputs(smoke_repo):
+    stats = json.loads((smoke_repo / "reports/rasterise/stats.json").read_text())
+    assert stats["grid_size"] == 32
+    assert stats["splits"]["train"]["plans"] + stats["skipped"] >= 24
+    assert (smoke_repo / "reports/rasterise/preview.png").stat().st_size > 1000
+    with np.load(smoke_repo / "data/raster/train/shard_00000.npz") as z:
+        assert z["occupancy"].shape[1:] == (32, 32)
+        assert z["labels"].dtype == np.int8
+    assert (smoke_repo / "data/raster/classes.json").exists()
+
+
+def test_second_repro_does_nothing_and_a_param_reruns_only_its_stage(smoke_repo):
+    out = run(["dvc", "status"], smoke_repo)
+    assert "up to date" in out, out
+    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "rasterise.grid_size=16"], smoke_repo)
+    status = run(["dvc", "status"], smoke_repo)
+    assert "rasterise:" in status and "plans:" not in status, status
+    out = run(["dvc", "repro"], smoke_repo)
+    assert "Running stage 'rasterise'" in out and "Running stage 'plans'" not in out, out
+    stats = json.loads((smoke_repo / "reports/rasterise/stats.json").read_text())
+    assert stats["grid_size"] == 16

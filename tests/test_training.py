@@ -1,0 +1,355 @@
+"""Training module, train_model, checkpoints and the condition data module (tiny synthetic homes)."""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+import warnings
+
+import lightning as L
+import numpy as np
+import pytest
+import torch
+import torch.nn.functional as F
+
+from spcomapgan.checkpoint import check_condition, checkpoint_bytes, load_generator, save_checkpoint
+from spcomapgan.datamodule import ConditionDataModule
+from spcomapgan.grid import FREE, OCCUPIED, UNKNOWN
+from spcomapgan.networks import UNetGenerator
+from spcomapgan.training import METRIC_COLUMNS, MapCompletionModule, train_model
+
+N_CLASSES = 4
+NAMES = ["bedroom", "kitchen", "living", "bath"]
+G = 32
+TINY = dict(base_channels=4, max_channels=16, d_base_channels=4, d_max_channels=16)
+
+logging.getLogger("lightning.pytorch").setLevel(logging.ERROR)
+logging.getLogger("lightning").setLevel(logging.ERROR)
+# Lightning's advice (few workers, no logger) and torch's pytree deprecation notices
+pytestmark = pytest.mark.filterwarnings("ignore::UserWarning", "ignore::DeprecationWarning", "ignore::FutureWarning")
+
+
+def synthetic_maps(n: int, g: int = G, n_classes: int = N_CLASSES, seed: int = 0) -> dict[str, np.ndarray]:
+    """Homes: outer wall, 2-5 rectangular rooms split by walls, a few door gaps.
+
+    The class of a room follows its size, so the task is learnable.
+    """
+    rng = np.random.default_rng(seed)
+    occ = np.full((n, g, g), UNKNOWN, np.int8)
+    lab = np.full((n, g, g), -1, np.int8)
+    rooms = np.full((n, g, g), -1, np.int16)
+    for i in range(n):
+        m = int(rng.integers(1, max(2, g // 8)))
+        r0, c0, r1, c1 = m, m, g - m, g - m
+        occ[i, r0:r1, c0:c1] = OCCUPIED
+        boxes = [(r0 + 1, c0 + 1, r1 - 1, c1 - 1)]
+        for _ in range(int(rng.integers(1, 5))):
+            j = int(np.argmax([(b[2] - b[0]) * (b[3] - b[1]) for b in boxes]))
+            a, b, c, d = boxes.pop(j)
+            horiz = (c - a) > (d - b)
+            lo, hi = (a, c) if horiz else (b, d)
+            if hi - lo < 8:
+                boxes.append((a, b, c, d))
+                break
+            s = int(rng.integers(lo + 3, hi - 3))
+            boxes += [(a, b, s, d), (s + 1, b, c, d)] if horiz else [(a, b, c, s), (a, s + 1, c, d)]
+        areas = [(c - a) * (d - b) for a, b, c, d in boxes]
+        rank = np.argsort(np.argsort(areas)[::-1])
+        for k, (a, b, c, d) in enumerate(boxes):
+            occ[i, a:c, b:d] = FREE
+            rooms[i, a:c, b:d] = k
+            lab[i, a:c, b:d] = min(int(rank[k]), n_classes - 1)
+        wall = np.argwhere(occ[i, r0 + 1 : r1 - 1, c0 + 1 : c1 - 1] == OCCUPIED)
+        for r, c in wall[rng.permutation(len(wall))[: max(1, len(wall) // 12)]]:
+            occ[i, r0 + 1 + r, c0 + 1 + c] = FREE
+    return {"occupancy": occ, "labels": lab, "rooms": rooms}
+
+
+@pytest.fixture(scope="module")
+def train_arrays():
+    return synthetic_maps(32, seed=0)
+
+
+@pytest.fixture(scope="module")
+def val_arrays():
+    return synthetic_maps(8, seed=1)
+
+
+def _cfg(**kw):
+    cfg = dict(TINY, batch_size=8, max_epochs=2, progress_bar=False, seed=0)
+    cfg.update(kw)
+    return cfg
+
+
+def _read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.reader(f))
+
+
+def _val_ce(generator, arrays, seed=0):
+    dm = ConditionDataModule(arrays, arrays, N_CLASSES, batch_size=64, seed=seed)
+    batch = next(iter(dm.val_dataloader()))
+    generator.eval()
+    with torch.no_grad():
+        return F.cross_entropy(generator(batch["input"]), batch["target"], ignore_index=-1).item()
+
+
+# --------------------------------------------------------------------------- training
+
+
+@pytest.mark.parametrize("mode", ["sngan", "unet"])
+def test_training_lowers_reconstruction_loss(tmp_path, train_arrays, val_arrays, mode):
+    cfg = _cfg(mode=mode, max_epochs=6, lr=2e-3)
+    L.seed_everything(0, verbose=False)
+    init = UNetGenerator(N_CLASSES + 3, N_CLASSES, G, base_channels=4, max_channels=16)
+    ckpt = train_model(train_arrays, val_arrays, NAMES, cfg, tmp_path / "out")
+    assert ckpt == tmp_path / "out" / "generator.pt"
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["generator.pt", "metrics.csv"]
+
+    rows = _read_csv(tmp_path / "out" / "metrics.csv")
+    assert tuple(rows[0]) == METRIC_COLUMNS
+    body = [dict(zip(rows[0], r)) for r in rows[1:]]
+    assert [int(r["epoch"]) for r in body] == list(range(6))
+    assert [int(r["step"]) for r in body] == [4 * (e + 1) for e in range(6)]
+    rec = [float(r["train_loss_rec"]) for r in body]
+    assert rec[-1] < rec[0]
+    assert all(0.0 <= float(r["val_acc"]) <= 1.0 and -1.0 <= float(r["val_ari"]) <= 1.0 for r in body)
+    if mode == "sngan":
+        assert all(math.isfinite(float(r["train_loss_d"])) for r in body)
+    else:
+        assert all(r["train_loss_d"] == "" for r in body)
+
+    gen, meta = load_generator(ckpt, expected_grid_size=G, expected_classes=NAMES)
+    assert meta["mode"] == mode and meta["class_names"] == NAMES
+    assert _val_ce(gen, val_arrays) < _val_ce(init, val_arrays) - 0.05
+
+
+def test_max_steps_counts_batches_and_validates_last_weights(tmp_path, train_arrays, val_arrays):
+    ckpt = train_model(train_arrays, val_arrays, NAMES, _cfg(max_epochs=None, max_steps=6), tmp_path)
+    _, meta = load_generator(ckpt)
+    assert meta["training"]["batches_run"] == 6  # not halved by the two optimisers
+    rows = _read_csv(tmp_path / "metrics.csv")
+    assert [r[1] for r in rows[1:]] == ["4", "6"]
+    assert rows[-1][5] != ""  # stopped mid-epoch, still validated
+
+
+def test_train_model_is_reproducible_across_folders(tmp_path, train_arrays, val_arrays):
+    a = train_model(train_arrays, val_arrays, NAMES, _cfg(), tmp_path / "run_a")
+    b = train_model(train_arrays, val_arrays, NAMES, _cfg(checkpoint_name="other.ckpt"), tmp_path / "b" / "deeper")
+    assert a.read_bytes() == b.read_bytes()
+    assert (a.parent / "metrics.csv").read_bytes() == (b.parent / "metrics.csv").read_bytes()
+    c = train_model(train_arrays, val_arrays, NAMES, _cfg(seed=1), tmp_path / "run_c")
+    assert c.read_bytes() != a.read_bytes()
+
+
+def _tiny_fit(module, train_arrays, max_steps=2):
+    dm = ConditionDataModule(train_arrays, None, N_CLASSES, batch_size=8, seed=0)
+    trainer = L.Trainer(
+        accelerator="cpu", devices=1, max_steps=max_steps, logger=False, enable_checkpointing=False,
+        enable_progress_bar=False, enable_model_summary=False, limit_val_batches=0,
+    )
+    trainer.fit(module, datamodule=dm)
+
+
+@pytest.mark.parametrize("mode", ["sngan", "unet"])
+def test_nan_loss_stops_training(train_arrays, mode):
+    module = MapCompletionModule(N_CLASSES, G, mode=mode, **TINY)
+    with torch.no_grad():
+        module.generator.ups[0][1].parametrizations.weight.original.fill_(float("nan"))
+    with pytest.raises(RuntimeError, match="non-finite"):
+        _tiny_fit(module, train_arrays)
+
+
+def test_module_rejects_unknown_mode():
+    with pytest.raises(ValueError, match="mode"):
+        MapCompletionModule(N_CLASSES, G, mode="gan")
+
+
+# --------------------------------------------------------------------------- checkpoints
+
+
+def _trained_generator(seed=0):
+    torch.manual_seed(seed)
+    gen = UNetGenerator(N_CLASSES + 3, N_CLASSES, G, base_channels=4, max_channels=16)
+    gen.train()
+    with torch.no_grad():  # move spectral-norm vectors and batch-norm statistics off their initial values
+        for _ in range(3):
+            gen(torch.rand(4, N_CLASSES + 3, G, G))
+    return gen.eval()
+
+
+def test_checkpoint_round_trip_and_byte_identity(tmp_path):
+    gen = _trained_generator()
+    meta = {"class_names": NAMES, "mode": "sngan", "training": {"rho": 0.1, "betas": (0.5, 0.999)}}
+    p1 = save_checkpoint(tmp_path / "a" / "generator.pt", gen, meta)
+    p2 = save_checkpoint(tmp_path / "elsewhere" / "x" / "another_name.ckpt", gen, meta)
+    assert p1.read_bytes() == p2.read_bytes() == checkpoint_bytes(gen, meta)
+    assert [p.name for p in p1.parent.iterdir()] == ["generator.pt"]  # no temporary left behind
+
+    loaded, lmeta = load_generator(p1, expected_grid_size=G, expected_classes=NAMES)
+    assert not loaded.training
+    assert lmeta["class_names"] == NAMES and lmeta["grid_size"] == G and lmeta["in_channels"] == N_CLASSES + 3
+    assert lmeta["mode"] == "sngan" and lmeta["training"]["betas"] == (0.5, 0.999)
+    x = torch.rand(2, N_CLASSES + 3, G, G)
+    with torch.no_grad():
+        assert torch.equal(gen(x), loaded(x))
+    # saving the loaded generator again gives the same bytes
+    p3 = save_checkpoint(tmp_path / "resaved.pt", loaded, {k: lmeta[k] for k in ("class_names", "mode", "training")})
+    assert p3.read_bytes() == p1.read_bytes()
+    # other weights -> other bytes
+    assert checkpoint_bytes(_trained_generator(seed=1), meta) != p1.read_bytes()
+
+
+def test_checkpoint_errors(tmp_path):
+    gen = _trained_generator()
+    path = save_checkpoint(tmp_path / "generator.pt", gen, {"class_names": NAMES})
+    with pytest.raises(FileNotFoundError, match="not found"):
+        load_generator(tmp_path / "missing.pt")
+    with pytest.raises(ValueError, match="32x32 grids"):
+        load_generator(path, expected_grid_size=64)
+    with pytest.raises(ValueError, match="class vocabulary"):
+        load_generator(path, expected_classes=["bedroom", "kitchen", "living", "toilet"])
+    with pytest.raises(ValueError, match="another order"):
+        load_generator(path, expected_classes=list(reversed(NAMES)))
+    with pytest.raises(ValueError, match="4 classes"):
+        load_generator(path, expected_classes=5)
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a checkpoint")
+    with pytest.raises(ValueError, match="junk.pt"):
+        load_generator(junk)
+    with pytest.raises(ValueError, match="class_names"):
+        save_checkpoint(tmp_path / "bad.pt", gen, {"mode": "unet"})
+    with pytest.raises(ValueError, match="class names"):
+        save_checkpoint(tmp_path / "bad.pt", gen, {"class_names": NAMES[:3]})
+    with pytest.raises(TypeError, match="paths"):
+        save_checkpoint(tmp_path / "bad.pt", gen, {"class_names": NAMES, "out": tmp_path})
+
+
+def test_condition_channel_check():
+    check_condition(torch.zeros(1, N_CLASSES + 3, G, G), N_CLASSES)
+    with pytest.raises(ValueError, match=r"expects L\+3 = 7"):
+        check_condition(torch.zeros(1, N_CLASSES + 2, G, G), N_CLASSES)
+
+
+# --------------------------------------------------------------------------- data module
+
+
+def _first_batch(dm, epoch):
+    dm.set_epoch(epoch)
+    return next(iter(dm.train_dataloader()))
+
+
+def test_datamodule_is_deterministic_and_fresh_per_epoch(train_arrays, val_arrays):
+    kw = dict(batch_size=8, seed=3, rho=0.1, p_missing=0.5, p_path=0.3)
+    a = ConditionDataModule(train_arrays, val_arrays, N_CLASSES, **kw)
+    b = ConditionDataModule(lambda: train_arrays, lambda: val_arrays, N_CLASSES, **kw)
+    ba, bb = _first_batch(a, 2), _first_batch(b, 2)
+    assert ba["input"].shape == (8, N_CLASSES + 3, G, G) and ba["input"].dtype == torch.float32
+    assert ba["target"].shape == (8, G, G) and ba["target"].dtype == torch.int64
+    for key in ("input", "target", "occupancy"):
+        assert torch.equal(ba[key], bb[key])
+    # another epoch: other order and other conditions for the same map
+    assert not torch.equal(_first_batch(a, 3)["input"], ba["input"])
+    assert not torch.equal(a.train_set[(0, 5)]["input"], a.train_set[(1, 5)]["input"])
+    # another seed: other conditions
+    c = ConditionDataModule(train_arrays, val_arrays, N_CLASSES, **{**kw, "seed": 4})
+    c.setup()
+    assert not torch.equal(c.train_set[(2, 5)]["input"], a.train_set[(2, 5)]["input"])
+    # an item depends only on (seed, epoch, index): not on batch size or workers
+    d = ConditionDataModule(train_arrays, val_arrays, N_CLASSES, **{**kw, "batch_size": 3, "num_workers": 2})
+    bd = _first_batch(d, 2)
+    assert torch.equal(bd["input"], ba["input"][:3])
+    # validation conditions are fixed
+    v1 = next(iter(a.val_dataloader()))
+    v2 = next(iter(b.val_dataloader()))
+    assert torch.equal(v1["input"], v2["input"])
+    assert torch.equal(next(iter(a.val_dataloader()))["input"], v1["input"])
+
+
+def test_trainer_sets_the_epoch_of_the_conditions(monkeypatch, train_arrays):
+    from spcomapgan.datamodule import TrainConditionDataset
+
+    seen = []
+    original = TrainConditionDataset.__getitem__
+
+    def recording(self, key):
+        seen.append(key)
+        return original(self, key)
+
+    monkeypatch.setattr(TrainConditionDataset, "__getitem__", recording)
+    module = MapCompletionModule(N_CLASSES, G, mode="unet", **TINY)
+    dm = ConditionDataModule(train_arrays, None, N_CLASSES, batch_size=8, seed=0)
+    trainer = L.Trainer(
+        accelerator="cpu", devices=1, max_epochs=3, logger=False, enable_checkpointing=False,
+        enable_progress_bar=False, enable_model_summary=False, limit_val_batches=0,
+    )
+    trainer.fit(module, datamodule=dm)
+    assert [e for e, _ in seen] == [0] * 32 + [1] * 32 + [2] * 32
+    assert sorted(i for e, i in seen if e == 1) == list(range(32))
+    assert [i for e, i in seen if e == 0] != [i for e, i in seen if e == 1]  # reshuffled
+
+
+def test_datamodule_items_are_consistent(train_arrays):
+    dm = ConditionDataModule(train_arrays, None, N_CLASSES, batch_size=4, seed=0, rho=0.2, p_path=0.5)
+    dm.setup()
+    ds = dm.train_set
+    for i in range(8):
+        item = ds[(1, i)]
+        x, t, occ = item["input"].numpy(), item["target"].numpy(), item["occupancy"].numpy()
+        assert np.allclose(x.sum(0), 1.0)  # one channel per cell
+        # the same symmetry of the square was applied to occupancy and labels
+        variants = []
+        for k in range(4):
+            for flip in (False, True):
+                o = np.rot90(train_arrays["occupancy"][i], k)
+                lab = np.rot90(train_arrays["labels"][i], k)
+                if flip:
+                    o, lab = np.fliplr(o), np.fliplr(lab)
+                variants.append((o, lab))
+        assert any(np.array_equal(o, occ) and np.array_equal(np.where(o == FREE, lab, -1), t) for o, lab in variants)
+        assert np.array_equal(x[N_CLASSES] == 1, occ == OCCUPIED)
+        assert np.array_equal(x[N_CLASSES + 1] == 1, occ == UNKNOWN)
+        seeds = x[:N_CLASSES].argmax(0)
+        seeded = x[:N_CLASSES].sum(0) > 0
+        assert seeded.any()
+        assert np.array_equal(seeds[seeded], t[seeded])  # clean seeds carry the true label
+
+
+def test_datamodule_noise_and_missing(train_arrays):
+    clean = ConditionDataModule(train_arrays, None, N_CLASSES, seed=0, rho=0.5, p_missing=0.0, augment=False)
+    noisy = ConditionDataModule(train_arrays, None, N_CLASSES, seed=0, rho=0.5, noise=0.3, p_missing=0.0,
+                                augment=False)
+    gone = ConditionDataModule(train_arrays, None, N_CLASSES, seed=0, rho=0.5, p_missing=1.0, augment=False)
+    for dm in (clean, noisy, gone):
+        dm.setup()
+
+    def stats(dm):
+        wrong = seeded = 0
+        for i in range(len(dm.train_set)):
+            item = dm.train_set[(0, i)]
+            x, t = item["input"].numpy(), item["target"].numpy()
+            s = x[:N_CLASSES].sum(0) > 0
+            seeded += int(s.sum())
+            wrong += int((x[:N_CLASSES].argmax(0)[s] != t[s]).sum())
+        return wrong, seeded
+
+    w_clean, s_clean = stats(clean)
+    w_noisy, _ = stats(noisy)
+    _, s_gone = stats(gone)
+    assert w_clean == 0 and w_noisy > 0
+    assert s_gone < 0.8 * s_clean
+
+
+def test_datamodule_rejects_bad_arrays(tmp_path, train_arrays):
+    bad = dict(train_arrays)
+    del bad["rooms"]
+    with pytest.raises(ValueError, match="rooms"):
+        ConditionDataModule(bad, None, N_CLASSES).setup()
+    with pytest.raises(ValueError, match="shape"):
+        ConditionDataModule({**train_arrays, "labels": train_arrays["labels"][:, :16]}, None, N_CLASSES).setup()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with pytest.raises(ValueError, match="grid_size"):
+            train_model(train_arrays, None, NAMES, _cfg(grid_size=64), tmp_path / "out")
+    assert not (tmp_path / "out").exists()
