@@ -35,3 +35,81 @@ stages:
     metrics:
       - reports/rasterise/stats.json:
           cache: false
+
+  conditions:
+    cmd: python stages/conditions.py
+    deps:
+      - stages/conditions.py
+      - src/spcomapgan/conditions.py
+      - src/spcomapgan/evaluation.py
+      - data/raster
+    params:
+      - conditions
+    outs:
+      - data/conditions
+
+  train:
+    foreach: [sngan, sngan_noise, unet, unet_noise, sngan_paper]
+    do:
+      cmd: python stages/train.py ${item}
+      deps:
+        - stages/train.py
+        - src/spcomapgan/networks.py
+        - src/spcomapgan/training.py
+        - src/spcomapgan/datamodule.py
+        - src/spcomapgan/checkpoint.py
+        - src/spcomapgan/conditions.py
+        - data/raster
+      params:
+        - train.${item}
+      outs:
+        - data/models/${item}
+      plots:
+        - reports/train/${item}/metrics.csv:
+            cache: false
+
+  inference_models:
+    cmd: python stages/inference_models.py
+    deps:
+      - stages/inference_models.py
+      - src/spcomapgan/evaluation.py
+      - src/spcomapgan/baselines.py
+      - src/spcomapgan/metrics.py
+      - data/raster
+      - data/conditions
+      - data/models/sngan
+      - data/models/sngan_noise
+      - data/models/unet
+      - data/models/unet_noise
+      - data/models/sngan_paper
+    params:
+      - inference_models
+    metrics:
+      - reports/inference_models/metrics.json:
+          cache: false
+    outs:
+      - reports/inference_models/table.md:
+          cache: false
+      - reports/inference_models/table.csv:
+          cache: false
+      - reports/inference_models/per_plan.csv:
+          cache: false
+      - reports/inference_models/examples.png:
+          cache: false
+
+plots:
+  - training curves (validation accuracy and ARI per epoch):
+      template: linear
+      x: epoch
+      y:
+        reports/train/sngan/metrics.csv: [val_acc, val_ari]
+        reports/train/sngan_noise/metrics.csv: [val_acc, val_ari]
+        reports/train/unet/metrics.csv: [val_acc, val_ari]
+        reports/train/unet_noise/metrics.csv: [val_acc, val_ari]
+        reports/train/sngan_paper/metrics.csv: [val_acc, val_ari]
+  - training losses:
+      template: linear
+      x: epoch
+      y:
+        reports/train/sngan/metrics.csv: [train_loss_rec, train_loss_g, train_loss_d]
+        reports/train/unet/metrics.csv: [train_loss_rec]

@@ -21,4 +21,186 @@ rasterise:
   shard_size: 1000
   strict: false
   preview: {plans: 16, columns: 8, cell_px: 4}
+conditions:
+  rates: [0.025, 0.05, 0.1]
+  noise: 0.1
+  seed: 0
+  splits: [val, test]
+train:
+  sngan:
+    seed: 0
+    max_epochs: 6
+    max_steps: null
+    accelerator: auto
+    devices: auto
+    num_threads: null
+    lr: 0.0002
+    lr_d: null
+    betas: [0.5, 0.999]
+    lambda_rec: 10.0
+    lambda_adv: 1.0
+    base_channels: 24
+    max_channels: 128
+    bottleneck_size: 2
+    norm: batch
+    dropout: 0.0
+    spectral_norm: true
+    d_base_channels: 16
+    d_max_channels: 128
+    d_n_layers: 3
+    batch_size: 32
+    rho: 0.1
+    noise: 0.0
+    p_missing: 0.5
+    p_path: 0.0
+    path_steps: null
+    path_radius: 0
+    augment: true
+    val_rho: null
+    val_noise: null
+    val_missing: false
+    val_plans: 100
+    mode: sngan
+  sngan_noise:
+    seed: 0
+    max_epochs: 6
+    max_steps: null
+    accelerator: auto
+    devices: auto
+    num_threads: null
+    lr: 0.0002
+    lr_d: null
+    betas: [0.5, 0.999]
+    lambda_rec: 10.0
+    lambda_adv: 1.0
+    base_channels: 24
+    max_channels: 128
+    bottleneck_size: 2
+    norm: batch
+    dropout: 0.0
+    spectral_norm: true
+    d_base_channels: 16
+    d_max_channels: 128
+    d_n_layers: 3
+    batch_size: 32
+    rho: 0.1
+    noise: 0.1
+    p_missing: 0.5
+    p_path: 0.0
+    path_steps: null
+    path_radius: 0
+    augment: true
+    val_rho: null
+    val_noise: null
+    val_missing: false
+    val_plans: 100
+    mode: sngan
+  unet:
+    seed: 0
+    max_epochs: 6
+    max_steps: null
+    accelerator: auto
+    devices: auto
+    num_threads: null
+    lr: 0.0002
+    lr_d: null
+    betas: [0.5, 0.999]
+    lambda_rec: 10.0
+    lambda_adv: 1.0
+    base_channels: 24
+    max_channels: 128
+    bottleneck_size: 2
+    norm: batch
+    dropout: 0.0
+    spectral_norm: true
+    d_base_channels: 16
+    d_max_channels: 128
+    d_n_layers: 3
+    batch_size: 32
+    rho: 0.1
+    noise: 0.0
+    p_missing: 0.5
+    p_path: 0.0
+    path_steps: null
+    path_radius: 0
+    augment: true
+    val_rho: null
+    val_noise: null
+    val_missing: false
+    val_plans: 100
+    mode: unet
+  unet_noise:
+    seed: 0
+    max_epochs: 6
+    max_steps: null
+    accelerator: auto
+    devices: auto
+    num_threads: null
+    lr: 0.0002
+    lr_d: null
+    betas: [0.5, 0.999]
+    lambda_rec: 10.0
+    lambda_adv: 1.0
+    base_channels: 24
+    max_channels: 128
+    bottleneck_size: 2
+    norm: batch
+    dropout: 0.0
+    spectral_norm: true
+    d_base_channels: 16
+    d_max_channels: 128
+    d_n_layers: 3
+    batch_size: 32
+    rho: 0.1
+    noise: 0.1
+    p_missing: 0.5
+    p_path: 0.0
+    path_steps: null
+    path_radius: 0
+    augment: true
+    val_rho: null
+    val_noise: null
+    val_missing: false
+    val_plans: 100
+    mode: unet
+  sngan_paper:
+    seed: 0
+    max_epochs: 6
+    max_steps: null
+    accelerator: auto
+    devices: auto
+    num_threads: null
+    lr: 0.0002
+    lr_d: null
+    betas: [0.5, 0.999]
+    lambda_rec: 10.0
+    lambda_adv: 1.0
+    base_channels: 24
+    max_channels: 128
+    bottleneck_size: 2
+    norm: batch
+    dropout: 0.0
+    spectral_norm: true
+    d_base_channels: 16
+    d_max_channels: 128
+    d_n_layers: 3
+    batch_size: 32
+    rho: 0.1
+    noise: 0.0
+    p_missing: 0.0
+    p_path: 0.0
+    path_steps: null
+    path_radius: 0
+    augment: true
+    val_rho: null
+    val_noise: null
+    val_missing: false
+    val_plans: 100
+    mode: sngan
+inference_models:
+  methods: [sngan, sngan_noise, unet, unet_noise, sngan_paper, nn, nn_wall]
+  batch_size: 64
+  figure_plans: [0, 1, 2, 3]
+  figure_condition: r10_clean_missing
+  dataset: procedural
 seed: 0

@@ -10,7 +10,8 @@ Measures, on synthetic rectangle-partition homes:
   pre-built batches (network + optimiser + Lightning overhead, no data cost);
 - ``end-to-end``: SNGAN and U-net training with the real data pipeline.
 
-Times are taken per batch after ``--warmup`` batches. Network sizes default to the
+Times are taken per batch after ``--warmup`` batches; the headline figure is the
+median over batches (robust to other load on a shared machine), the mean follows. Network sizes default to the
 training defaults (:data:`spcomapgan.training.DEFAULTS`); goal: >= 100 maps/s of SNGAN
 training at G = 64 on 2 CPU cores.
 """
@@ -106,8 +107,12 @@ class _Timer(L.Callback):
             self.times.append(time.perf_counter() - self._t0)
             self.sizes.append(int(batch["input"].shape[0]))
 
-    def maps_per_s(self) -> float:
-        return sum(self.sizes) / sum(self.times) if self.times else float("nan")
+    def maps_per_s(self) -> tuple[float, float]:
+        """(median over batches, overall mean): the median shrugs off other load on the machine."""
+        if not self.times:
+            return float("nan"), float("nan")
+        rates = np.asarray(self.sizes) / np.asarray(self.times)
+        return float(np.median(rates)), sum(self.sizes) / sum(self.times)
 
 
 class _WallTimer(L.Callback):
@@ -125,10 +130,12 @@ class _WallTimer(L.Callback):
             self.stamps.append(time.perf_counter())
             self.sizes.append(int(batch["input"].shape[0]))
 
-    def maps_per_s(self) -> float:
+    def maps_per_s(self) -> tuple[float, float]:
+        """(median over batch intervals, overall mean)."""
         if len(self.stamps) < 2:
-            return float("nan")
-        return sum(self.sizes[1:]) / (self.stamps[-1] - self.stamps[0])
+            return float("nan"), float("nan")
+        rates = np.asarray(self.sizes[1:]) / np.diff(self.stamps)
+        return float(np.median(rates)), sum(self.sizes[1:]) / (self.stamps[-1] - self.stamps[0])
 
 
 def _module(args, mode: str) -> MapCompletionModule:
@@ -136,6 +143,7 @@ def _module(args, mode: str) -> MapCompletionModule:
         args.classes, args.grid, mode=mode,
         base_channels=args.base_channels, max_channels=args.max_channels,
         d_base_channels=args.d_base_channels, d_max_channels=args.d_max_channels, d_n_layers=args.d_n_layers,
+        seed_propagation=args.seed_propagation,
     )
 
 
@@ -163,6 +171,8 @@ def main() -> None:
     p.add_argument("--d-max-channels", type=int, default=DEFAULTS["d_max_channels"])
     p.add_argument("--d-n-layers", type=int, default=DEFAULTS["d_n_layers"])
     p.add_argument("--skip-end-to-end", action="store_true")
+    p.add_argument("--seed-propagation", action=argparse.BooleanOptionalAction, default=True,
+                   help="feed the generator the wall-aware seed propagation (the default models do)")
     args = p.parse_args()
 
     warnings.filterwarnings("ignore")
@@ -179,7 +189,8 @@ def main() -> None:
     print(f"torch {torch.__version__}, lightning {L.__version__}, {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs, torch threads {torch.get_num_threads()}")
     probe = _module(args, "sngan")
-    print(f"G = {args.grid}, L = {args.classes}, batch size {args.batch_size}")
+    print(f"G = {args.grid}, L = {args.classes}, batch size {args.batch_size}, "
+          f"seed propagation {'on' if args.seed_propagation else 'off'}")
     print(f"generator:     base {args.base_channels}, max {args.max_channels}, depth {probe.generator.depth} "
           f"-> {count_parameters(probe.generator):,} parameters")
     print(f"discriminator: base {args.d_base_channels}, max {args.d_max_channels}, n_layers {args.d_n_layers} "
@@ -203,17 +214,20 @@ def main() -> None:
     for mode in ("sngan", "unet"):
         timer = _Timer(args.warmup)
         _fit(_module(args, mode), fixed, n_batches, timer)
-        results[mode] = timer.maps_per_s()
-        print(f"step   {mode:5s} (network + optimiser + Lightning):   {results[mode]:8.1f} maps/s "
-              f"({1000 * args.batch_size / results[mode]:.0f} ms/batch)")
+        med, mean = timer.maps_per_s()
+        results[mode] = med
+        print(f"step   {mode:5s} (network + optimiser + Lightning):   {med:8.1f} maps/s median "
+              f"({1000 * args.batch_size / med:.0f} ms/batch), {mean:.1f} mean")
     if not args.skip_end_to_end:
         for mode in ("sngan", "unet"):
             timer = _WallTimer(args.warmup)
             _fit(_module(args, mode), dm, n_batches, timer)
-            print(f"e2e    {mode:5s} (with the data pipeline):       {timer.maps_per_s():8.1f} maps/s")
+            med, mean = timer.maps_per_s()
+            print(f"e2e    {mode:5s} (with the data pipeline):       {med:8.1f} maps/s median, {mean:.1f} mean")
     goal = 100.0
     verdict = "meets" if results["sngan"] >= goal else "misses"
-    print(f"SNGAN training step at G = {args.grid}: {results['sngan']:.1f} maps/s ({verdict} the {goal:.0f} maps/s goal)")
+    print(f"SNGAN training step at G = {args.grid}: {results['sngan']:.1f} maps/s median "
+          f"({verdict} the {goal:.0f} maps/s goal)")
 
 
 if __name__ == "__main__":

@@ -50,13 +50,26 @@ def test_smoke_repro_builds_outputs(smoke_repo):
     assert (smoke_repo / "data/raster/classes.json").exists()
 
 
-def test_second_repro_does_nothing_and_a_param_reruns_only_its_stage(smoke_repo):
+def test_second_repro_does_nothing_and_a_param_reruns_only_its_stages(smoke_repo):
     out = run(["dvc", "status"], smoke_repo)
     assert "up to date" in out, out
-    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "rasterise.grid_size=16"], smoke_repo)
+    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "train.unet.max_epochs=1"],
+        smoke_repo)
     status = run(["dvc", "status"], smoke_repo)
-    assert "rasterise:" in status and "plans:" not in status, status
+    assert "train@unet:" in status and "train@sngan:" not in status and "rasterise:" not in status, status
     out = run(["dvc", "repro"], smoke_repo)
-    assert "Running stage 'rasterise'" in out and "Running stage 'plans'" not in out, out
-    stats = json.loads((smoke_repo / "reports/rasterise/stats.json").read_text())
-    assert stats["grid_size"] == 16
+    ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
+    assert ran == {"train@unet", "inference_models"}, out
+    curve = (smoke_repo / "reports/train/unet/metrics.csv").read_text().strip().splitlines()
+    assert len(curve) == 2, "one epoch, one row below the header"
+
+
+def test_inference_table_written(smoke_repo):
+    metrics = json.loads((smoke_repo / "reports/inference_models/metrics.json").read_text())
+    for method in ("sngan", "unet", "nn", "nn_wall"):
+        for cond in ("clean_complete", "noisy_missing"):
+            value = metrics[f"{method}/r10/{cond}/acc"]
+            assert value is None or 0.0 <= value <= 1.0
+    table = (smoke_repo / "reports/inference_models/table.md").read_text()
+    assert "SNGAN" in table and "NN" in table
+    assert (smoke_repo / "reports/inference_models/examples.png").stat().st_size > 1000

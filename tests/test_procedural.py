@@ -306,7 +306,7 @@ def test_apartment_sizes(plans):
     for p in plans:
         xmin, ymin, xmax, ymax = p.bounds()
         assert xmin == pytest.approx(0) and ymin == pytest.approx(0)
-        assert max(xmax, ymax) < 21
+        assert max(xmax, ymax) < 18
 
 
 # --------------------------------------------------------------- walls ----
@@ -395,6 +395,70 @@ def test_typical_sizes(plans):
     assert 0.95 <= min(short["toilet"]) and max(short["toilet"]) <= 1.2
     assert min(short["bedroom"]) >= 2.3 and min(short["living_room"]) >= 2.7
     assert min(short["corridor"]) >= 0.95 and max(short["corridor"]) <= 1.6
+
+
+# real 1R-4LDK sizes: a unit bath is about 1.6 x 2.0 m, a toilet 0.8-1.0 x 1.2-1.8,
+# a washroom 1.6-2.0 square, a genkan 1-4 m^2; no layout may blow them up
+SIZE_CAPS = {"bathroom": 6.0, "toilet": 3.0, "washroom": 5.0, "entrance": 5.0, "closet": 4.0}
+BATH_LONG = 3.0
+
+
+def _size_violations(plans_: list[Plan]) -> list[str]:
+    bad = []
+    for p in plans_:
+        for r in p.rooms:
+            x0, y0, x1, y1 = rect(r)
+            cap = SIZE_CAPS.get(r.category)
+            if cap is not None and area(r) > cap + EPS:
+                bad.append(f"{p.plan_id} {r.category} {area(r):.2f} m^2")
+            if r.category == "bathroom" and max(x1 - x0, y1 - y0) > BATH_LONG + EPS:
+                bad.append(f"{p.plan_id} bathroom {x1 - x0:.2f} x {y1 - y0:.2f}")
+    return bad
+
+
+@pytest.fixture(scope="module")
+def many_plans() -> list[Plan]:
+    return list(generate_split(0, "train", 500, GEN, CMAP))
+
+
+def test_room_size_caps(many_plans):
+    assert _size_violations(many_plans) == []
+    top = collections.defaultdict(float)
+    for p in many_plans:
+        for r in p.rooms:
+            top[r.category] = max(top[r.category], area(r))
+    for cat, cap in SIZE_CAPS.items():
+        assert 0 < top[cat] <= cap, (cat, top[cat])
+
+
+def test_small_plans_keep_service_rooms_small(many_plans):
+    """Studios (front service band): wet rooms and the entrance stay small and well
+    below the main room however the band is laid out."""
+    studios = [p for p in many_plans if not rooms_of(p, "corridor")]
+    assert len(studios) > 150
+    areas = collections.defaultdict(list)
+    for p in studios:
+        main = max(area(p.rooms[i]) for i in rooms_of(p, "living_room") + rooms_of(p, "bedroom"))
+        for r in p.rooms:
+            areas[r.category].append(area(r))
+            if r.category in SIZE_CAPS:
+                assert area(r) < 0.6 * main, (p.plan_id, r.category, area(r), main)
+    assert 2.5 < np.median(areas["bathroom"]) < 4.5 and max(areas["bathroom"]) <= 5.0 + EPS
+    assert 1.2 < np.median(areas["entrance"]) < 3.0 and max(areas["entrance"]) <= 4.0 + EPS
+    assert max(areas["toilet"]) <= 2.5 + EPS and max(areas["washroom"]) <= 4.5 + EPS
+
+
+@pytest.mark.parametrize("extra", [
+    {"min_rooms": 2, "max_rooms": 6},
+    {"min_rooms": 8, "max_rooms": 16},
+    {"min_rooms": 2, "max_rooms": 16, "door_width": 1.0, "wall_thickness": 0.25},
+    {"min_rooms": 2, "max_rooms": 16, "door_width": 0.4, "wall_thickness": 0.01},
+    {"min_rooms": 3, "max_rooms": 12, "outline_weights": {"U": 1.0}},
+    {"min_rooms": 3, "max_rooms": 12, "outline_weights": {"L": 1.0, "T": 1.0}},
+])
+def test_room_size_caps_in_every_layout(extra):
+    plans_ = list(generate_split(2, "val", 200, {**GEN, **extra}, CMAP))
+    assert _size_violations(plans_) == []
 
 
 def test_neighbours(plans):

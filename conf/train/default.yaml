@@ -4,4 +4,5 @@ defaults:
   - model@sngan_noise: sngan_noise
   - model@unet: unet
   - model@unet_noise: unet_noise
+  - model@sngan_paper: sngan_paper
   - _self_

@@ -195,6 +195,18 @@ def nearest_neighbour(occupancy, cond_labels) -> np.ndarray:
     return _euclidean(free, cond)
 
 
+def geodesic_seeds(free: np.ndarray, cond_labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Batched multi-source flood of ``(..., H, W)`` seed labels through ``free`` cells.
+
+    Returns ``(dist, labels)``: int32 geodesic steps to the nearest seed and int16 the lowest
+    label among the nearest seeds, both ``-1`` where no seed reaches. No Euclidean fallback.
+    """
+    free = np.asarray(free, dtype=bool)
+    cond = np.asarray(cond_labels)
+    dist, lab = _bfs(free, (cond >= 0) & free, seed_labels=np.where(cond >= 0, cond, 0))
+    return dist, np.where(dist >= 0, lab, -1).astype(np.int16)
+
+
 def _wall_aware(occupancy: np.ndarray, cond_labels: np.ndarray) -> np.ndarray:
     """Batched wall-aware NN on ``(N, G, G)`` arrays (already validated)."""
     free, cond = _free_seeds(occupancy, cond_labels)

@@ -53,7 +53,9 @@ ArraysSource = Arrays | Callable[[], Arrays]
 def check_arrays(arrays: Arrays, name: str = "arrays") -> dict[str, np.ndarray]:
     """Validate a split ``{"occupancy", "labels", "rooms"}`` of ``(N, G, G)`` integer arrays."""
     if not isinstance(arrays, Mapping):
-        raise TypeError(f"{name}: expected a mapping of arrays (or a callable returning one), got {type(arrays).__name__}")
+        raise TypeError(
+            f"{name}: expected a mapping of arrays (or a callable returning one), got {type(arrays).__name__}"
+        )
     missing = [k for k in ("occupancy", "labels", "rooms") if k not in arrays]
     if missing:
         raise ValueError(f"{name}: missing arrays {missing} (have {sorted(arrays)})")

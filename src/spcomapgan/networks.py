@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import nn
@@ -114,6 +115,12 @@ class UNetGenerator(nn.Module):
         norm: ``"batch"`` (pix2pix), ``"instance"`` or ``"none"``; never on the
             outermost and innermost layers.
         dropout: dropout probability on the three innermost decoder layers (pix2pix uses 0.5).
+        seed_propagation: **[choice, beyond the paper]** also feed the network the result of
+            propagating the condition's seeds through free space (:func:`propagate_seeds`:
+            the wall-aware nearest seed's class, one-hot, and the geodesic distance to it).
+            It is a fixed function of the input, so the generator is still ``G(I(m, x, C))``;
+            the convolutions no longer have to learn long-range flood filling and can spend
+            their capacity on what seeds do not say (rooms without seeds, wrong seeds).
     """
 
     def __init__(
@@ -127,6 +134,7 @@ class UNetGenerator(nn.Module):
         bottleneck_size: int = 2,
         norm: str = "batch",
         dropout: float = 0.0,
+        seed_propagation: bool = False,
     ) -> None:
         super().__init__()
         if not _is_power_of_two(bottleneck_size):
@@ -158,7 +166,9 @@ class UNetGenerator(nn.Module):
             bottleneck_size=int(bottleneck_size),
             norm=str(norm),
             dropout=float(dropout),
+            seed_propagation=bool(seed_propagation),
         )
+        self.seed_propagation = bool(seed_propagation)
 
         depth = int(round(math.log2(grid_size // bottleneck_size)))
         self.depth = depth
@@ -167,7 +177,7 @@ class UNetGenerator(nn.Module):
 
         downs = []
         for i in range(depth):
-            c_in = in_channels if i == 0 else chans[i - 1]
+            c_in = (in_channels + (n_classes + 1) * self.seed_propagation) if i == 0 else chans[i - 1]
             layers: list[nn.Module] = []
             if i > 0:
                 layers.append(nn.LeakyReLU(0.2))
@@ -210,6 +220,8 @@ class UNetGenerator(nn.Module):
             )
         skips = []
         h = inputs
+        if self.seed_propagation:
+            h = torch.cat([inputs, propagate_seeds(inputs, self.n_classes)], dim=1)
         for down in self.downs:
             h = down(h)
             skips.append(h)
@@ -221,6 +233,31 @@ class UNetGenerator(nn.Module):
     def complete(self, inputs: torch.Tensor) -> torch.Tensor:
         """Class probabilities with occupied/unknown cells overwritten by the input (see :func:`complete`)."""
         return complete(self, inputs)
+
+
+@torch.no_grad()
+def propagate_seeds(inputs: torch.Tensor, n_classes: int) -> torch.Tensor:
+    """Wall-aware seed propagation features ``(N, L + 1, G, G)`` of a condition batch.
+
+    Every free cell takes the class of the nearest seed by 4-connected path length through
+    free cells (ties: the lowest class), as the wall-aware NN baseline does; channels
+    ``0..L-1`` hold that class one-hot (all zero where no seed reaches), channel ``L`` the
+    path length in cells divided by ``G``. A soft seed counts with its most probable class.
+    The flood runs in numpy on the CPU (a batched frontier search, ~0.3 ms per 64x64 map),
+    several times faster than the same flood as torch ops.
+    """
+    from .baselines import geodesic_seeds
+
+    cls = inputs[:, :n_classes]
+    seeded = cls.amax(dim=1) > 0
+    free = seeded | (inputs[:, n_classes + 2] > 0.5)
+    cond = torch.where(seeded, cls.argmax(dim=1), torch.full_like(seeded, -1, dtype=torch.long))
+    dist, label = geodesic_seeds(free.cpu().numpy(), cond.cpu().numpy())
+    label_t = torch.from_numpy(label.astype(np.int64)).to(inputs.device)
+    onehot = F.one_hot(label_t.clamp(min=0), n_classes).permute(0, 3, 1, 2).to(inputs.dtype)
+    onehot = onehot * (label_t >= 0).unsqueeze(1).to(inputs.dtype)
+    dist_t = torch.from_numpy(np.maximum(dist, 0).astype(np.float32)).to(inputs.device, inputs.dtype)
+    return torch.cat([onehot, (dist_t / float(inputs.shape[-2])).unsqueeze(1)], dim=1)
 
 
 class PatchDiscriminator(nn.Module):

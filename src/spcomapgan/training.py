@@ -105,7 +105,9 @@ DEFAULTS: dict[str, Any] = {
     "bottleneck_size": 2,
     "norm": "batch",
     "dropout": 0.0,
+    "seed_propagation": False,
     "spectral_norm": True,
+    "channels_last": True,
     "d_base_channels": DEFAULT_D_BASE_CHANNELS,
     "d_max_channels": DEFAULT_D_MAX_CHANNELS,
     "d_n_layers": DEFAULT_D_N_LAYERS,
@@ -147,7 +149,8 @@ class MapCompletionModule(L.LightningModule):
             (:class:`~spcomapgan.networks.UNetGenerator`).
         d_base_channels, d_max_channels, d_n_layers: discriminator
             (:class:`~spcomapgan.networks.PatchDiscriminator`; SNGAN only).
-        class_names: kept in the hyperparameters for reference.
+        class_names: kept for reference.
+        channels_last: keep the weights in channels-last memory format (faster on CPU).
     """
 
     def __init__(
@@ -164,12 +167,14 @@ class MapCompletionModule(L.LightningModule):
         bottleneck_size: int = 2,
         norm: str = "batch",
         dropout: float = 0.0,
+        seed_propagation: bool = False,
         spectral_norm: bool = True,
         d_base_channels: int = DEFAULT_D_BASE_CHANNELS,
         d_max_channels: int = DEFAULT_D_MAX_CHANNELS,
         d_n_layers: int = DEFAULT_D_N_LAYERS,
         lr_d: float | None = None,
         class_names: Sequence[str] | None = None,
+        channels_last: bool = True,
     ) -> None:
         super().__init__()
         if mode not in MODES:
@@ -190,16 +195,22 @@ class MapCompletionModule(L.LightningModule):
         self.generator = UNetGenerator(
             n_classes + 3, n_classes, grid_size,
             base_channels=base_channels, max_channels=max_channels, spectral_norm=spectral_norm,
-            bottleneck_size=bottleneck_size, norm=norm, dropout=dropout,
+            bottleneck_size=bottleneck_size, norm=norm, dropout=dropout, seed_propagation=seed_propagation,
         )
         self.discriminator = (
             PatchDiscriminator(
-                (n_classes + 3) + n_classes, base_channels=d_base_channels, n_layers=d_n_layers,
+                # small grids cannot take as many stride-2 layers: keep at least 4x4 patches
+                (n_classes + 3) + n_classes, base_channels=d_base_channels,
+                n_layers=max(1, min(d_n_layers, int(math.log2(grid_size)) - 2)),
                 spectral_norm=spectral_norm, max_channels=d_max_channels,
             )
             if mode == "sngan"
             else None
         )
+        if channels_last:  # ~10 % faster convolutions on CPU (oneDNN); checkpoints are saved contiguous
+            self.generator.to(memory_format=torch.channels_last)
+            if self.discriminator is not None:
+                self.discriminator.to(memory_format=torch.channels_last)
         self.batches_seen = 0
         self.last_val: dict[str, float] = {}
         self._sums: dict[str, float] = {}
@@ -452,10 +463,10 @@ def train_model(
     module = MapCompletionModule(
         n_classes, grid_size, mode=cfg["mode"], lr=cfg["lr"], betas=cfg["betas"], lambda_rec=cfg["lambda_rec"],
         lambda_adv=cfg["lambda_adv"], base_channels=cfg["base_channels"], max_channels=cfg["max_channels"],
-        bottleneck_size=cfg["bottleneck_size"], norm=cfg["norm"], dropout=cfg["dropout"],
+        bottleneck_size=cfg["bottleneck_size"], norm=cfg["norm"], dropout=cfg["dropout"], seed_propagation=cfg["seed_propagation"],
         spectral_norm=cfg["spectral_norm"], d_base_channels=cfg["d_base_channels"],
         d_max_channels=cfg["d_max_channels"], d_n_layers=cfg["d_n_layers"], lr_d=cfg["lr_d"],
-        class_names=class_names,
+        class_names=class_names, channels_last=cfg["channels_last"],
     )
     # Lightning counts every optimizer.step() in global_step (two per batch for SNGAN).
     n_opt = 2 if cfg["mode"] == "sngan" else 1

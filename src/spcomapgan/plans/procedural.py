@@ -1,89 +1,122 @@
 """Procedural apartments: the project's embedded default data set (metres, no download).
 
-Every plan is a tiling of axis-aligned rectangular rooms built from a small set of
-zoning rules that real (mostly Japanese) apartments follow, so that a GAN can learn
-room arrangements from them. Construction happens in a canonical frame (entrance at
-the front, ``y = 0``; living zone at the back) on a 1 cm integer lattice, so shared
-walls match exactly; the finished plan is then turned by a random one of the eight
-rotations/reflections of the square and shifted so that its corner is at ``(0, 0)``.
+Every plan is a tiling of axis-aligned rectangular rooms laid out by a few zoning
+rules that real (mostly Japanese) apartments follow, so that a GAN can learn room
+arrangements from them. A plan is built in a canonical frame (entrance in the front
+wall, living zone at the back) on a 1 cm integer lattice, so that shared walls match
+exactly; the finished plan is turned by a random one of the eight rotations and
+reflections of the square and shifted so that its bounding box starts at ``(0, 0)``.
+Coordinates are wall centre lines; ``wall_thickness`` is passed on to the rasteriser
+and keeps doors clear of wall corners.
 
 Room program
     The room count ``n`` is drawn uniformly from ``[min_rooms, max_rooms]`` and the
-    plan has exactly ``n`` rooms (corridor, entrance and balcony count as rooms).
-    Every plan has an ``entrance`` and at least one ``living_room`` or ``bedroom``.
+    plan has exactly ``n`` rooms (entrance, corridor and balcony count as rooms).
+    Every plan has one ``entrance`` and at least one ``living_room`` or ``bedroom``.
 
-    * *Studio* (1R/1K/1DK; all ``n <= 7`` and half of ``n = 8``): entrance and one
-      main room (bedroom, or living room in 40 % of plans; always a bedroom when
-      ``n = 8``), then a bathroom (``n >= 3``), a kitchen (``n >= 4``) and
-      ``n - 4`` of {balcony, toilet, washroom, closet (only with a bedroom)}.
-    * *Corridor* (1LDK..4LDK; all ``n >= 9`` and half of ``n = 8``): entrance,
-      corridor, living room, kitchen, bathroom, washroom, toilet and one bedroom,
-      then ``n - 8`` more of {balcony, bedroom (at most 4), closet (at most one per
-      bedroom)}, balcony first most of the time.
+    * *Studio* (1R/1K/1DK; every ``n <= 7`` and half of ``n = 8``): entrance and one
+      main room (a bedroom, or a living room in 40 % of plans; a bedroom when
+      ``n = 8``), a bathroom when ``n >= 3``, a kitchen when ``n >= 4``, and ``n - 4``
+      of {balcony, toilet, washroom, closet (only with a bedroom)}.
+    * *Corridor* (1LDK-4LDK; every ``n >= 9`` and half of ``n = 8``): entrance,
+      corridor, living room, kitchen, bathroom, washroom, toilet and a bedroom, then
+      ``n - 8`` more drawn one at a time from {balcony (weight 3, at most one),
+      bedroom (1.6, at most 4), closet (1.3, at most one per bedroom)}.
 
-Zoning (canonical frame)
-    * *Corridor plans*: a spine of entrance (1.2-1.7 m deep) and corridor
-      (1.1-1.5 m wide) runs from the front wall to the living zone. On one or both
-      sides of it lie *stacks* 2.7-3.9 m deep, cut across into units that each touch
-      the spine: a bedroom (2.6-4.2 m along the spine) with an optional closet strip
-      (0.7-0.95 m) between it and the next unit; the wet cluster (a 1.3-1.9 m wide
-      inner column of toilet 1.0-1.15 m x column width and washroom next to the
-      spine, the bathroom behind both, 1.3-2.2 m wide); and, in 35 % of plans (all
-      one-sided ones), the kitchen as the stack's last unit (2.0-3.4 m), facing the
-      living room. Units are assigned to the stacks greedily so that both stacks
-      have about the same length and stretched within their ranges to end flush.
-      The living zone (3.4-4.6 m deep) spans the back: the living room (at least
-      3.3 m wide), the kitchen (2.2-3.0 m) unless it is in a stack, and sometimes a
-      bedroom beside the living room (with its closet strip in front of it).
-    * *Studio plans*: a front band of a service column (1.6-2.1 m wide: toilet,
-      washroom and bathroom slices in a row, washroom next to the bathroom, an
-      optional closet slice at the back), a hall column (1.2-1.6 m wide: entrance,
-      then a hall kitchen) and, in the side-kitchen variant, a kitchen column; or a
-      dining-kitchen band (2.0-2.7 m) across the full width behind the front band;
-      then the main room band (3.0-4.2 m deep) with an optional closet column.
-    * A balcony (1.0-1.6 m deep) runs along the whole back edge of the living zone
-      or main band, outside the rooms (the outline includes it).
+Zoning (canonical frame; lengths in metres)
+    * Corridor plans: a spine of entrance (1.2-1.7 deep) and corridor (1.1-1.5 wide)
+      runs from the front wall to the living zone. On one or both sides of it lie
+      stacks 2.7-3.6 deep, cut across into units that each meet the spine: a bedroom
+      (2.6-4.5 along the spine) with an optional closet strip (0.7-0.95) between it
+      and the next unit; the wet cluster, at most 2.9 along the spine (next to the
+      spine an inner column 1.3-1.9 wide of toilet (0.98-1.15 x column width) and
+      washroom (1.5-1.9), the bathroom (1.3-2.0 wide, at most 5 m^2) behind both);
+      and possibly the kitchen (2.0-3.6) as the stack's last unit, facing the
+      living room. The living zone (3.3-4.3 deep) spans the back: the living room
+      (3.3-8.0 wide), then the kitchen (2.2-3.0 wide) if it is not in a stack, and
+      possibly a bedroom (2.6-3.6 wide, its closet strip in front) on the living
+      room's other side. Where the kitchen goes and whether the zone has a bedroom
+      are drawn among the choices that keep the living room within its widths and
+      give two-sided plans 2 or at least 4 stack units, or 3 where one bedroom with
+      a closet faces the wet cluster (the kitchen then ends the wet cluster's stack:
+      the short wet cluster alone cannot match the bedroom and its closet); units
+      are then split between the stacks (most balanced splits) and stretched within
+      their ranges so both stacks end flush, the bedrooms, closets and kitchen
+      taking the slack. One-sided plans (corridor along an outer wall) occur only
+      with one bedroom.
+    * Studio plans: a front band of a service column (1.6-2.1 wide, at most 1.9
+      with a toilet: toilet, washroom and bathroom slices in a row, the washroom
+      next to the bathroom, an optional closet slice at the back), a hall column
+      (1.2-1.6 wide: the entrance, then a hall kitchen) and optionally a
+      side-kitchen column (1.6-2.0 wide); or instead a dining-kitchen band (2.0-2.7
+      deep) across the width behind the front band; then the main room band
+      (3.0-4.2 deep) with an optional closet column (0.75-0.95). The band is as
+      deep as the service column's rooms want (the bathroom 1.6-2.0, the washroom
+      1.5-1.9, each slice within its room's size cap); the entrance and the hall or
+      side kitchen take up the difference. An entrance alone in the hall column
+      is at most 2.8 deep, so a longer service column gets a hall kitchen beside it;
+      the entrance | hall kitchen boundary is put where every service room keeps a
+      door to one of them.
+    * A balcony (1.0-1.6 deep) runs along the whole back edge of the living zone or
+      main band, outside it; the outline includes it.
 
-Outlines (``outline_weights``: rect, L, T, U; a kind a program cannot realise, or
-that fails repeatedly, falls back to another; ``outline_kind`` classifies a plan)
+Outlines (drawn by ``outline_weights``; ``outline_kind`` classifies an outline)
     * rect: all zones flush.
-    * L: a stack starts later than the spine (front corner notch), the living zone
-      extends sideways past the stacks by 1.2-3.0 m, or it stops at the corridor
-      side (back corner notch); studios: the main band is 0.9-2.0 m wider on one side.
-    * T: the living zone extends past both stacks (1.2-2.2 m each) or is narrower than
-      the stacks on both sides; studios: the main band is wider on both sides.
-    * U: a recessed entrance (0.8-1.6 m deep notch in the front wall between the two
-      stacks, or between the service and side-kitchen columns of a studio), or a
-      1.2-2.4 m gap between two units of a stack (a side notch that exposes the
-      corridor wall).
+    * L: one stack starts 1.5-3.0 behind the front wall, the living zone reaches
+      1.2-3.0 past one side, or it stops short of one stack (back corner notch);
+      studios: the main band is 0.9-2.0 wider on one side.
+    * T: the living zone reaches 1.2-2.2 past both sides, or is narrower than the
+      stacks by at least 1.2 on both sides; studios: the main band is wider on both
+      sides.
+    * U: a recessed entrance (0.8-1.4 deep notch in the front wall between the two
+      stacks, each starting with a bedroom, so only with two or more stack
+      bedrooms; or between a studio's service and side-kitchen columns, deep enough
+      for the entrance to reach the end of the service column), or a 1.2-2.4 gap
+      between two units of a stack (a side notch that bares the corridor wall).
+      Where one bedroom faces the wet cluster, an L or U gap goes beside the wet
+      cluster, at most as long as the bedroom can outgrow it (or, with the kitchen
+      behind the wet cluster, beside the bedroom).
+    * A kind the program cannot realise (U for studios without a kitchen) or whose
+      geometry fails ten times is replaced by another (by weight) or by rect.
 
-Doors (a spanning tree rooted at the entrance; every room is reachable)
-    * The entrance has a door in its front wall, which lies on the outer boundary.
-    * Corridor plans: entrance - corridor (an opening in 60 % of plans); each stack
-      bedroom, washroom and toilet off the corridor (or off the entrance when that is
-      where the room meets the spine); bathroom off the washroom; closet off its
-      bedroom; corridor end - living room or kitchen (whichever meets it); living
-      room - kitchen (an opening in 70 % of plans); living-zone bedroom off the
-      living room; balcony off the living room (or off a living-zone bedroom).
-    * Studios: entrance - hall/side kitchen or dining-kitchen; toilet and washroom off
-      the hall column, bathroom off the washroom (or the hall); main room off the
-      kitchen (or the entrance); closet and balcony off the main room.
+Room sizes
+    Wet rooms, entrance and closets stay near real sizes (a unit bath is about
+    1.6 x 2.0, a toilet 0.8-1.0 x 1.2-1.8, a washroom 1.6-2.0 square, a genkan
+    1-4 m^2) in every layout: bathroom at most 5 m^2 and 2.9 long, toilet 2.5 m^2
+    and 1.9 long, washroom 4.5 m^2, entrance 4 m^2, closet 3.6 m^2. The zoning
+    rules keep to these caps; a layout that would break one is drawn again.
+
+Doors (a spanning tree rooted outside: ``n`` doors, every room reachable)
+    * The entrance has the one door in the outer wall, in its front edge.
+    * Corridor plans: entrance-corridor (an opening in 60 % of plans); each stack
+      bedroom, washroom and toilet off the corridor, or off the entrance where that
+      is the part of the spine it meets; bathroom off the washroom; closet off its
+      bedroom; corridor end to the living room or kitchen (whichever it meets, the
+      living room in 70 % when both); living room-kitchen (an opening in 70 %);
+      zone bedroom off the living room (off the corridor when it meets it);
+      balcony off the living room (or in 30 % off a zone bedroom).
+    * Studios: entrance-kitchen (hall, side or dining kitchen; an opening in 50 %);
+      toilet and washroom off the hall column, bathroom off the washroom (or the
+      hall column); main room off the hall/dining kitchen, else off the entrance;
+      closet and balcony off the main room.
     * A door is a segment of ``door_width`` on the wall shared by exactly the two
-      rooms it joins (or on the outer wall for the entrance), at least
-      ``wall_thickness / 2 + 2 cm`` from either end of that shared wall; an
-      *opening* (open plan) is a wider segment (up to the whole free wall).
+      rooms it joins (the outer wall for the entrance), at least
+      ``max(5 cm, wall_thickness / 2 + 2 cm)`` from both ends of that shared wall;
+      an opening (open plan) is a wider segment, up to the whole clear wall.
 
 Output
-    Rooms are rectangles (``Room.polygon`` with four vertices) that tile the outline
-    with neither overlaps nor gaps. ``walls`` holds every room boundary once (maximal
-    collinear runs, outer boundary included); ``outline`` is the union's boundary
-    (counter-clockwise with ``x`` right and ``y`` up, including the balcony);
-    ``outline_is_wall`` is ``False`` and ``metres_per_unit`` 1. Apartments cover
-    about 15-130 m^2 (studios 15-45 m^2).
+    Rooms are rectangles (``Room.polygon``, four vertices) that tile the outline
+    without overlaps or gaps. ``walls`` holds every room boundary once as maximal
+    collinear runs (outer boundary included); ``outline`` is the boundary of the
+    rooms' union (balcony included), counter-clockwise with ``x`` right and ``y``
+    up; ``outline_is_wall`` is ``False`` and ``metres_per_unit`` 1. With the default
+    config plans cover 13-130 m^2 (median 41; studios 13-49, corridor plans 40-130)
+    and span at most 17 m.
 
 Plan ``i`` of a split is drawn from
 ``np.random.default_rng(np.random.SeedSequence([seed, SPLIT_CODES[split], i]))``, so
-plans do not depend on how many are generated or on each other.
+plans do not depend on how many are generated or on each other. Any change to this
+module changes the data set (the ``plans`` stage depends on this file).
 """
 
 from __future__ import annotations
@@ -119,6 +152,15 @@ _KITCHEN_MIN = 220
 _ZONE_BED_MIN = 260
 _ATTEMPTS = 16
 _FALLBACK_AFTER = 10
+
+# size caps (cm^2) of the rooms that real plans keep small: a unit bath is about
+# 1.6 x 2.0 m, a toilet 0.8-1.0 x 1.2-1.8, a washroom 1.6-2.0 square, a genkan 1-4 m^2
+_AREA_CAP = {"bathroom": 50000, "toilet": 25000, "washroom": 45000, "entrance": 40000,
+             "closet": 36000}
+_BATH_LONG = 290      # longest bathroom side
+_WET_LEN = 290        # corridor wet unit (toilet + washroom, bathroom behind) along the spine
+_TOILET_LONG = 190    # longest toilet side (the width of the column it is cut from)
+_ENT_DEPTH = 280      # deepest studio entrance
 
 
 class _Params(NamedTuple):
@@ -386,7 +428,9 @@ def _corridor_plan(D: _Draw, prog: dict, variant: str, P: _Params) -> _Layout:
     cw = D.cm(max(110, ld + 15), max(150, ld + 55))
     de = D.cm(120, 170)
     swl, swr = D.cm(270, 360), D.cm(270, 360)
-    one_sided = variant in ("rect", "L2", "T1") and beds <= 2 and D.chance(0.35 if beds == 1 else 0.1)
+    if variant == "U1" and beds == 1:
+        variant = "U2"  # the short wet unit cannot reach past a recess: a bedroom goes first
+    one_sided = variant in ("rect", "L2", "T1") and beds == 1 and D.chance(0.35)
     if one_sided:
         swr = 0
     cx = swl
@@ -397,9 +441,17 @@ def _corridor_plan(D: _Draw, prog: dict, variant: str, P: _Params) -> _Layout:
     # living zone extent; for the narrowed variants the kitchen's place comes first
     kb_fixed = None
     kit_stack = D.index(nstack)
+    has_closet = set(D.shuffle(list(range(beds)))[:closets])  # bed 0 is the zone bedroom
+
+    def lone_wet(bb: bool) -> bool:
+        """Whether one stack bedroom (the last bed) and the wet unit alone can end
+        flush: the wet unit is too short for a bedroom with its closet strip, which
+        gets the kitchen behind the wet unit instead."""
+        return beds - 1 not in has_closet
+
     if variant in ("L3", "T2"):
         if beds <= 2:  # keep the number of stack units away from 3
-            kb_fixed = beds == 1
+            kb_fixed = beds == 1 and lone_wet(False)
         else:
             kb_fixed = not D.chance(0.8 if variant == "T2" else 0.5)
         if variant == "L3":
@@ -430,12 +482,17 @@ def _corridor_plan(D: _Draw, prog: dict, variant: str, P: _Params) -> _Layout:
     bw = bx1 - bx0
 
     # kitchen in the zone (kb) or in a stack, bedroom in the zone (bb): the living
-    # room must stay 3.3-7.6 m wide, and two stacks need 2 or >= 4 units to balance
+    # room must stay 3.3-8.0 m wide, and two stacks need 2 or >= 4 units to balance
     combos, weights = [], []
     for kb in ((kb_fixed,) if kb_fixed is not None else (True, False)):
         for bb in ((False, True) if beds >= 2 else (False,)):
             units_n = beds - bb + 1 + (not kb)
-            if nstack == 2 and units_n == 3:
+            if nstack == 2 and beds - bb == 1:
+                # one bedroom across the corridor from the wet unit (see lone_wet);
+                # a recessed entrance wants a bedroom at the front of both stacks
+                if variant == "U1" or lone_wet(bb) == (units_n == 3):
+                    continue
+            elif nstack == 2 and units_n == 3:
                 continue
             lw_lo = bw - kb * 300 - bb * 360
             lw_hi = bw - kb * _KITCHEN_MIN - bb * _ZONE_BED_MIN
@@ -463,38 +520,36 @@ def _corridor_plan(D: _Draw, prog: dict, variant: str, P: _Params) -> _Layout:
         raise _Retry
     pos = valid[D.index(len(valid))]
 
-    has_closet = set(D.shuffle(list(range(beds)))[:closets])  # bed 0 is the zone bedroom
     units: list[dict] = []
     for b in range(1 if band_bed else 0, beds):
         cl = D.cm(70, 95) if b in has_closet else 0
         units.append({"t": "bed", "spec": (cl + 260, cl + D.cm(270, 360), cl + 450),
                       "cl": cl, "cl_first": D.chance(0.5)})
+    # the bathroom runs the wet unit's whole length, which is kept short (it would
+    # otherwise take the slack of the stack); bedrooms, closets and the kitchen take it
     t = D.cm(P.toilet, max(P.toilet, 115))
     wmin = max(150, ld + 5)
-    units.append({"t": "wet", "spec": (t + wmin, t + max(wmin, D.cm(160, 210)), t + 250),
+    if t + wmin > _WET_LEN:
+        raise _Retry
+    units.append({"t": "wet", "spec": (t + wmin, min(_WET_LEN, t + max(wmin, D.cm(155, 190))), _WET_LEN),
                   "toilet": t, "t_first": D.chance(0.5)})
     kit = {"t": "kit", "spec": (200, D.cm(220, 300), 360)} if kit_range else None
 
     gaps = [0] * nstack
     notch = None
+    # with one bedroom and the wet unit, the gap goes beside the kitchen's stack, or
+    # (kitchen in the zone) it is short enough to follow the wet unit
+    lone = nstack == 2 and len(units) == 2
+    gmax = units[0]["spec"][2] - units[1]["spec"][0] if lone and kit is None else 300
     if variant == "L1":
-        notch = D.index(2)
-        gaps[notch] = D.cm(150, 300)
+        notch = (1 - kit_stack) if lone and kit is not None else D.index(2)
+        gaps[notch] = D.cm(150, max(150, min(300, gmax)))
     elif variant == "U2":
         notch = (1 - kit_stack) if kit is not None else D.index(2)
-        gaps[notch] = D.cm(120, 240)
+        gaps[notch] = D.cm(120, max(120, min(240, gmax)))
     e0 = D.cm(80, 130) if variant == "U1" else 0
     ymin = e0 + de + 100
     wet = units[-1]
-    wet_front = wet["spec"]
-    if e0:
-        # beside a recessed entrance the washroom must reach past the recess
-        a = max(wet_front[0], wet["toilet"] + e0 + ld + 10)
-        wet_front = (a, max(a, wet_front[1]), max(a, wet_front[2]))
-
-    def specs(x: list[dict]) -> list[tuple[int, int, int]]:
-        front = e0 and all(u["t"] != "bed" for u in x)
-        return [wet_front if (u is wet and front) else u["spec"] for u in x]
 
     # every split of the units between the stacks whose lengths can be matched;
     # pick among the most balanced ones
@@ -509,7 +564,9 @@ def _corridor_plan(D: _Draw, prog: dict, variant: str, P: _Params) -> _Layout:
             continue
         if notch is not None and variant == "U2" and not any(u["t"] != "kit" for u in st[notch]):
             continue
-        sp = [specs(x) for x in st]
+        if e0 and any(wet in x and all(u["t"] != "bed" for u in x) for x in st):
+            continue  # beside a recessed entrance a bedroom comes first
+        sp = [[u["spec"] for u in x] for x in st]
         lo = max([ymin] + [sum(v[0] for v in x) + g for x, g in zip(sp, gaps)])
         hi = min(sum(v[2] for v in x) + g for x, g in zip(sp, gaps))
         if lo > hi:
@@ -522,9 +579,6 @@ def _corridor_plan(D: _Draw, prog: dict, variant: str, P: _Params) -> _Layout:
     options = [o for o in options if o[0] <= best + 150]
     _, stacks, lo, hi, nat = options[D.index(len(options))]
     y_end = min(max(lo, nat), hi)
-    for x in stacks:
-        if wet in x:
-            wet["spec"] = specs(x)[x.index(wet)]
     gap_at: list[int | None] = [None] * nstack
     for s in range(nstack):
         rest = D.shuffle([u for u in stacks[s] if u["t"] != "kit"])
@@ -577,12 +631,17 @@ def _corridor_plan(D: _Draw, prog: dict, variant: str, P: _Params) -> _Layout:
                 if cl:
                     lay.link(bed, clo)
             elif u["t"] == "wet":
-                wi = min(max(D.cm(130, 190), sw - 200), sw - 130)
+                # inner column (toilet, washroom) and bathroom widths within their caps
+                t = u["toilet"]
+                wi_lo = max(130, sw - min(200, _AREA_CAP["bathroom"] // d))
+                wi_hi = min(_TOILET_LONG, sw - 130, _AREA_CAP["toilet"] // t,
+                            _AREA_CAP["washroom"] // (d - t))
+                if wi_lo > wi_hi:
+                    raise _Retry
+                wi = min(max(D.cm(130, 190), wi_lo), wi_hi)
                 i0, i1 = xs(0, wi)
                 o0, o1 = xs(wi, sw)
-                t = u["toilet"]
-                t_first = u["t_first"] and not (e0 and i == 0)
-                if t_first:
+                if u["t_first"]:
                     toi = lay.add("toilet", i0, y, i1, y + t)
                     wash = lay.add("washroom", i0, y + t, i1, y + d)
                 else:
@@ -642,25 +701,36 @@ def _studio_plan(D: _Draw, prog: dict, kind: str, P: _Params) -> _Layout:
     else:
         kp = D.pick(["hall", "dk", "side"], [0.45, 0.35, 0.2])
 
-    # service column slices from the front: (role, (min, nat, max))
+    # service column slices from the front: (role, (min, nat, max)); the column is
+    # wa wide, so each slice's length is capped by its room's area cap
+    t = D.cm(P.toilet, max(P.toilet, 115)) if prog["toilet"] else 0
+    wa = D.cm(160, min(_TOILET_LONG, _AREA_CAP["toilet"] // t) if t else 210)
+
+    def spec(role: str, lo: int, nat: int, hi: int) -> tuple[str, tuple[int, int, int]]:
+        hi = min(hi, _AREA_CAP[role] // wa)
+        if hi < lo:
+            raise _Retry
+        return role, (lo, min(max(lo, nat), hi), hi)
+
     slices: list[tuple[str, tuple[int, int, int]]] = []
     wet = []
     if prog["bathroom"]:
-        wet.append(("bathroom", (150, D.cm(160, 200), 250)))
+        wet.append(spec("bathroom", 150, D.cm(160, 200), 250))
     if prog["washroom"]:
         wmin = max(140, ld + 5)
-        wash = ("washroom", (wmin, max(wmin, D.cm(150, 190)), 240))
+        wash = spec("washroom", wmin, D.cm(150, 190), 240)
         if kind == "U" or D.chance(0.5):
             wet = wet + [wash]  # bathroom at the front
         else:
             wet = [wash] + wet
-    if prog["toilet"]:
-        t = D.cm(P.toilet, max(P.toilet, 115))
+    if t:
         toilet = ("toilet", (t, t, t))
         wet = wet + [toilet] if (kind == "U" or D.chance(0.5)) else [toilet] + wet
     slices.extend(wet)
-    wa = D.cm(160, 210) if slices else 0
-    hw = D.cm(max(120, ld + 20), max(160, ld + 40))
+    if not slices:
+        wa = 0
+    hw_lo = max(120, ld + 20)
+    hw = D.cm(hw_lo, max(160, ld + 40))
     closet_mode = None
     if prog["closet"]:
         if kind in ("L", "T"):
@@ -670,8 +740,19 @@ def _studio_plan(D: _Draw, prog: dict, kind: str, P: _Params) -> _Layout:
         else:
             closet_mode = "col"
     if closet_mode == "slice":
-        slices.append(("closet", (60, D.cm(75, 90), 110)))
-    if kp in ("dk", "side") and kind != "U" and sum(s[1][0] for s in slices) > 280:
+        slices.append(spec("closet", 60, D.cm(75, 90), 110))
+    svc_lo = sum(s[1][0] for s in slices)
+    if kind == "U" and svc_lo > 140:
+        # behind a recess of at most 1.4 the entrance reaches the service column's end
+        hw = min(hw, _AREA_CAP["entrance"] // (svc_lo - 140))
+        if hw < hw_lo:
+            raise _Retry
+
+    def ent_max() -> int:
+        """Deepest entrance (alone in the hall column) within its area cap."""
+        return min(_ENT_DEPTH, _AREA_CAP["entrance"] // hw)
+
+    if kp in ("dk", "side") and kind != "U" and svc_lo > ent_max():
         kp = "hall"  # a long service column needs the hall kitchen beside it
     if kp == "hall" and sum(s[1][2] for s in slices) < 110 + 180:
         kp = "dk"
@@ -686,12 +767,18 @@ def _studio_plan(D: _Draw, prog: dict, kind: str, P: _Params) -> _Layout:
     if kind == "U":
         # recessed entrance; the first service slice reaches past the recess far
         # enough for a door from the entrance unless it opens off the washroom
-        e0 = D.cm(80, 140)
         role, (a, b, c) = slices[0]
-        if role != "bathroom" or not prog["washroom"]:
+        door = role != "bathroom" or not prog["washroom"]
+        e0_hi = min(140, c - ld - 10) if door else 140
+        e0_lo = max(80, svc_lo - ent_max())
+        if e0_lo > e0_hi:
+            raise _Retry
+        e0 = D.cm(e0_lo, e0_hi)
+        if door:
             a = max(a, e0 + ld + 10)
-            slices[0] = (role, (a, max(a, b), max(a, c)))
-    ent_spec = (110, D.cm(120, 160), 200 if kp == "hall" else 340 if kind == "U" else 300)
+            slices[0] = (role, (a, max(a, b), c))
+    em = 200 if kp == "hall" else ent_max()
+    ent_spec = (110, min(D.cm(120, 160), em), em)
     hall = [ent_spec] + ([(180, D.cm(200, 280), 420)] if kp == "hall" else [])
     columns = [[s[1] for s in slices]] if slices else []
     columns.append(hall)
@@ -705,10 +792,29 @@ def _studio_plan(D: _Draw, prog: dict, kind: str, P: _Params) -> _Layout:
     hi = min(sum(s[2] for s in c) + o for c, o in zip(columns, offsets))
     if lo > hi:
         raise _Retry
-    df = min(max([lo] + [sum(s[1] for s in c) + o for c, o in zip(columns, offsets)]), hi)
+    # the band is as deep as the service column (the hall column if there is none)
+    # wants; the entrance and the kitchen take up the difference
+    df = min(max(lo, sum(s[1] for s in columns[0]) + offsets[0]), hi)
 
     lay = _Layout()
+    depths = _fit(columns[0], df) if slices else []
     hl = _fit(hall, df - e0)
+    if kp == "hall" and slices:
+        # the entrance | hall kitchen boundary, near its natural place, where every
+        # service room that opens off the hall column keeps a door to one of them
+        spans, y = [], 0
+        for (role, _), d in zip(slices, depths):
+            if role in ("toilet", "washroom") or (role == "bathroom" and not prog["washroom"]):
+                spans.append((y, y + d))
+            y += d
+        e_lo = max(hall[0][0], df - hall[1][2])
+        e_hi = min(hall[0][2], df - hall[1][0])
+        for e in [hl[0], *sorted(range(e_lo, e_hi + 1, 5), key=lambda e: abs(e - hl[0]))]:
+            if all(max(_overlap(a, b, 0, e), _overlap(a, b, e, df)) >= ld for a, b in spans):
+                hl = [e, df - e]
+                break
+        else:
+            raise _Retry
     ent = lay.add("entrance", wa, e0, wa + hw, e0 + hl[0])
     lay.exit = (0, e0, wa, wa + hw)
     hall_rooms = [ent]
@@ -724,7 +830,7 @@ def _studio_plan(D: _Draw, prog: dict, kind: str, P: _Params) -> _Layout:
     if slices:
         y = 0
         rooms = {}
-        for (role, _), d in zip(slices, _fit(columns[0], df)):
+        for (role, _), d in zip(slices, depths):
             rooms[role] = lay.add(role, 0, y, wa, y + d)
             y += d
         if "toilet" in rooms:
@@ -765,7 +871,7 @@ def _studio_plan(D: _Draw, prog: dict, kind: str, P: _Params) -> _Layout:
     main_x = (mx0, mx1)
     col_x = None
     if closet_mode == "col":
-        cl = D.cm(75, 95)
+        cl = D.cm(75, max(75, min(95, _AREA_CAP["closet"] // (ym1 - ym))))
         sides = [ext_side] if ext_side is not None else D.shuffle([0, 1])
         for side in sides:
             m = (mx0 + cl, mx1) if side == 0 else (mx0, mx1 - cl)
@@ -835,6 +941,16 @@ _VARIANTS = {"rect": (["rect"], [1.0]), "L": (["L1", "L2", "L3"], [0.35, 0.35, 0
 
 
 # ---------------------------------------------------------------- output ----
+
+def _check_caps(lay: _Layout) -> None:
+    """Safety net behind the zoning rules: no room over its size cap."""
+    for role, (x0, y0, x1, y1) in zip(lay.roles, lay.rects):
+        cap = _AREA_CAP.get(role)
+        if cap is not None and (x1 - x0) * (y1 - y0) > cap:
+            raise _Retry
+        if role == "bathroom" and max(x1 - x0, y1 - y0) > _BATH_LONG:
+            raise _Retry
+
 
 def _place_doors(D: _Draw, lay: _Layout, P: _Params) -> list[tuple[int, int, int, int]]:
     out = []
@@ -990,6 +1106,7 @@ def _generate(rng: np.random.Generator, plan_id: str, P: _Params, cmap: Mapping[
                 lay = _corridor_plan(D, prog, D.pick(*_VARIANTS[k]), P)
             else:
                 lay = _studio_plan(D, prog, k, P)
+            _check_caps(lay)
             doors = _place_doors(D, lay, P)
             return _finish(D, lay, doors, plan_id, P, cmap)
         except _Retry:

@@ -1,0 +1,8 @@
+"""Stage `inference_models`: the inference-model table (paper Table III) and its example figure."""
+
+from _common import main_section
+
+from spcomapgan.stages import run_inference_models
+
+if __name__ == "__main__":
+    run_inference_models(main_section("inference_models"))
