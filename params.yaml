@@ -29,7 +29,7 @@ conditions:
 train:
   sngan:
     seed: 0
-    max_epochs: 6
+    max_epochs: 5
     max_steps: null
     accelerator: auto
     devices: auto
@@ -45,11 +45,13 @@ train:
     norm: batch
     dropout: 0.0
     spectral_norm: true
+    seed_propagation: true
     d_base_channels: 16
     d_max_channels: 128
     d_n_layers: 3
     batch_size: 32
     rho: 0.1
+    rho_min: 0.025
     noise: 0.0
     p_missing: 0.5
     p_path: 0.0
@@ -63,7 +65,7 @@ train:
     mode: sngan
   sngan_noise:
     seed: 0
-    max_epochs: 6
+    max_epochs: 5
     max_steps: null
     accelerator: auto
     devices: auto
@@ -79,11 +81,13 @@ train:
     norm: batch
     dropout: 0.0
     spectral_norm: true
+    seed_propagation: true
     d_base_channels: 16
     d_max_channels: 128
     d_n_layers: 3
     batch_size: 32
     rho: 0.1
+    rho_min: 0.025
     noise: 0.1
     p_missing: 0.5
     p_path: 0.0
@@ -97,7 +101,7 @@ train:
     mode: sngan
   unet:
     seed: 0
-    max_epochs: 6
+    max_epochs: 8
     max_steps: null
     accelerator: auto
     devices: auto
@@ -113,11 +117,13 @@ train:
     norm: batch
     dropout: 0.0
     spectral_norm: true
+    seed_propagation: true
     d_base_channels: 16
     d_max_channels: 128
     d_n_layers: 3
     batch_size: 32
     rho: 0.1
+    rho_min: 0.025
     noise: 0.0
     p_missing: 0.5
     p_path: 0.0
@@ -131,7 +137,7 @@ train:
     mode: unet
   unet_noise:
     seed: 0
-    max_epochs: 6
+    max_epochs: 8
     max_steps: null
     accelerator: auto
     devices: auto
@@ -147,11 +153,13 @@ train:
     norm: batch
     dropout: 0.0
     spectral_norm: true
+    seed_propagation: true
     d_base_channels: 16
     d_max_channels: 128
     d_n_layers: 3
     batch_size: 32
     rho: 0.1
+    rho_min: 0.025
     noise: 0.1
     p_missing: 0.5
     p_path: 0.0
@@ -165,7 +173,7 @@ train:
     mode: unet
   sngan_paper:
     seed: 0
-    max_epochs: 6
+    max_epochs: 5
     max_steps: null
     accelerator: auto
     devices: auto
@@ -181,11 +189,13 @@ train:
     norm: batch
     dropout: 0.0
     spectral_norm: true
+    seed_propagation: false
     d_base_channels: 16
     d_max_channels: 128
     d_n_layers: 3
     batch_size: 32
     rho: 0.1
+    rho_min: null
     noise: 0.0
     p_missing: 0.0
     p_path: 0.0

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 import pytest
 import torch
 from torch import nn
@@ -155,3 +157,58 @@ def test_hinge_loss():
     assert loss(real, real=True).item() + loss(fake, real=False).item() == pytest.approx(0.75)
     assert loss(fake, real=False, for_discriminator=False).item() == pytest.approx(1.5)
     assert HingeGANLoss.d_loss(real, fake).item() == pytest.approx(0.75)
+
+
+# --------------------------------------------------------------------------- seed propagation
+
+
+def _two_rooms(g: int = 16):
+    """A g x g free grid split by a wall column with a two-cell door; one seed per side."""
+    from spcomapgan.grid import FREE, OCCUPIED
+
+    occ = np.full((g, g), FREE, np.int8)
+    occ[:, g // 2] = OCCUPIED
+    occ[g - 3:g - 1, g // 2] = FREE  # door near the bottom
+    cond = np.full((g, g), -1, np.int8)
+    cond[1, 1] = 0
+    cond[1, g - 2] = 1
+    return occ, cond
+
+
+def test_propagate_seeds_is_the_wall_aware_nearest_seed():
+    from spcomapgan.baselines import wall_aware_nearest
+    from spcomapgan.conditions import encode_batch
+    from spcomapgan.networks import propagate_seeds
+
+    occ, cond = _two_rooms()
+    x = torch.from_numpy(encode_batch(occ[None], cond[None], 2))
+    feats = propagate_seeds(x, 2)
+    assert feats.shape == (1, 3, 16, 16)
+    lab = feats[0, :2].argmax(0).numpy()
+    ref = wall_aware_nearest(occ, cond)
+    free = occ == 0
+    assert np.array_equal(lab[free], ref[free])
+    # the cell across the wall from seed 0 is nearer to seed 1 through free space
+    assert lab[1, 9] == 1
+    dist = feats[0, 2].numpy() * 16
+    assert dist[1, 1] == 0 and dist[1, 2] == 1
+    assert np.all(feats[0, :2].sum(0).numpy()[~free] == 0), "walls get no propagated class"
+
+
+def test_generator_with_seed_propagation_round_trips(tmp_path):
+    from spcomapgan.checkpoint import load_generator, save_checkpoint
+    from spcomapgan.networks import UNetGenerator
+
+    torch.manual_seed(0)
+    gen = UNetGenerator(5, 2, 16, base_channels=4, max_channels=8, seed_propagation=True)
+    x = torch.zeros(2, 5, 16, 16)
+    x[:, 4] = 1.0
+    x[:, 4, 3, 3] = 0.0
+    x[:, 0, 3, 3] = 1.0
+    gen.eval()
+    out = gen(x)
+    assert out.shape == (2, 2, 16, 16)
+    path = save_checkpoint(tmp_path / "g.pt", gen, {"class_names": ["a", "b"]})
+    loaded, meta = load_generator(path, expected_grid_size=16, expected_classes=["a", "b"])
+    assert meta["generator"]["seed_propagation"] is True
+    assert torch.allclose(loaded(x), out)

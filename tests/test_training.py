@@ -353,3 +353,19 @@ def test_datamodule_rejects_bad_arrays(tmp_path, train_arrays):
         with pytest.raises(ValueError, match="grid_size"):
             train_model(train_arrays, None, NAMES, _cfg(grid_size=64), tmp_path / "out")
     assert not (tmp_path / "out").exists()
+
+
+def test_rho_min_draws_a_rate_per_map():
+    from spcomapgan.datamodule import TrainConditionDataset
+
+    occ = np.zeros((4, 32, 32), np.int8)
+    lab = np.zeros((4, 32, 32), np.int8)
+    lab[:, :, 16:] = 1
+    rooms = lab.astype(np.int16)
+    ds = TrainConditionDataset({"occupancy": occ, "labels": lab, "rooms": rooms}, 2, rho=0.10, rho_min=0.02,
+                               p_missing=0.0, augment=False)
+    kept = [int((ds.sample(e, 0)[2] >= 0).sum()) for e in range(30)]
+    assert min(kept) >= round(0.02 * 1024) and max(kept) <= round(0.10 * 1024)
+    assert len(set(kept)) > 10, "the rate varies from map to map"
+    with pytest.raises(ValueError, match="rho_min"):
+        TrainConditionDataset({"occupancy": occ, "labels": lab, "rooms": rooms}, 2, rho=0.05, rho_min=0.2)

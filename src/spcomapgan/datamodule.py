@@ -131,12 +131,16 @@ class TrainConditionDataset(Dataset):
         path_steps: int | None = None,
         path_radius: int = 0,
         augment: bool = True,
+        rho_min: float | None = None,
     ) -> None:
         a = check_arrays(arrays, "train")
         self.occupancy, self.labels, self.rooms = a["occupancy"], a["labels"], a["rooms"]
         self.n_classes = int(n_classes)
         self.seed = int(seed)
         self.rho = float(rho)
+        self.rho_min = None if rho_min is None else float(rho_min)
+        if self.rho_min is not None and not 0.0 < self.rho_min <= self.rho:
+            raise ValueError(f"rho_min must lie in (0, rho = {self.rho}], got {rho_min}")
         self.noise = float(noise)
         for name, p in (("p_missing", p_missing), ("p_path", p_path)):
             if not 0.0 <= float(p) <= 1.0:
@@ -162,6 +166,8 @@ class TrainConditionDataset(Dataset):
         flip = bool(rng.random() < 0.5) if self.augment else False
         use_path = bool(rng.random() < self.p_path)
         missing = bool(rng.random() < self.p_missing)
+        # with rho_min, each map's assignment rate is uniform in [rho_min, rho]
+        rho = self.rho if self.rho_min is None else float(rng.uniform(self.rho_min, self.rho))
         if k or flip:
             occ, lab, rooms = (np.rot90(x, k) for x in (occ, lab, rooms))
             if flip:
@@ -174,7 +180,7 @@ class TrainConditionDataset(Dataset):
             )
         else:
             cond = sample_condition_labels(
-                lab, rooms, self.rho, rng, noise=self.noise, missing=missing, n_classes=self.n_classes
+                lab, rooms, rho, rng, noise=self.noise, missing=missing, n_classes=self.n_classes
             )
         return occ, lab, cond
 
@@ -232,6 +238,8 @@ class ConditionDataModule(L.LightningDataModule):
             data-loader settings.
         seed, rho, noise, p_missing, p_path, path_steps, path_radius, augment:
             training conditions (module docstring).
+        rho_min: when set, each training map's assignment rate is drawn uniformly from
+            ``[rho_min, rho]`` (so one model serves every test rate).
         val_rho, val_noise (default: the training values), val_missing: the fixed
             validation conditions.
     """
@@ -250,6 +258,7 @@ class ConditionDataModule(L.LightningDataModule):
         path_steps: int | None = None,
         path_radius: int = 0,
         augment: bool = True,
+        rho_min: float | None = None,
         val_rho: float | None = None,
         val_noise: float | None = None,
         val_missing: bool = False,
@@ -268,7 +277,7 @@ class ConditionDataModule(L.LightningDataModule):
         self.seed = int(seed)
         self.train_kwargs: dict[str, Any] = dict(
             rho=rho, noise=noise, p_missing=p_missing, p_path=p_path,
-            path_steps=path_steps, path_radius=path_radius, augment=augment,
+            path_steps=path_steps, path_radius=path_radius, augment=augment, rho_min=rho_min,
         )
         self.val_kwargs: dict[str, Any] = dict(
             rho=rho if val_rho is None else val_rho,
@@ -288,7 +297,7 @@ class ConditionDataModule(L.LightningDataModule):
         """Build from a flat config (keys as the constructor's arguments; missing ones take the defaults)."""
         keys = (
             "batch_size", "seed", "rho", "noise", "p_missing", "p_path", "path_steps", "path_radius", "augment",
-            "val_rho", "val_noise", "val_missing", "val_batch_size", "num_workers", "drop_last",
+            "rho_min", "val_rho", "val_noise", "val_missing", "val_batch_size", "num_workers", "drop_last",
         )
         return cls(train_arrays, val_arrays, n_classes, **{k: cfg[k] for k in keys if k in cfg})
 

@@ -105,6 +105,7 @@ METHOD_LABELS = {
     "sngan_noise": "SNGAN (noise)",
     "unet": "U-net",
     "unet_noise": "U-net (noise)",
+    "sngan_paper": "SNGAN (paper protocol)",
     "nn": "NN",
     "nn_wall": "NN (wall-aware)",
 }

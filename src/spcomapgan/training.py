@@ -117,6 +117,7 @@ DEFAULTS: dict[str, Any] = {
     "num_workers": 0,
     "drop_last": False,
     "rho": 0.10,
+    "rho_min": None,
     "noise": 0.0,
     "p_missing": 0.5,
     "p_path": 0.0,

@@ -1,6 +1,6 @@
 # Shared defaults of every inference model; each model file below overrides what differs.
 seed: 0
-max_epochs: 6
+max_epochs: 5
 # training batches; null = no step limit
 max_steps: null
 accelerator: auto
@@ -17,12 +17,15 @@ bottleneck_size: 2
 norm: batch
 dropout: 0.0
 spectral_norm: true
+# [choice, beyond the paper] feed the generator the wall-aware flood of the seeds (networks.propagate_seeds)
+seed_propagation: true
 d_base_channels: 16
 d_max_channels: 128
 d_n_layers: 3
 batch_size: 32
-# training conditions, drawn fresh every epoch
+# training conditions, drawn fresh every epoch; with rho_min each map's rate is uniform in [rho_min, rho]
 rho: 0.10
+rho_min: 0.025
 noise: 0.0
 # probability that a training map has half of its rooms' seeds deleted (0 = the paper's protocol)
 p_missing: 0.5

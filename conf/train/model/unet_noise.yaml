@@ -3,3 +3,4 @@ defaults:
   - _self_
 mode: unet
 noise: 0.10
+max_epochs: 8
