@@ -97,6 +97,60 @@ stages:
       - reports/inference_models/examples.png:
           cache: false
 
+  observe:
+    cmd: python stages/observe.py
+    deps:
+      - stages/observe.py
+      - src/spcomapgan/observations.py
+      - src/spcomapgan/semantic.py
+      - data/raster
+    params:
+      - observe
+    outs:
+      - data/observations
+
+  infer:
+    cmd: python stages/infer.py
+    deps:
+      - stages/infer.py
+      - src/spcomapgan/concepts.py
+      - src/spcomapgan/observations.py
+      - src/spcomapgan/semantic.py
+      - data/observations
+      - data/raster
+      - data/models/sngan
+      - data/models/sngan_noise
+    params:
+      - infer
+    outs:
+      - data/semantic_maps
+
+  semantic_mapping:
+    cmd: python stages/semantic_mapping.py
+    deps:
+      - stages/semantic_mapping.py
+      - src/spcomapgan/semantic_eval.py
+      - src/spcomapgan/semantic.py
+      - data/semantic_maps
+      - data/observations
+      - data/raster
+    params:
+      - semantic_mapping
+    metrics:
+      - reports/semantic_mapping/metrics.json:
+          cache: false
+    outs:
+      - reports/semantic_mapping/table.md:
+          cache: false
+      - reports/semantic_mapping/table.csv:
+          cache: false
+      - reports/semantic_mapping/per_run.csv:
+          cache: false
+      - reports/semantic_mapping/maps.png:
+          cache: false
+      - reports/semantic_mapping/uncertainty.png:
+          cache: false
+
 plots:
   - training curves (validation accuracy and ARI per epoch):
       template: linear

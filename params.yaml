@@ -29,7 +29,7 @@ conditions:
 train:
   sngan:
     seed: 0
-    max_epochs: 5
+    max_epochs: 4
     max_steps: null
     accelerator: auto
     devices: auto
@@ -65,7 +65,7 @@ train:
     mode: sngan
   sngan_noise:
     seed: 0
-    max_epochs: 5
+    max_epochs: 4
     max_steps: null
     accelerator: auto
     devices: auto
@@ -173,7 +173,7 @@ train:
     mode: unet
   sngan_paper:
     seed: 0
-    max_epochs: 5
+    max_epochs: 4
     max_steps: null
     accelerator: auto
     devices: auto
@@ -212,5 +212,29 @@ inference_models:
   batch_size: 64
   figure_plans: [0, 1, 2, 3]
   figure_condition: r10_clean_missing
+  dataset: procedural
+observe:
+  features: {name: place_model, n_scene_classes: 205, concentration: 20.0, confusion: 0.1, seed: 0}
+  n_homes: 10
+  seeds: [0, 1, 2]
+  n_steps: 200
+  missing_fraction: 0.5
+  words: {p_speak: 0.3, word_noise: 0.0}
+infer:
+  methods: [spcomapgan, spcomapgan_noise, spcomapgan_mrf, spcomapping, spcoa]
+  count_scale: 100
+  tfidf: false
+  torch_threads: 1
+  spcomapgan: {sampler: spcomapgan, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100, n_cycles: 10}
+  spcomapgan_noise: {sampler: spcomapgan, generator: sngan_noise, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
+    n_cycles: 10}
+  spcomapgan_mrf: {sampler: spcomapgan_mrf, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
+    n_cycles: 10, gamma: 2.1, n_mrf_sweeps: 50, mrf_burn_in: 15}
+  spcomapping: {sampler: spcomapping, n_concepts: 120, alpha: 100000.0, chi: 1.0, beta: 0.1, gamma: 2.1,
+    n_sweeps: 100, init_unobserved: nearest}
+  spcoa: {sampler: spcoa, n_concepts: 10, n_positions: 10, alpha: 1.0, chi: 1.0, beta: 0.1, n_sweeps: 100}
+semantic_mapping:
+  methods: [spcomapgan, spcomapgan_noise, spcomapgan_mrf, spcomapping, spcoa]
+  figure_homes: [0, 1, 2]
   dataset: procedural
 seed: 0

@@ -6,6 +6,9 @@ defaults:
   - conditions: default
   - train: default
   - inference_models: default
+  - observe: default
+  - infer: default
+  - semantic_mapping: default
   - _self_
   - experiment: null
 

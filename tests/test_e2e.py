@@ -59,7 +59,7 @@ def test_second_repro_does_nothing_and_a_param_reruns_only_its_stages(smoke_repo
     assert "train@unet:" in status and "train@sngan:" not in status and "rasterise:" not in status, status
     out = run(["dvc", "repro"], smoke_repo)
     ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
-    assert ran == {"train@unet", "inference_models"}, out
+    assert ran == {"train@unet", "inference_models"}, out  # the semantic stages use the SNGAN generators
     curve = (smoke_repo / "reports/train/unet/metrics.csv").read_text().strip().splitlines()
     assert len(curve) == 2, "one epoch, one row below the header"
 
@@ -73,3 +73,23 @@ def test_inference_table_written(smoke_repo):
     table = (smoke_repo / "reports/inference_models/table.md").read_text()
     assert "SNGAN" in table and "NN" in table
     assert (smoke_repo / "reports/inference_models/examples.png").stat().st_size > 1000
+
+
+def test_semantic_mapping_table_written(smoke_repo):
+    metrics = json.loads((smoke_repo / "reports/semantic_mapping/metrics.json").read_text())
+    for method in ("spcomapgan", "spcomapgan_noise", "spcomapgan_mrf", "spcomapping", "spcoa"):
+        for cond in ("all", "half"):
+            for stat in ("word_acc", "ari"):
+                value = metrics[f"{method}/{cond}/{stat}"]
+                assert value is None or -1.0 <= value <= 1.0
+    assert "SpCoMapGAN" in (smoke_repo / "reports/semantic_mapping/table.md").read_text()
+    assert (smoke_repo / "reports/semantic_mapping/maps.png").stat().st_size > 1000
+    assert (smoke_repo / "reports/semantic_mapping/uncertainty.png").stat().st_size > 1000
+
+
+def test_changing_infer_reruns_only_inference_and_table(smoke_repo):
+    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "train.unet.max_epochs=1",
+         "infer.spcoa.n_sweeps=5"], smoke_repo)
+    out = run(["dvc", "repro"], smoke_repo)
+    ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
+    assert ran == {"infer", "semantic_mapping"}, out

@@ -4,8 +4,8 @@
 defaults:
   - override /plans: homes_r2v
 train:
-  sngan: {max_epochs: 25}
-  sngan_noise: {max_epochs: 25}
-  sngan_paper: {max_epochs: 25}
+  sngan: {max_epochs: 20}
+  sngan_noise: {max_epochs: 20}
+  sngan_paper: {max_epochs: 20}
   unet: {max_epochs: 40}
   unet_noise: {max_epochs: 40}

@@ -27,3 +27,15 @@ train:
   sngan_paper: *smoke_model
 inference_models:
   figure_plans: [0, 1]
+observe:
+  n_homes: 2
+  seeds: [0]
+  n_steps: 60
+infer:
+  spcomapgan: &smoke_gan {burn_in: 10, n_cycles: 2}
+  spcomapgan_noise: *smoke_gan
+  spcomapgan_mrf: {burn_in: 10, n_cycles: 2, n_mrf_sweeps: 6, mrf_burn_in: 2}
+  spcomapping: {n_concepts: 20, n_sweeps: 10}
+  spcoa: {n_sweeps: 10}
+semantic_mapping:
+  figure_homes: [0]

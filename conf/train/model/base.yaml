@@ -1,6 +1,6 @@
 # Shared defaults of every inference model; each model file below overrides what differs.
 seed: 0
-max_epochs: 5
+max_epochs: 4
 # training batches; null = no step limit
 max_steps: null
 accelerator: auto

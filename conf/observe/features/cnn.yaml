@@ -1,0 +1,8 @@
+# A labelled image folder (root/<category>/*.jpg) classified by a local scene CNN (no download).
+name: cnn
+image_root: ???
+weights: ???
+arch: resnet18
+class_to_folder: null
+n_classes: null
+batch_size: 16

@@ -1,0 +1,8 @@
+"""Stage `infer`: SpCoMapGAN, SpCoMapGAN + MRF, SpCoMapping and SpCoA on the observations."""
+
+from _common import main_section
+
+from spcomapgan.semantic import run_infer
+
+if __name__ == "__main__":
+    run_infer(main_section("infer"))

@@ -1,0 +1,8 @@
+"""Stage `observe`: pseudo-observations (robot path, image features, words) in the test homes."""
+
+from _common import main_section
+
+from spcomapgan.semantic import run_observe
+
+if __name__ == "__main__":
+    run_observe(main_section("observe"))

@@ -1,0 +1,8 @@
+"""Stage `semantic_mapping`: the semantic-mapping table (paper Table II) and its figures."""
+
+from _common import main_section
+
+from spcomapgan.semantic import run_semantic_mapping
+
+if __name__ == "__main__":
+    run_semantic_mapping(main_section("semantic_mapping"))
