@@ -49,7 +49,7 @@ stages:
       - data/conditions
 
   train:
-    foreach: [sngan, sngan_noise, unet, unet_noise, sngan_paper]
+    foreach: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path]
     do:
       cmd: python stages/train.py ${item}
       deps:
@@ -120,6 +120,7 @@ stages:
       - data/raster
       - data/models/sngan
       - data/models/sngan_noise
+      - data/models/sngan_path
     params:
       - infer
     outs:
@@ -161,6 +162,7 @@ plots:
         reports/train/unet/metrics.csv: [val_acc, val_ari]
         reports/train/unet_noise/metrics.csv: [val_acc, val_ari]
         reports/train/sngan_paper/metrics.csv: [val_acc, val_ari]
+        reports/train/sngan_path/metrics.csv: [val_acc, val_ari]
   - training losses:
       template: linear
       x: epoch

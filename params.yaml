@@ -207,6 +207,42 @@ train:
     val_missing: false
     val_plans: 100
     mode: sngan
+  sngan_path:
+    seed: 0
+    max_epochs: 4
+    max_steps: null
+    accelerator: auto
+    devices: auto
+    num_threads: null
+    lr: 0.0002
+    lr_d: null
+    betas: [0.5, 0.999]
+    lambda_rec: 10.0
+    lambda_adv: 1.0
+    base_channels: 24
+    max_channels: 128
+    bottleneck_size: 2
+    norm: batch
+    dropout: 0.0
+    spectral_norm: true
+    seed_propagation: true
+    d_base_channels: 16
+    d_max_channels: 128
+    d_n_layers: 3
+    batch_size: 32
+    rho: 0.1
+    rho_min: 0.025
+    noise: 0.0
+    p_missing: 0.5
+    p_path: 0.5
+    path_steps: null
+    path_radius: 0
+    augment: true
+    val_rho: null
+    val_noise: null
+    val_missing: false
+    val_plans: 100
+    mode: sngan
 inference_models:
   methods: [sngan, sngan_noise, unet, unet_noise, sngan_paper, nn, nn_wall]
   batch_size: 64
@@ -221,12 +257,14 @@ observe:
   missing_fraction: 0.5
   words: {p_speak: 0.3, word_noise: 0.0}
 infer:
-  methods: [spcomapgan, spcomapgan_noise, spcomapgan_mrf, spcomapping, spcoa]
+  methods: [spcomapgan, spcomapgan_noise, spcomapgan_path, spcomapgan_mrf, spcomapping, spcoa]
   count_scale: 100
   tfidf: false
   torch_threads: 1
   spcomapgan: {sampler: spcomapgan, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100, n_cycles: 10}
   spcomapgan_noise: {sampler: spcomapgan, generator: sngan_noise, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
+    n_cycles: 10}
+  spcomapgan_path: {sampler: spcomapgan, generator: sngan_path, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
     n_cycles: 10}
   spcomapgan_mrf: {sampler: spcomapgan_mrf, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
     n_cycles: 10, gamma: 2.1, n_mrf_sweeps: 50, mrf_burn_in: 15}
@@ -234,7 +272,7 @@ infer:
     n_sweeps: 100, init_unobserved: nearest}
   spcoa: {sampler: spcoa, n_concepts: 10, n_positions: 10, alpha: 1.0, chi: 1.0, beta: 0.1, n_sweeps: 100}
 semantic_mapping:
-  methods: [spcomapgan, spcomapgan_noise, spcomapgan_mrf, spcomapping, spcoa]
+  methods: [spcomapgan, spcomapgan_noise, spcomapgan_path, spcomapgan_mrf, spcomapping, spcoa]
   figure_homes: [0, 1, 2]
   dataset: procedural
 seed: 0

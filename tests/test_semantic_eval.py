@@ -137,7 +137,8 @@ def record(method, condition, h, seed, n_wrong=0, entropy=True, G=8):
 
 def records():
     out = []
-    wrong = {"spcomapgan": 0, "spcomapgan_noise": 2, "spcomapgan_mrf": 1, "spcomapping": 4, "spcoa": 6}
+    wrong = {"spcomapgan": 0, "spcomapgan_noise": 2, "spcomapgan_path": 3, "spcomapgan_mrf": 1, "spcomapping": 4,
+             "spcoa": 6}
     for m in se.METHODS:
         for c in se.CONDITIONS:
             for h in (0, 1):
@@ -288,7 +289,7 @@ def test_figure_maps_unknown_names_white_and_missing_runs():
 def test_figure_uncertainty_size():
     rows = records()
     img = se.figure_uncertainty(rows, cell_px=4)
-    H, W = _sheet_size(4, 3, 8, 4)  # three SpCoMapGAN variants give entropy
+    H, W = _sheet_size(4, 4, 8, 4)  # four SpCoMapGAN variants give entropy
     assert img.dtype == np.uint8 and img.shape == (H + 34, W, 3)
     tile = img[4 + 16: 4 + 16 + 32, 4: 4 + 32]
     occ = rows[0]["occupancy"]

@@ -7,5 +7,6 @@ train:
   sngan: {max_epochs: 20}
   sngan_noise: {max_epochs: 20}
   sngan_paper: {max_epochs: 20}
+  sngan_path: {max_epochs: 20}
   unet: {max_epochs: 40}
   unet_noise: {max_epochs: 40}

@@ -25,6 +25,7 @@ train:
   unet: *smoke_model
   unet_noise: *smoke_model
   sngan_paper: *smoke_model
+  sngan_path: *smoke_model
 inference_models:
   figure_plans: [0, 1]
 observe:
@@ -34,6 +35,7 @@ observe:
 infer:
   spcomapgan: &smoke_gan {burn_in: 10, n_cycles: 2}
   spcomapgan_noise: *smoke_gan
+  spcomapgan_path: *smoke_gan
   spcomapgan_mrf: {burn_in: 10, n_cycles: 2, n_mrf_sweeps: 6, mrf_burn_in: 2}
   spcomapping: {n_concepts: 20, n_sweeps: 10}
   spcoa: {n_sweeps: 10}

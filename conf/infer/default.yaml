@@ -1,6 +1,6 @@
 # Spatial-concept inference on the synthesised observations (SPEC §6-8).
 # SpCoMapping's reference values where they apply: chi = 1.0, beta = 0.1, gamma = 2.1, L = 120.
-methods: [spcomapgan, spcomapgan_noise, spcomapgan_mrf, spcomapping, spcoa]
+methods: [spcomapgan, spcomapgan_noise, spcomapgan_path, spcomapgan_mrf, spcomapping, spcoa]
 # probability vectors -> multinomial counts (x100, floored), as SpCoMapping does
 count_scale: 100
 tfidf: false
@@ -16,6 +16,15 @@ spcomapgan:
 spcomapgan_noise:
   sampler: spcomapgan
   generator: sngan_noise
+  alpha: 1.0
+  chi: 1.0
+  beta: 0.1
+  burn_in: 100
+  n_cycles: 10
+# ablation: the generator trained with path-shaped seeds in half of its maps
+spcomapgan_path:
+  sampler: spcomapgan
+  generator: sngan_path
   alpha: 1.0
   chi: 1.0
   beta: 0.1

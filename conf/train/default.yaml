@@ -5,4 +5,5 @@ defaults:
   - model@unet: unet
   - model@unet_noise: unet_noise
   - model@sngan_paper: sngan_paper
+  - model@sngan_path: sngan_path
   - _self_

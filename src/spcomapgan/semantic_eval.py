@@ -101,12 +101,13 @@ __all__ = [
     "write_reports",
 ]
 
-METHODS = ["spcomapgan", "spcomapgan_noise", "spcomapgan_mrf", "spcomapping", "spcoa"]
+METHODS = ["spcomapgan", "spcomapgan_noise", "spcomapgan_path", "spcomapgan_mrf", "spcomapping", "spcoa"]
 """The usual method ids, in table order."""
 
 METHOD_LABELS = {
     "spcomapgan": "SpCoMapGAN",
     "spcomapgan_noise": "SpCoMapGAN (noise)",
+    "spcomapgan_path": "SpCoMapGAN (path-trained)",
     "spcomapgan_mrf": "SpCoMapGAN + MRF",
     "spcomapping": "SpCoMapping",
     "spcoa": "SpCoA",
