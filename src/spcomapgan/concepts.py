@@ -502,6 +502,14 @@ def _sample_parameters(rng, z, F, S, L, alpha, chi, beta, pi: bool = True):
     return log_pi, log_theta, log_w, n, fc, wc
 
 
+def _set_mixture_params(model, n_concepts, alpha, chi, beta) -> None:
+    """Validate and set the hyperparameters every concept mixture shares (SPEC section 6)."""
+    model.n_concepts = _int_param("n_concepts", n_concepts, 1, _MAX_LABELS)
+    model.alpha = _concentration("alpha", alpha, model.n_concepts)
+    model.chi = _float_param("chi", chi)
+    model.beta = _float_param("beta", beta)
+
+
 class SimpleConceptModel:
     """The alternative simple model of spatial concepts (SPEC section 6, Eqs. 6-10).
 
@@ -542,10 +550,7 @@ class SimpleConceptModel:
         init: str = "kmeans++",
         random_state=None,
     ) -> None:
-        self.n_concepts = _int_param("n_concepts", n_concepts, 1, _MAX_LABELS)
-        self.alpha = _concentration("alpha", alpha, self.n_concepts)
-        self.chi = _float_param("chi", chi)
-        self.beta = _float_param("beta", beta)
+        _set_mixture_params(self, n_concepts, alpha, chi, beta)
         self.n_sweeps = _int_param("n_sweeps", n_sweeps, 0)
         self.init = _check_init(init)
         _check_random_state(random_state)
@@ -885,10 +890,7 @@ class SpCoMapping:
         init_unobserved: str = "random",
         random_state=None,
     ) -> None:
-        self.n_concepts = _int_param("n_concepts", n_concepts, 1, _MAX_LABELS)
-        self.alpha = _concentration("alpha", alpha, self.n_concepts)
-        self.chi = _float_param("chi", chi)
-        self.beta = _float_param("beta", beta)
+        _set_mixture_params(self, n_concepts, alpha, chi, beta)
         self.gamma = _float_param("gamma", gamma, strict=False, maximum=150.0)
         self.n_sweeps = _int_param("n_sweeps", n_sweeps, 0)
         self.init = _check_init(init)
