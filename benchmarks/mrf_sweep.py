@@ -33,7 +33,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy import ndimage, sparse
+from scipy import sparse
 
 from spcomapgan.concepts import (
     SpCoMapGAN,
@@ -52,79 +52,24 @@ SIGVERSE = ROOT.parent / "shared" / "data" / "spcomapping_sigverse"
 # --------------------------------------------------------------------------- SIGVerse reading
 
 
-def read_pgm(path: Path) -> np.ndarray:
-    """Binary (P5) 8-bit PGM as a (H, W) uint8 array."""
-    data = path.read_bytes()
-    tokens: list[bytes] = []
-    pos = 0
-    while len(tokens) < 4:
-        while data[pos : pos + 1].isspace():
-            pos += 1
-        if data[pos : pos + 1] == b"#":
-            pos = data.index(b"\n", pos) + 1
-            continue
-        end = pos
-        while not data[end : end + 1].isspace():
-            end += 1
-        tokens.append(data[pos:end])
-        pos = end
-    if tokens[0] != b"P5":
-        raise ValueError(f"{path}: not a binary PGM (magic {tokens[0]!r})")
-    w, h, maxval = int(tokens[1]), int(tokens[2]), int(tokens[3])
-    if maxval > 255:
-        raise ValueError(f"{path}: 16-bit PGM not supported")
-    pos += 1  # the single whitespace after maxval
-    return np.frombuffer(data, dtype=np.uint8, count=w * h, offset=pos).reshape(h, w)
+def read_home(home: str):
+    """``(occupancy (H, W), F, S, observed, vocabulary)`` of a SIGVerse home at the map's full
+    resolution (the package's map_server and session readers; observations snapped to free cells)."""
+    from spcomapgan.mapserver import read_map
+    from spcomapgan.session import read_session
+    from spcomapgan.session_mapping import GridFrame, place_observations, session_counts
 
-
-def read_map(home: str) -> tuple[np.ndarray, float, tuple[float, float]]:
-    import yaml
-
-    img = read_pgm(SIGVERSE / "map" / f"{home}.pgm")
-    meta = yaml.safe_load((SIGVERSE / "map" / f"{home}.yaml").read_text())
-    occ = np.full(img.shape, UNKNOWN, dtype=np.int8)
-    occ[img >= 250] = FREE
-    occ[img <= 50] = OCCUPIED
-    return occ, float(meta["resolution"]), (float(meta["origin"][0]), float(meta["origin"][1]))
-
-
-def _column(path: Path) -> np.ndarray:
-    return np.loadtxt(path, delimiter=",", ndmin=1, dtype=np.float64)
-
-
-def to_cells(x, y, occ, res, origin) -> np.ndarray:
-    """Flat cell indices of map positions, moved to the nearest free cell when not free."""
-    H, W = occ.shape
-    col = np.clip(np.floor((np.asarray(x) - origin[0]) / res).astype(int), 0, W - 1)
-    row = np.clip(H - 1 - np.floor((np.asarray(y) - origin[1]) / res).astype(int), 0, H - 1)
-    _, (ir, ic) = ndimage.distance_transform_edt(occ != FREE, return_indices=True)
-    return ir[row, col] * W + ic[row, col]
-
-
-def read_observations(home: str, occ, res, origin):
-    """Per-cell aggregated ``F`` (sparse, x100 floored), ``S`` (sparse), ``observed``, vocabulary."""
-    d = SIGVERSE / home
-    ft = np.loadtxt(d / "Ft.csv", delimiter=",", ndmin=2)
-    f_cells = to_cells(_column(d / "Xtx.csv"), _column(d / "Xty.csv"), occ, res, origin)
-    words = [w.strip() for w in (d / "St.csv").read_text().replace("\n", ",").split(",") if w.strip()]
-    s_cells = to_cells(_column(d / "StXtx.csv"), _column(d / "StXty.csv"), occ, res, origin)
-    if len(ft) != len(f_cells) or len(words) != len(s_cells):
-        raise ValueError(f"{home}: {len(ft)} Ft rows / {len(f_cells)} positions, {len(words)} words / {len(s_cells)}")
-    vocab = sorted(set(words))
-    n = occ.size
-    counts = np.floor(ft * 100.0)
-    F = sparse.coo_matrix(
-        (counts.ravel(), (np.repeat(f_cells, ft.shape[1]), np.tile(np.arange(ft.shape[1]), len(ft)))),
-        shape=(n, ft.shape[1]),
-    ).tocsr()
-    widx = {w: j for j, w in enumerate(vocab)}
-    S = sparse.coo_matrix(
-        (np.ones(len(words)), (s_cells, [widx[w] for w in words])), shape=(n, len(vocab))
-    ).tocsr()
-    observed = np.zeros(n, dtype=bool)
-    observed[f_cells] = True
-    observed[s_cells] = True
-    return F, S, observed, vocab
+    occ_map = read_map(SIGVERSE / "map" / f"{home}.yaml")
+    occ = np.asarray(occ_map.occupancy)
+    if occ.shape[0] != occ.shape[1]:
+        raise ValueError(f"{home}: expected a square map, got {occ.shape}")
+    frame = GridFrame(0, 0, 1, occ.shape[0], occ.shape, occ_map.resolution)  # identity: one cell per pixel
+    session = read_session(SIGVERSE / home)
+    img = place_observations(session.image_xy, occ_map, frame, occ, 1.0, lambda i: session.where("image", i))
+    wrd = place_observations(session.word_xy, occ_map, frame, occ, 1.0, lambda i: session.where("word", i))
+    F, S, observed, vocab = session_counts(img.cells, session.features, wrd.cells, session.utterances,
+                                           occ.shape[0], 100, None)
+    return occ, sparse.csr_matrix(F), sparse.csr_matrix(S), observed, vocab
 
 
 # --------------------------------------------------------------------------- benchmarks
@@ -135,8 +80,7 @@ def bench_mrf(args) -> None:
         print(f"[mrf] SKIPPED: shared SIGVerse data not found at {SIGVERSE} (home {args.home!r}); "
               "it is only present on the maintainers' machines")
         return
-    occ, res, origin = read_map(args.home)
-    F, S, observed, vocab = read_observations(args.home, occ, res, origin)
+    occ, F, S, observed, vocab = read_home(args.home)
     print(f"[mrf] home {args.home}: map {occ.shape[0]}x{occ.shape[1]}, free cells {int((occ == FREE).sum())}, "
           f"observed cells {int(observed.sum())}, K={F.shape[1]}, V={len(vocab)} ({', '.join(vocab)})")
     t0 = time.perf_counter()
