@@ -152,6 +152,52 @@ stages:
       - reports/semantic_mapping/uncertainty.png:
           cache: false
 
+
+  report:
+    cmd: python stages/report.py
+    deps:
+      - stages/report.py
+      - src/spcomapgan/report.py
+      - src/spcomapgan/evaluation.py      # method labels
+      - src/spcomapgan/semantic_eval.py   # method labels
+      - reports/rasterise/stats.json
+      - reports/rasterise/preview.png
+      - reports/rasterise/skipped.csv
+      - reports/inference_models/table.md
+      - reports/inference_models/table.csv
+      - reports/inference_models/examples.png
+      - reports/train/sngan/metrics.csv
+      - reports/train/sngan_noise/metrics.csv
+      - reports/train/unet/metrics.csv
+      - reports/train/unet_noise/metrics.csv
+      - reports/train/sngan_paper/metrics.csv
+      - reports/train/sngan_path/metrics.csv
+      - reports/semantic_mapping/table.md
+      - reports/semantic_mapping/table.csv
+      - reports/semantic_mapping/maps.png
+      - reports/semantic_mapping/uncertainty.png
+      # by-hand sections (report.sections), one folder each
+      - reports/homes_r2v
+      - reports/sigverse
+    params:
+      # the whole file: the index prints the hash of all of it
+      - params.yaml: []
+    outs:
+      - reports/index.md:
+          cache: false
+      - reports/plots/inference_models_clean_complete.csv:
+          cache: false
+      - reports/plots/inference_models_clean_missing.csv:
+          cache: false
+      - reports/plots/inference_models_noisy_complete.csv:
+          cache: false
+      - reports/plots/inference_models_noisy_missing.csv:
+          cache: false
+      - reports/plots/semantic_mapping_all.csv:
+          cache: false
+      - reports/plots/semantic_mapping_half.csv:
+          cache: false
+
 plots:
   - training curves (validation accuracy and ARI per epoch):
       template: linear
@@ -169,3 +215,89 @@ plots:
       y:
         reports/train/sngan/metrics.csv: [train_loss_rec, train_loss_g, train_loss_d]
         reports/train/unet/metrics.csv: [train_loss_rec]
+  # per-method bars (written by the report stage from the tables' table.csv); inference models at
+  # the 10 % assignment rate (report.bar_rate)
+  - "inference models, clean, complete, 10 %: accuracy":
+      template: bar_horizontal
+      x: acc
+      y:
+        reports/plots/inference_models_clean_complete.csv: method
+      x_label: accuracy (mean over test plans)
+      y_label: method
+  - "inference models, clean, complete, 10 %: ARI":
+      template: bar_horizontal
+      x: ari
+      y:
+        reports/plots/inference_models_clean_complete.csv: method
+      x_label: ARI (mean over test plans)
+      y_label: method
+  - "inference models, clean, missing, 10 %: accuracy":
+      template: bar_horizontal
+      x: acc
+      y:
+        reports/plots/inference_models_clean_missing.csv: method
+      x_label: accuracy (mean over test plans)
+      y_label: method
+  - "inference models, clean, missing, 10 %: ARI":
+      template: bar_horizontal
+      x: ari
+      y:
+        reports/plots/inference_models_clean_missing.csv: method
+      x_label: ARI (mean over test plans)
+      y_label: method
+  - "inference models, noisy, complete, 10 %: accuracy":
+      template: bar_horizontal
+      x: acc
+      y:
+        reports/plots/inference_models_noisy_complete.csv: method
+      x_label: accuracy (mean over test plans)
+      y_label: method
+  - "inference models, noisy, complete, 10 %: ARI":
+      template: bar_horizontal
+      x: ari
+      y:
+        reports/plots/inference_models_noisy_complete.csv: method
+      x_label: ARI (mean over test plans)
+      y_label: method
+  - "inference models, noisy, missing, 10 %: accuracy":
+      template: bar_horizontal
+      x: acc
+      y:
+        reports/plots/inference_models_noisy_missing.csv: method
+      x_label: accuracy (mean over test plans)
+      y_label: method
+  - "inference models, noisy, missing, 10 %: ARI":
+      template: bar_horizontal
+      x: ari
+      y:
+        reports/plots/inference_models_noisy_missing.csv: method
+      x_label: ARI (mean over test plans)
+      y_label: method
+  - "semantic mapping, all observations: word accuracy":
+      template: bar_horizontal
+      x: word_acc
+      y:
+        reports/plots/semantic_mapping_all.csv: method
+      x_label: word accuracy (mean over runs)
+      y_label: method
+  - "semantic mapping, all observations: ARI":
+      template: bar_horizontal
+      x: ari
+      y:
+        reports/plots/semantic_mapping_all.csv: method
+      x_label: ARI (mean over runs)
+      y_label: method
+  - "semantic mapping, observations up to T/2: word accuracy":
+      template: bar_horizontal
+      x: word_acc
+      y:
+        reports/plots/semantic_mapping_half.csv: method
+      x_label: word accuracy (mean over runs)
+      y_label: method
+  - "semantic mapping, observations up to T/2: ARI":
+      template: bar_horizontal
+      x: ari
+      y:
+        reports/plots/semantic_mapping_half.csv: method
+      x_label: ARI (mean over runs)
+      y_label: method

@@ -275,4 +275,49 @@ semantic_mapping:
   methods: [spcomapgan, spcomapgan_noise, spcomapgan_path, spcomapgan_mrf, spcomapping, spcoa]
   figure_homes: [0, 1, 2]
   dataset: procedural
+session:
+  aliases:
+    living_room: [living, living_room, lounge, sofa_room]
+    kitchen: [kitchen, dining, dining_room]
+    bedroom: [bedroom, bed_room]
+    bathroom: [shower, bath, bathroom, shower_room]
+    toilet: [toilet, restroom, lavatory, wc]
+    washroom: [washroom, washing_room, dressing_room]
+    closet: [closet, wardrobe, storage]
+    balcony: [balcony, veranda]
+    corridor: [corridor, hall, hallway]
+    entrance: [entrance, genkan, entryway]
+  margin_m: 0.3
+  snap_radius_m: 0.5
+  count_scale: 100
+  stop_words: english
+  min_region_m2: 0.25
+  top_words: 5
+  eval_place_names: [kitchen, living, bedroom, entrance, toilet, washroom, shower]
+report:
+  title: SpCoMapGAN reproduction report
+  bar_rate: 0.1
+  train_models: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path]
+  sections:
+  - title: HOME'S data set (by hand)
+    folder: homes_r2v
+    text: The pipeline on the 1,151 public HOME'S plans (`dvc exp run -S experiment=homes_r2v`), its reports
+      copied here by hand.
+    embed:
+    - {file: preview.png, caption: 'First HOME''S test plans, coloured by class'}
+    - inference_models/table.md
+    - {file: inference_models/examples.png, caption: Example completions on HOME'S plans}
+    - semantic_mapping/table.md
+    - {file: semantic_mapping/maps.png, caption: Semantic maps of the first HOME'S test homes}
+    - {file: semantic_mapping/uncertainty.png, caption: Uncertainty on the HOME'S test homes}
+  - title: 'Real robot sessions: SIGVerse (by hand)'
+    folder: sigverse
+    text: Leave-one-trial-out place-name accuracy on the recorded SIGVerse sessions (`python benchmarks/realspace_trials.py`),
+      and `spcomapgan map-session` on room1dk5 with all three trials; copied here by hand (the sessions
+      are not part of the default pipeline).
+    embed:
+    - realspace.md
+    - {file: room1dk5/semantic_map.png, caption: 'room1dk5: SpCoMapGAN semantic map (procedural generator)'}
+    - {file: room1dk5/uncertainty.png, caption: 'room1dk5: posterior entropy'}
+    - room1dk5/regions.md
 seed: 0

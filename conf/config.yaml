@@ -9,6 +9,8 @@ defaults:
   - observe: default
   - infer: default
   - semantic_mapping: default
+  - session: default
+  - report: default
   - _self_
   - experiment: null
 

@@ -12,6 +12,8 @@ import pytest
 
 from conftest import ROOT
 
+from spcomapgan.config import load_params
+
 pytestmark = pytest.mark.skipif(shutil.which("dvc") is None, reason="dvc is not installed")
 
 
@@ -25,11 +27,13 @@ def run(cmd: list[str], cwd) -> str:
 def smoke_repo(tmp_path_factory):
     """A copy of the tracked (and untracked, not ignored) files, with the smoke params composed."""
     dest = tmp_path_factory.mktemp("repo")
+    # the report stage embeds the by-hand sections (reports/<folder>/, committed): copy those
+    by_hand = tuple(f"reports/{s['folder']}/" for s in load_params(ROOT / "params.yaml")["report"]["sections"])
     files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"], cwd=ROOT,
                            capture_output=True, text=True, check=True).stdout.split("\0")
     for rel in filter(None, files):
         src = ROOT / rel
-        if src.is_file() and not rel.startswith(("data/", "reports/")):
+        if src.is_file() and (not rel.startswith(("data/", "reports/")) or rel.startswith(by_hand)):
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / rel)
     (dest / "dvc.lock").unlink(missing_ok=True)
@@ -48,6 +52,8 @@ def test_smoke_repro_builds_outputs(smoke_repo):
         assert z["occupancy"].shape[1:] == (32, 32)
         assert z["labels"].dtype == np.int8
     assert (smoke_repo / "data/raster/classes.json").exists()
+    index = (smoke_repo / "reports/index.md").read_text()
+    assert "Configuration hash" in index or "configuration hash" in index.lower()
 
 
 def test_second_repro_does_nothing_and_a_param_reruns_only_its_stages(smoke_repo):
@@ -59,7 +65,7 @@ def test_second_repro_does_nothing_and_a_param_reruns_only_its_stages(smoke_repo
     assert "train@unet:" in status and "train@sngan:" not in status and "rasterise:" not in status, status
     out = run(["dvc", "repro"], smoke_repo)
     ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
-    assert ran == {"train@unet", "inference_models"}, out  # the semantic stages use the SNGAN generators
+    assert ran == {"train@unet", "inference_models", "report"}, out  # the semantic stages use the SNGAN generators
     curve = (smoke_repo / "reports/train/unet/metrics.csv").read_text().strip().splitlines()
     assert len(curve) == 2, "one epoch, one row below the header"
 
@@ -92,4 +98,4 @@ def test_changing_infer_reruns_only_inference_and_table(smoke_repo):
          "infer.spcoa.n_sweeps=5"], smoke_repo)
     out = run(["dvc", "repro"], smoke_repo)
     ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
-    assert ran == {"infer", "semantic_mapping"}, out
+    assert ran == {"infer", "semantic_mapping", "report"}, out

@@ -1,0 +1,38 @@
+# Stage `report`: reports/index.md (every table and figure of reports/, the configuration hash)
+# and the per-method bar data of `dvc plots` (reports/plots/*.csv). See src/spcomapgan/report.py.
+title: SpCoMapGAN reproduction report
+# assignment rate of the inference-model bars (reports/plots/inference_models_<variant>.csv);
+# the paper's Table III figures are at 10 %. The plot titles in dvc.yaml name it: change them too.
+bar_rate: 0.1
+# models whose training curves (reports/train/<model>/metrics.csv) the index summarises:
+# the `train` foreach of dvc.yaml (each file is a dep of the report stage there)
+train_models: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path]
+# By-hand sections, after the pipeline's: outputs copied into a folder below reports/ by hand.
+# folder: below reports/; it must exist and be listed in the report stage's deps in dvc.yaml.
+# embed: files of the folder in order; `.md` files are embedded as text (headings moved below
+# the section's, relative links rebased), figures (.png, .jpg, .svg, ...) as images; an entry is
+# a file name or {file: ..., caption: ...}. text (optional): a paragraph under the title.
+sections:
+  - title: "HOME'S data set (by hand)"
+    folder: homes_r2v
+    text: >-
+      The pipeline on the 1,151 public HOME'S plans (`dvc exp run -S experiment=homes_r2v`),
+      its reports copied here by hand.
+    embed:
+      - {file: preview.png, caption: "First HOME'S test plans, coloured by class"}
+      - inference_models/table.md
+      - {file: inference_models/examples.png, caption: "Example completions on HOME'S plans"}
+      - semantic_mapping/table.md
+      - {file: semantic_mapping/maps.png, caption: "Semantic maps of the first HOME'S test homes"}
+      - {file: semantic_mapping/uncertainty.png, caption: "Uncertainty on the HOME'S test homes"}
+  - title: "Real robot sessions: SIGVerse (by hand)"
+    folder: sigverse
+    text: >-
+      Leave-one-trial-out place-name accuracy on the recorded SIGVerse sessions
+      (`python benchmarks/realspace_trials.py`), and `spcomapgan map-session` on room1dk5 with all
+      three trials; copied here by hand (the sessions are not part of the default pipeline).
+    embed:
+      - realspace.md
+      - {file: room1dk5/semantic_map.png, caption: "room1dk5: SpCoMapGAN semantic map (procedural generator)"}
+      - {file: room1dk5/uncertainty.png, caption: "room1dk5: posterior entropy"}
+      - room1dk5/regions.md
