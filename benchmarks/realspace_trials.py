@@ -53,7 +53,7 @@ def main(argv=None) -> int:
     from spcomapgan.checkpoint import load_generator
     from spcomapgan.config import compose
     from spcomapgan.mapserver import read_map
-    from spcomapgan.realspace import MethodSpec, leave_one_trial_out, markdown_table, summarise
+    from spcomapgan.realspace import BASELINE_EUCLIDEAN, MethodSpec, leave_one_trial_out, markdown_table, summarise
     from spcomapgan.session import read_session
     from spcomapgan.session_mapping import file_sha256, map_session
 
@@ -87,7 +87,7 @@ def main(argv=None) -> int:
     summary = summarise(per_run)
     seconds = time.perf_counter() - t0
     table = markdown_table(summary)
-    counts = per_run[per_run["seed"] == -1].groupby("home")["n"].sum().to_dict()
+    counts = per_run[per_run["method"] == BASELINE_EUCLIDEAN].groupby("home")["n"].sum().to_dict()
     header = (
         "# Leave-one-trial-out place-name accuracy (SIGVerse sessions)\n\n"
         "Learn from two trials, predict the place name where the third trial's person said one of "

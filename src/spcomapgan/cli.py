@@ -67,6 +67,8 @@ def _session_config(args: argparse.Namespace) -> tuple[dict, dict]:
 def _cmd_map_session(args: argparse.Namespace) -> int:
     from .session_mapping import map_session
 
+    if args.seed < 0:
+        raise ValueError(f"--seed: expected an integer >= 0, got {args.seed}")
     infer_cfg, session_cfg = _session_config(args)
     smap = map_session(args.session_dir, args.map, args.checkpoint, args.out, method=args.method,
                        trials=args.trials, seed=args.seed, infer_cfg=infer_cfg, session_cfg=session_cfg,
@@ -81,28 +83,44 @@ def _cmd_map_session(args: argparse.Namespace) -> int:
 
 
 def _read_positions(path: Path):
+    """``(N, 2)`` positions of a CSV with columns x, y (others ignored); errors name the file's line."""
     import numpy as np
-    import pandas as pd
 
     try:
-        df = pd.read_csv(path, skipinitialspace=True)
+        text = Path(path).read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise FileNotFoundError(f"--positions {path}: file not found") from None
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{path}: not a readable CSV: {exc}") from None
-    df.columns = [str(c).strip().lower() for c in df.columns]
-    missing = [c for c in ("x", "y") if c not in df.columns]
-    if missing:
-        raise ValueError(f"{path}: missing column(s) {missing} (header must name x and y, in metres)")
-    xy = np.empty((len(df), 2))
-    for k, col in enumerate(("x", "y")):
-        vals = pd.to_numeric(df[col], errors="coerce")
-        bad = ~np.isfinite(vals.to_numpy(dtype=float))
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"{path} row {i + 2}, field '{col}': expected a finite number, got {df[col].iloc[i]!r}")
-        xy[:, k] = vals.to_numpy(dtype=float)
-    return xy, df
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not a UTF-8 text file ({exc})") from None
+    reader = csv.reader(text.splitlines())
+    header, cols, xy = None, None, []
+    for fields in reader:
+        line = reader.line_num
+        if not any(f.strip() for f in fields):
+            continue  # blank line
+        if header is None:
+            header = [f.strip().lower() for f in fields]
+            missing = [c for c in ("x", "y") if c not in header]
+            if missing:
+                raise ValueError(f"{path} row {line}: missing column(s) {missing} (the header must name x and y, in metres)")
+            cols = [header.index("x"), header.index("y")]
+            continue
+        if len(fields) != len(header):
+            raise ValueError(f"{path} row {line}: {len(fields)} fields, but the header has {len(header)}")
+        row = []
+        for name, k in zip(("x", "y"), cols):
+            try:
+                v = float(fields[k])
+            except ValueError:
+                v = float("nan")
+            if not np.isfinite(v):
+                raise ValueError(f"{path} row {line}, field '{name}': expected a finite number, got {fields[k]!r}")
+            row.append(v)
+        xy.append((line, row))
+    if header is None:
+        raise ValueError(f"{path}: empty file (expected a header x,y and one row per position)")
+    lines = [ln for ln, _ in xy]
+    return np.asarray([r for _, r in xy], dtype=np.float64).reshape(-1, 2), lines
 
 
 def _cmd_query(args: argparse.Namespace) -> int:
@@ -119,10 +137,10 @@ def _cmd_query(args: argparse.Namespace) -> int:
         print(f"wrote {path}")
         return 0
     smap = SemanticMap.load(args.out_dir)
-    xy, _ = _read_positions(args.positions)
+    xy, lines = _read_positions(args.positions)
     top = min(5, len(smap.vocabulary)) if args.top is None else args.top
-    answers = smap.words_at(xy, top, where=lambda i: f"{args.positions} row {i + 2}")
-    rows_, cols_, n_snapped = smap.pixels_of(xy, where=lambda i: f"{args.positions} row {i + 2}")
+    answers = smap.words_at(xy, top, where=lambda i: f"{args.positions} row {lines[i]}")
+    _, _, n_snapped = smap.pixels_of(xy, where=lambda i: f"{args.positions} row {lines[i]}")
     if n_snapped:
         print(f"note: {n_snapped} position(s) lie on no labelled pixel (wall, unknown or outside the home) "
               "and were answered from the nearest labelled pixel", file=sys.stderr)

@@ -65,6 +65,7 @@ log = logging.getLogger(__name__)
 METHODS = ("spcomapgan", "spcomapgan_mrf", "spcomapping", "spcoa")
 GAN_METHODS = ("spcomapgan", "spcomapgan_mrf")
 NPZ_NAME = "semantic_map.npz"
+TIMING_KEYS = ("fit_seconds", "total_seconds")
 
 
 # =========================================================================== grid frame
@@ -272,6 +273,11 @@ def class_place_words(class_names: Sequence[str], aliases: Mapping[str, Sequence
     from .concepts import _normalise_place_words, default_place_words
 
     aliases = dict(aliases or {})
+    for name, words in aliases.items():
+        words = [words] if isinstance(words, str) else words
+        if words is not None and (not isinstance(words, (list, tuple)) or not words
+                                  or not all(isinstance(w, str) and w.strip() for w in words)):
+            raise ValueError(f"aliases: class '{name}' needs a list of one or more non-empty words, got {words!r}")
     full = {name: (default if aliases.get(name) is None else aliases[name])
             for name, default in zip(class_names, default_place_words(class_names))}
     out, _ = _normalise_place_words(full, list(class_names))
@@ -511,6 +517,8 @@ class SemanticMap:
         px = comp[np.maximum(self.source, 0)]
         px = np.where(self.source >= 0, px, -1)
         valid = px >= 0
+        if n_total == 0 or not valid.any():  # nothing was named: no region
+            return np.full(self.source.shape, -1, dtype=np.int32), []
         area = np.bincount(px[valid], minlength=n_total).astype(np.float64) * self.resolution ** 2
         order = np.argsort(-area, kind="stable")
         new_id = np.empty(n_total, dtype=np.int64)
@@ -570,7 +578,9 @@ class SemanticMap:
             "frame": np.asarray([self.frame.row0, self.frame.col0, self.frame.block, self.frame.grid_size],
                                 dtype=np.int64),
             "place_words": np.asarray(json.dumps(self.place_words)),
-            "meta": np.asarray(json.dumps(self.meta, sort_keys=True)),
+            # timings vary run to run: they go to session.json only, so the npz is byte-deterministic
+            "meta": np.asarray(json.dumps({k: v for k, v in self.meta.items() if k not in TIMING_KEYS},
+                                          sort_keys=True)),
         }
 
     @classmethod
@@ -837,6 +847,8 @@ def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcom
         raise ValueError(f"--method: expected one of {', '.join(METHODS)}, got {method!r}")
     if infer_cfg is None:
         raise ValueError("infer_cfg: the method hyperparameters (the `infer` section of the configuration)")
+    if Path(out_dir).exists() and not Path(out_dir).is_dir():
+        raise ValueError(f"--out {out_dir}: exists and is not a folder")
     t0 = time.perf_counter()
     with tqdm(total=5, desc="read session", unit="step", disable=not show_progress) as bar:
         session = read_session(session_dir, trials)
@@ -871,7 +883,7 @@ def where_word(out_dir: str | Path, word: str) -> tuple[Path, list[dict[str, Any
     listed = [r for r in rows if r["area_m2"] >= min_area] or rows
     for r in listed:
         r["p"] = dict(r["words"])[smap.vocabulary[j]]
-    best = max(r["p"] for r in listed)
+    best = max((r["p"] for r in listed), default=0.0)
     chosen = sorted([r for r in listed if r["p"] >= 0.5 * best], key=lambda r: -r["p"])
     p_px = np.where(smap.source >= 0, smap.word_probs[np.maximum(smap.source, 0), j], np.nan)
     img = heat_png(smap, p_px, f"p({smap.vocabulary[j]} | position); regions " +
