@@ -139,8 +139,8 @@ def _cmd_query(args: argparse.Namespace) -> int:
     smap = SemanticMap.load(args.out_dir)
     xy, lines = _read_positions(args.positions)
     top = min(5, len(smap.vocabulary)) if args.top is None else args.top
-    answers = smap.words_at(xy, top, where=lambda i: f"{args.positions} row {lines[i]}")
-    _, _, n_snapped = smap.pixels_of(xy, where=lambda i: f"{args.positions} row {lines[i]}")
+    rows, cols, n_snapped = smap.pixels_of(xy, where=lambda i: f"{args.positions} row {lines[i]}")
+    answers = smap.top_words(smap.word_probs[smap.source[rows, cols]].astype(float), top)
     if n_snapped:
         print(f"note: {n_snapped} position(s) lie on no labelled pixel (wall, unknown or outside the home) "
               "and were answered from the nearest labelled pixel", file=sys.stderr)

@@ -193,6 +193,21 @@ class Placement:
         return int((self.cells < 0).sum())
 
 
+def check_on_map(occ_map, xy: np.ndarray, where) -> None:
+    """Raise ``ValueError`` naming ``where(i)`` for the first of positions ``xy`` (N, 2) off the map."""
+    inside = occ_map.contains(xy)
+    if not inside.all():
+        bad = np.flatnonzero(~inside)
+        i = int(bad[0])
+        xmin, xmax, ymin, ymax = occ_map.bounds()
+        more = f" ({bad.size - 1} more)" if bad.size > 1 else ""
+        name = f" {occ_map.source}" if occ_map.source else ""
+        raise ValueError(
+            f"{where(i)}: position ({xy[i, 0]:.3f}, {xy[i, 1]:.3f}) m lies off the map{name} "
+            f"(x in [{xmin:.2f}, {xmax:.2f}], y in [{ymin:.2f}, {ymax:.2f}]){more}"
+        )
+
+
 def place_observations(xy: np.ndarray, occ_map, frame: GridFrame, grid_occupancy: np.ndarray,
                        snap_radius_m: float, where) -> Placement:
     """Grid cells of positions ``xy`` ``(N, 2)`` metres (see the module docstring).
@@ -202,16 +217,7 @@ def place_observations(xy: np.ndarray, occ_map, frame: GridFrame, grid_occupancy
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     if xy.shape[0] == 0:
         return Placement(np.zeros(0, np.int64), np.zeros(0, bool))
-    inside = occ_map.contains(xy)
-    if not inside.all():
-        bad = np.flatnonzero(~inside)
-        i = int(bad[0])
-        xmin, xmax, ymin, ymax = occ_map.bounds()
-        more = f" ({bad.size - 1} more)" if bad.size > 1 else ""
-        raise ValueError(
-            f"{where(i)}: position ({xy[i, 0]:.3f}, {xy[i, 1]:.3f}) m lies off the map {occ_map.source} "
-            f"(x in [{xmin:.2f}, {xmax:.2f}], y in [{ymin:.2f}, {ymax:.2f}]){more}"
-        )
+    check_on_map(occ_map, xy, where)
     rows, cols = occ_map.world_to_pixel(xy)
     cells = frame.cells_of_pixels(rows, cols)
     free = grid_occupancy.reshape(-1) == FREE
@@ -326,9 +332,9 @@ def cell_posteriors(model, method: str, occupancy: np.ndarray, place_words: list
     G0, G1 = occupancy.shape
     V = len(model.vocabulary_)
     word_probs = np.zeros((G0 * G1, V))
+    wbar = _word_means(model.word_counts_, model.beta)
     if method in GAN_METHODS:
         L = model.n_classes
-        wbar = _word_means(model.word_counts_, model.beta)
         coc = model.concept_of_class_
         per_class = np.where((coc >= 0)[:, None], wbar[np.maximum(coc, 0)], 1.0 / V)  # (L, V)
         probs = model.class_probs_.reshape(L, -1).astype(np.float64)
@@ -337,7 +343,6 @@ def cell_posteriors(model, method: str, occupancy: np.ndarray, place_words: list
         names = np.asarray(model.predicted_place_names(), dtype=object)
         entropy = np.asarray(model.entropy_, dtype=np.float64)
     else:
-        wbar = _word_means(model.word_counts_, model.beta)
         cells = np.flatnonzero(free.reshape(-1))
         if method == "spcomapping":
             sampler = model.sampler_
@@ -461,12 +466,7 @@ class SemanticMap:
         bad = ~np.isfinite(xy).all(axis=1)
         if bad.any():
             raise ValueError(f"{where(int(np.flatnonzero(bad)[0]))}: position is not a finite number")
-        inside = geo.contains(xy)
-        if not inside.all():
-            i = int(np.flatnonzero(~inside)[0])
-            xmin, xmax, ymin, ymax = geo.bounds()
-            raise ValueError(f"{where(i)}: position ({xy[i, 0]:.3f}, {xy[i, 1]:.3f}) m lies off the map "
-                             f"(x in [{xmin:.2f}, {xmax:.2f}], y in [{ymin:.2f}, {ymax:.2f}])")
+        check_on_map(geo, xy, where)
         rows, cols = geo.world_to_pixel(xy)
         miss = self.source[rows, cols] < 0
         if miss.any():
@@ -483,10 +483,13 @@ class SemanticMap:
 
     def words_at(self, xy, top: int = 5, where=lambda i: f"position {i + 1}") -> list[list[tuple[str, float]]]:
         """The ``top`` most probable words (and probabilities) at each position, most probable first."""
+        return self.top_words(self.word_probs_at(xy, where), top)
+
+    def top_words(self, p: np.ndarray, top: int) -> list[list[tuple[str, float]]]:
+        """The ``top`` most probable words of each row of ``p`` ``(N, V)``, most probable first."""
         V = len(self.vocabulary)
         if not 1 <= int(top) <= V:
             raise ValueError(f"top: expected 1..{V} (the session vocabulary has {V} words), got {top}")
-        p = self.word_probs_at(xy, where)
         order = np.argsort(-p, axis=1, kind="stable")[:, : int(top)]
         return [[(self.vocabulary[j], float(p[i, j])) for j in order[i]] for i in range(p.shape[0])]
 
@@ -558,8 +561,10 @@ class SemanticMap:
         return region, rows
 
     # ------------------------------------------------------------- save / load
-    def to_arrays(self) -> dict[str, np.ndarray]:
-        region, rows = self.regions()
+    def to_arrays(self, region: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """The npz arrays; ``region``: :meth:`regions`' id map when already computed."""
+        if region is None:
+            region, _ = self.regions()
         return {
             "labels": self.labels.astype(np.int16),
             "entropy": self.entropy,
@@ -819,7 +824,7 @@ def write_outputs(out_dir: str | Path, smap: SemanticMap, title: str) -> list[Pa
     io.write_json(out / "session.json", meta)
     for stale in out.glob("where_*.png"):  # answers about the previous map
         stale.unlink()
-    io.write_npz(out / NPZ_NAME, smap.to_arrays())
+    io.write_npz(out / NPZ_NAME, smap.to_arrays(region))
     return [out / n for n in ("semantic_map.png", "uncertainty.png", "regions.csv", "regions.md",
                               "semantic_map.yaml", "semantic_map_layer.png", "session.json", NPZ_NAME)]
 
