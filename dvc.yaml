@@ -3,8 +3,20 @@ stages:
   plans:
     cmd: python stages/plans.py
     deps:
+      - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/grid.py
+      - src/spcomapgan/core/io.py
+      - src/spcomapgan/pipeline/plans.py
+      - src/spcomapgan/plans/__init__.py
+      - src/spcomapgan/plans/homes_r2v.py
+      - src/spcomapgan/plans/houseexpo.py
+      - src/spcomapgan/plans/model.py
+      - src/spcomapgan/plans/procedural.py
+      - src/spcomapgan/plans/sources.py
+      - src/spcomapgan/raster/rasterise.py
+      - src/spcomapgan/raster/shards.py
+      - stages/_common.py
       - stages/plans.py
-      - src/spcomapgan/plans
       - ${plans.dep}
     params:
       - plans
@@ -14,10 +26,21 @@ stages:
   rasterise:
     cmd: python stages/rasterise.py
     deps:
+      - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/grid.py
+      - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/render.py
+      - src/spcomapgan/pipeline/rasterise.py
+      - src/spcomapgan/plans/__init__.py
+      - src/spcomapgan/plans/homes_r2v.py
+      - src/spcomapgan/plans/houseexpo.py
+      - src/spcomapgan/plans/model.py
+      - src/spcomapgan/plans/procedural.py
+      - src/spcomapgan/plans/sources.py
+      - src/spcomapgan/raster/rasterise.py
+      - src/spcomapgan/raster/shards.py
+      - stages/_common.py
       - stages/rasterise.py
-      - src/spcomapgan/raster.py
-      - src/spcomapgan/datasets.py
-      - src/spcomapgan/render.py
       - data/plans
     params:
       - rasterise.grid_size
@@ -39,9 +62,27 @@ stages:
   conditions:
     cmd: python stages/conditions.py
     deps:
+      - src/spcomapgan/completion/baselines.py
+      - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/core/checks.py
+      - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/geodesic.py
+      - src/spcomapgan/core/grid.py
+      - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/metrics.py
+      - src/spcomapgan/core/render.py
+      - src/spcomapgan/evaluation/inference_models.py
+      - src/spcomapgan/pipeline/conditions.py
+      - src/spcomapgan/plans/__init__.py
+      - src/spcomapgan/plans/homes_r2v.py
+      - src/spcomapgan/plans/houseexpo.py
+      - src/spcomapgan/plans/model.py
+      - src/spcomapgan/plans/procedural.py
+      - src/spcomapgan/plans/sources.py
+      - src/spcomapgan/raster/rasterise.py
+      - src/spcomapgan/raster/shards.py
+      - stages/_common.py
       - stages/conditions.py
-      - src/spcomapgan/conditions.py
-      - src/spcomapgan/evaluation.py
       - data/raster
     params:
       - conditions
@@ -53,12 +94,28 @@ stages:
     do:
       cmd: python stages/train.py ${item}
       deps:
+        - src/spcomapgan/completion/checkpoint.py
+        - src/spcomapgan/completion/conditions.py
+        - src/spcomapgan/completion/datamodule.py
+        - src/spcomapgan/completion/networks.py
+        - src/spcomapgan/completion/training.py
+        - src/spcomapgan/core/checks.py
+        - src/spcomapgan/core/config.py
+        - src/spcomapgan/core/geodesic.py
+        - src/spcomapgan/core/grid.py
+        - src/spcomapgan/core/io.py
+        - src/spcomapgan/core/metrics.py
+        - src/spcomapgan/pipeline/train.py
+        - src/spcomapgan/plans/__init__.py
+        - src/spcomapgan/plans/homes_r2v.py
+        - src/spcomapgan/plans/houseexpo.py
+        - src/spcomapgan/plans/model.py
+        - src/spcomapgan/plans/procedural.py
+        - src/spcomapgan/plans/sources.py
+        - src/spcomapgan/raster/rasterise.py
+        - src/spcomapgan/raster/shards.py
+        - stages/_common.py
         - stages/train.py
-        - src/spcomapgan/networks.py
-        - src/spcomapgan/training.py
-        - src/spcomapgan/datamodule.py
-        - src/spcomapgan/checkpoint.py
-        - src/spcomapgan/conditions.py
         - data/raster
       params:
         - train.${item}
@@ -71,10 +128,30 @@ stages:
   inference_models:
     cmd: python stages/inference_models.py
     deps:
+      - src/spcomapgan/completion/baselines.py
+      - src/spcomapgan/completion/checkpoint.py
+      - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/completion/networks.py
+      - src/spcomapgan/core/checks.py
+      - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/geodesic.py
+      - src/spcomapgan/core/grid.py
+      - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/metrics.py
+      - src/spcomapgan/core/render.py
+      - src/spcomapgan/evaluation/inference_models.py
+      - src/spcomapgan/pipeline/conditions.py
+      - src/spcomapgan/pipeline/inference_models.py
+      - src/spcomapgan/plans/__init__.py
+      - src/spcomapgan/plans/homes_r2v.py
+      - src/spcomapgan/plans/houseexpo.py
+      - src/spcomapgan/plans/model.py
+      - src/spcomapgan/plans/procedural.py
+      - src/spcomapgan/plans/sources.py
+      - src/spcomapgan/raster/rasterise.py
+      - src/spcomapgan/raster/shards.py
+      - stages/_common.py
       - stages/inference_models.py
-      - src/spcomapgan/evaluation.py
-      - src/spcomapgan/baselines.py
-      - src/spcomapgan/metrics.py
       - data/raster
       - data/conditions
       - data/models/sngan
@@ -100,9 +177,25 @@ stages:
   observe:
     cmd: python stages/observe.py
     deps:
+      - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/core/checks.py
+      - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/geodesic.py
+      - src/spcomapgan/core/grid.py
+      - src/spcomapgan/core/io.py
+      - src/spcomapgan/observe/observations.py
+      - src/spcomapgan/observe/scene_cnn.py
+      - src/spcomapgan/pipeline/observe.py
+      - src/spcomapgan/plans/__init__.py
+      - src/spcomapgan/plans/homes_r2v.py
+      - src/spcomapgan/plans/houseexpo.py
+      - src/spcomapgan/plans/model.py
+      - src/spcomapgan/plans/procedural.py
+      - src/spcomapgan/plans/sources.py
+      - src/spcomapgan/raster/rasterise.py
+      - src/spcomapgan/raster/shards.py
+      - stages/_common.py
       - stages/observe.py
-      - src/spcomapgan/observations.py
-      - src/spcomapgan/semantic.py
       - data/raster
     params:
       - observe
@@ -112,10 +205,29 @@ stages:
   infer:
     cmd: python stages/infer.py
     deps:
+      - src/spcomapgan/completion/checkpoint.py
+      - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/completion/networks.py
+      - src/spcomapgan/concepts/samplers.py
+      - src/spcomapgan/core/checks.py
+      - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/geodesic.py
+      - src/spcomapgan/core/grid.py
+      - src/spcomapgan/core/io.py
+      - src/spcomapgan/observe/observations.py
+      - src/spcomapgan/observe/scene_cnn.py
+      - src/spcomapgan/pipeline/infer.py
+      - src/spcomapgan/pipeline/observe.py
+      - src/spcomapgan/plans/__init__.py
+      - src/spcomapgan/plans/homes_r2v.py
+      - src/spcomapgan/plans/houseexpo.py
+      - src/spcomapgan/plans/model.py
+      - src/spcomapgan/plans/procedural.py
+      - src/spcomapgan/plans/sources.py
+      - src/spcomapgan/raster/rasterise.py
+      - src/spcomapgan/raster/shards.py
+      - stages/_common.py
       - stages/infer.py
-      - src/spcomapgan/concepts.py
-      - src/spcomapgan/observations.py
-      - src/spcomapgan/semantic.py
       - data/observations
       - data/raster
       - data/models/sngan
@@ -129,9 +241,28 @@ stages:
   semantic_mapping:
     cmd: python stages/semantic_mapping.py
     deps:
+      - src/spcomapgan/completion/baselines.py
+      - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/core/checks.py
+      - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/geodesic.py
+      - src/spcomapgan/core/grid.py
+      - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/metrics.py
+      - src/spcomapgan/core/render.py
+      - src/spcomapgan/evaluation/inference_models.py
+      - src/spcomapgan/evaluation/semantic_mapping.py
+      - src/spcomapgan/pipeline/semantic_mapping.py
+      - src/spcomapgan/plans/__init__.py
+      - src/spcomapgan/plans/homes_r2v.py
+      - src/spcomapgan/plans/houseexpo.py
+      - src/spcomapgan/plans/model.py
+      - src/spcomapgan/plans/procedural.py
+      - src/spcomapgan/plans/sources.py
+      - src/spcomapgan/raster/rasterise.py
+      - src/spcomapgan/raster/shards.py
+      - stages/_common.py
       - stages/semantic_mapping.py
-      - src/spcomapgan/semantic_eval.py
-      - src/spcomapgan/semantic.py
       - data/semantic_maps
       - data/observations
       - data/raster
@@ -156,10 +287,21 @@ stages:
   report:
     cmd: python stages/report.py
     deps:
+      - src/spcomapgan/completion/baselines.py
+      - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/core/checks.py
+      - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/geodesic.py
+      - src/spcomapgan/core/grid.py
+      - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/metrics.py
+      - src/spcomapgan/core/render.py
+      - src/spcomapgan/evaluation/inference_models.py
+      - src/spcomapgan/evaluation/report.py
+      - src/spcomapgan/evaluation/semantic_mapping.py
+      - src/spcomapgan/pipeline/report.py
+      - stages/_common.py
       - stages/report.py
-      - src/spcomapgan/report.py
-      - src/spcomapgan/evaluation.py      # method labels
-      - src/spcomapgan/semantic_eval.py   # method labels
       - reports/rasterise/stats.json
       - reports/rasterise/preview.png
       - reports/rasterise/skipped.csv

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 from scipy import sparse
 
-from spcomapgan.concepts import (
+from spcomapgan.concepts.samplers import (
     SpCoMapGAN,
     SpCoMapping,
     _log_dirichlet,
@@ -43,7 +43,7 @@ from spcomapgan.concepts import (
     _single_thread_blas,
     concept_log_likelihood,
 )
-from spcomapgan.grid import FREE, OCCUPIED, UNKNOWN
+from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 
 ROOT = Path(__file__).resolve().parents[1]
 SIGVERSE = ROOT.parent / "shared" / "data" / "spcomapping_sigverse"
@@ -55,9 +55,9 @@ SIGVERSE = ROOT.parent / "shared" / "data" / "spcomapping_sigverse"
 def read_home(home: str):
     """``(occupancy (H, W), F, S, observed, vocabulary)`` of a SIGVerse home at the map's full
     resolution (the package's map_server and session readers; observations snapped to free cells)."""
-    from spcomapgan.mapserver import read_map
-    from spcomapgan.session import read_session
-    from spcomapgan.session_mapping import GridFrame, place_observations, session_counts
+    from spcomapgan.sessions.mapserver import read_map
+    from spcomapgan.sessions.session import read_session
+    from spcomapgan.sessions.mapping import GridFrame, place_observations, session_counts
 
     occ_map = read_map(SIGVERSE / "map" / f"{home}.yaml")
     occ = np.asarray(occ_map.occupancy)
@@ -171,7 +171,7 @@ def synthetic_home(G: int, rng: np.random.Generator, K: int, V: int, n_classes: 
 def bench_gan(args) -> None:
     import torch
 
-    from spcomapgan.networks import UNetGenerator
+    from spcomapgan.completion.networks import UNetGenerator
 
     G, L, K, V = 64, 10, 205, 30
     torch.manual_seed(0)

@@ -24,8 +24,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from spcomapgan.config import compose  # noqa: E402
-from spcomapgan.raster import rasterise_plan  # noqa: E402
+from spcomapgan.core.config import compose  # noqa: E402
+from spcomapgan.raster.rasterise import rasterise_plan  # noqa: E402
 
 
 def peak_rss_mib() -> float:
@@ -78,7 +78,8 @@ def homes(grid_size: int) -> None:
 
 
 def stream(n: int, grid_size: int) -> None:
-    from spcomapgan.stages import run_plans, run_rasterise
+    from spcomapgan.pipeline.plans import run_plans
+    from spcomapgan.pipeline.rasterise import run_rasterise
 
     cfg = compose(ROOT / "conf", [f"plans.splits.train={n}", "plans.splits.val=0", "plans.splits.test=0",
                                   f"rasterise.grid_size={grid_size}"])

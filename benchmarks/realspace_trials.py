@@ -7,7 +7,7 @@
 
 For every home and every held-out trial: learn from the other two trials, predict the place
 name at the positions where the held-out trial's person said one of
-``session.eval_place_names``, and score the fraction right (see :mod:`spcomapgan.realspace`).
+``session.eval_place_names``, and score the fraction right (see :mod:`spcomapgan.sessions.realspace`).
 Methods: SpCoMapGAN and SpCoMapGAN + MRF with every ``--checkpoint``, SpCoMapping and
 SpCoA (on the grid of the first checkpoint), and the nearest-utterance baselines. The
 hyperparameters are the committed ``infer.<method>`` sections (chosen on the procedural
@@ -49,13 +49,13 @@ def main(argv=None) -> int:
         return 0
     import torch
 
-    from spcomapgan import io
-    from spcomapgan.checkpoint import load_generator
-    from spcomapgan.config import compose
-    from spcomapgan.mapserver import read_map
-    from spcomapgan.realspace import BASELINE_EUCLIDEAN, MethodSpec, leave_one_trial_out, markdown_table, summarise
-    from spcomapgan.session import read_session
-    from spcomapgan.session_mapping import file_sha256, map_session
+    from spcomapgan.core import io
+    from spcomapgan.completion.checkpoint import load_generator
+    from spcomapgan.core.config import compose
+    from spcomapgan.sessions.mapserver import read_map
+    from spcomapgan.sessions.realspace import BASELINE_EUCLIDEAN, MethodSpec, leave_one_trial_out, markdown_table, summarise
+    from spcomapgan.sessions.session import read_session
+    from spcomapgan.sessions.mapping import file_sha256, map_session
 
     torch.set_num_threads(1)
     cfg = compose(args.conf)

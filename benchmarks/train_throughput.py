@@ -5,14 +5,14 @@
 Measures, on synthetic rectangle-partition homes:
 
 - ``data``: the training data pipeline alone (fresh conditions, augmentation, encoding;
-  :class:`spcomapgan.datamodule.ConditionDataModule`, ``num_workers=0``);
+  :class:`spcomapgan.completion.datamodule.ConditionDataModule`, ``num_workers=0``);
 - ``step``: SNGAN and U-net training steps through ``lightning.Trainer`` on
   pre-built batches (network + optimiser + Lightning overhead, no data cost);
 - ``end-to-end``: SNGAN and U-net training with the real data pipeline.
 
 Times are taken per batch after ``--warmup`` batches; the headline figure is the
 median over batches (robust to other load on a shared machine), the mean follows. Network sizes default to the
-training defaults (:data:`spcomapgan.training.DEFAULTS`); goal: >= 100 maps/s of SNGAN
+training defaults (:data:`spcomapgan.completion.training.DEFAULTS`); goal: >= 100 maps/s of SNGAN
 training at G = 64 on 2 CPU cores.
 """
 
@@ -30,10 +30,10 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, Dataset
 
-from spcomapgan.datamodule import ConditionDataModule
-from spcomapgan.grid import FREE, OCCUPIED, UNKNOWN
-from spcomapgan.networks import count_parameters
-from spcomapgan.training import DEFAULTS, MapCompletionModule
+from spcomapgan.completion.datamodule import ConditionDataModule
+from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
+from spcomapgan.completion.networks import count_parameters
+from spcomapgan.completion.training import DEFAULTS, MapCompletionModule
 
 
 def synthetic_maps(n: int, grid: int, n_classes: int, seed: int = 0) -> dict[str, np.ndarray]:

@@ -3,7 +3,7 @@
 import logging
 import sys
 
-from spcomapgan.config import section
+from spcomapgan.core.config import section
 
 
 def main_section(name: str) -> dict:

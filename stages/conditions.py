@@ -2,7 +2,7 @@
 
 from _common import main_section
 
-from spcomapgan.stages import run_conditions
+from spcomapgan.pipeline.conditions import run_conditions
 
 if __name__ == "__main__":
     run_conditions(main_section("conditions"))

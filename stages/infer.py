@@ -2,7 +2,7 @@
 
 from _common import main_section
 
-from spcomapgan.semantic import run_infer
+from spcomapgan.pipeline.infer import run_infer
 
 if __name__ == "__main__":
     run_infer(main_section("infer"))

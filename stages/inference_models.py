@@ -2,7 +2,7 @@
 
 from _common import main_section
 
-from spcomapgan.stages import run_inference_models
+from spcomapgan.pipeline.inference_models import run_inference_models
 
 if __name__ == "__main__":
     run_inference_models(main_section("inference_models"))

@@ -2,7 +2,7 @@
 
 from _common import main_section
 
-from spcomapgan.semantic import run_observe
+from spcomapgan.pipeline.observe import run_observe
 
 if __name__ == "__main__":
     run_observe(main_section("observe"))

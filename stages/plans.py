@@ -2,7 +2,7 @@
 
 from _common import main_section
 
-from spcomapgan.stages import run_plans
+from spcomapgan.pipeline.plans import run_plans
 
 if __name__ == "__main__":
     run_plans(main_section("plans"))

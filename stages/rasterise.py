@@ -2,7 +2,7 @@
 
 from _common import main_section
 
-from spcomapgan.stages import run_rasterise
+from spcomapgan.pipeline.rasterise import run_rasterise
 
 if __name__ == "__main__":
     run_rasterise(main_section("rasterise"))

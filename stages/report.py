@@ -2,9 +2,7 @@
 
 from _common import main_section
 
-from spcomapgan.report import check_stage_deps, write_report
+from spcomapgan.pipeline.report import run_report
 
 if __name__ == "__main__":
-    cfg = main_section("report")
-    check_stage_deps(cfg)
-    write_report(cfg)
+    run_report(main_section("report"))

@@ -2,7 +2,7 @@
 
 from _common import main_section
 
-from spcomapgan.semantic import run_semantic_mapping
+from spcomapgan.pipeline.semantic_mapping import run_semantic_mapping
 
 if __name__ == "__main__":
     run_semantic_mapping(main_section("semantic_mapping"))

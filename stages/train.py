@@ -4,7 +4,7 @@ import sys
 
 from _common import main_section
 
-from spcomapgan.stages import run_train
+from spcomapgan.pipeline.train import run_train
 
 if __name__ == "__main__":
     if len(sys.argv) != 2:

@@ -27,12 +27,12 @@ from test_session_mapping import (
     two_room_session,
 )
 
-from spcomapgan import session_mapping
+from spcomapgan.sessions import mapping
 from spcomapgan.cli import main
-from spcomapgan.grid import FREE, OCCUPIED, UNKNOWN
-from spcomapgan.mapserver import occupancy_image, read_map, read_map_values, write_map
-from spcomapgan.session import read_session, write_csv_session
-from spcomapgan.session_mapping import METHODS, NPZ_NAME, SemanticMap
+from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
+from spcomapgan.sessions.mapserver import occupancy_image, read_map, read_map_values, write_map
+from spcomapgan.sessions.session import read_session, write_csv_session
+from spcomapgan.sessions.mapping import METHODS, NPZ_NAME, SemanticMap
 
 CONF = str(ROOT / "conf")
 SMOKE = ["--conf", CONF, "-o", "experiment=smoke", "-q"]
@@ -150,7 +150,7 @@ def test_map_session_outputs(outputs, sigverse, checkpoint, method):
     assert meta["method"] == method and meta["seed"] == 0 and meta["trials"] == [0, 1, 2]
     assert meta["images"]["total"] == len(s.image_xy) and meta["utterances"]["total"] == len(s.word_xy)
     assert meta["vocabulary_size"] == len(smap.vocabulary)
-    assert meta["checkpoint"]["sha256"] == session_mapping.file_sha256(checkpoint)
+    assert meta["checkpoint"]["sha256"] == mapping.file_sha256(checkpoint)
     assert meta["hyperparameters"] == smoke_cfg()[0][method]  # -o experiment=smoke composed
     if method in ("spcomapgan", "spcomapgan_mrf"):
         assert meta["hyperparameters"]["burn_in"] == 10 and meta["hyperparameters"]["n_cycles"] == 2
@@ -215,7 +215,7 @@ def test_map_session_same_seed_identical_npz_bytes(sigverse, checkpoint, tmp_pat
     session_dir, map_yaml = sigverse
     # the fit taking 0.5 s once and 1.5 s the next time must not change the map file
     for name, step in (("a", 0.5), ("b", 1.5)):
-        monkeypatch.setattr(session_mapping, "time", types.SimpleNamespace(perf_counter=_FakeClock(step).perf_counter))
+        monkeypatch.setattr(mapping, "time", types.SimpleNamespace(perf_counter=_FakeClock(step).perf_counter))
         assert map_session(session_dir, map_yaml, checkpoint, tmp_path / name, "--method", "spcoa") == 0
     assert (tmp_path / "a" / NPZ_NAME).read_bytes() == (tmp_path / "b" / NPZ_NAME).read_bytes()
 

@@ -1,4 +1,4 @@
-"""Spatial concept models and semantic-mapping samplers (spcomapgan.concepts).
+"""Spatial concept models and semantic-mapping samplers (spcomapgan.concepts.samplers).
 
 Homes are tiny hand-made grids. The SpCoMapGAN quality tests replace the trained GAN
 by ``oracle_generator``, a **test double for the GAN** (each wall-enclosed region takes
@@ -17,7 +17,7 @@ import torch
 from scipy import ndimage, sparse
 from sklearn.metrics import adjusted_rand_score
 
-from spcomapgan.concepts import (
+from spcomapgan.concepts.samplers import (
     PottsSampler,
     SimpleConceptModel,
     SpCoA,
@@ -30,8 +30,8 @@ from spcomapgan.concepts import (
     default_place_words,
     place_word_class,
 )
-from spcomapgan.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.networks import UNetGenerator
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.completion.networks import UNetGenerator
 
 CLASS_WORDS = [["kitchen"], ["bedroom"], ["toilet", "restroom"]]
 VOCAB = ["kitchen", "bedroom", "restroom", "table", "bed", "the"]
@@ -526,7 +526,7 @@ def test_spcomapgan_with_real_unet_api_and_determinism(home):
 
 
 def test_spcomapgan_from_checkpoint_and_without_observations(home, tmp_path):
-    from spcomapgan.checkpoint import save_checkpoint
+    from spcomapgan.completion.checkpoint import save_checkpoint
 
     occ, room, F, S, observed = home
     path = save_checkpoint(tmp_path / "g.pt", small_unet(), {"class_names": ["kitchen", "bedroom", "toilet"]})

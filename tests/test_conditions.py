@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from spcomapgan.conditions import (
+from spcomapgan.completion.conditions import (
     decode_condition,
     encode_batch,
     encode_condition,
@@ -12,7 +12,7 @@ from spcomapgan.conditions import (
     path_condition_labels,
     sample_condition_labels,
 )
-from spcomapgan.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 
 L = 5
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import yaml
 
-from spcomapgan.config import compose, load_params
+from spcomapgan.core.config import compose, load_params
 
 from conftest import ROOT
 

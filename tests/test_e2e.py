@@ -12,7 +12,7 @@ import pytest
 
 from conftest import ROOT
 
-from spcomapgan.config import load_params
+from spcomapgan.core.config import load_params
 
 pytestmark = pytest.mark.skipif(shutil.which("dvc") is None, reason="dvc is not installed")
 

@@ -6,10 +6,10 @@ import pandas as pd
 import pytest
 from scipy import ndimage
 
-from spcomapgan import evaluation as ev
-from spcomapgan.baselines import predict_batch
-from spcomapgan.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.metrics import ari, cell_accuracy
+from spcomapgan.evaluation import inference_models as ev
+from spcomapgan.completion.baselines import predict_batch
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.core.metrics import ari, cell_accuracy
 
 N_CLASSES = 4
 CLASS_NAMES = ["living", "kitchen", "bedroom", "bath"]
@@ -131,7 +131,7 @@ def test_make_test_conditions_keys_and_determinism(arrays, conditions):
         np.testing.assert_array_equal(part[k], conditions[k][:5])
     # the explicit seeding recipe
     rng = np.random.default_rng(np.random.SeedSequence([0, 2, 3, 4]))
-    from spcomapgan.conditions import sample_condition_labels
+    from spcomapgan.completion.conditions import sample_condition_labels
     ref = sample_condition_labels(arrays["labels"][4], arrays["rooms"][4], 0.10, rng, noise=0.10,
                                   missing=True, n_classes=N_CLASSES)
     np.testing.assert_array_equal(conditions["r10_noisy_missing"][4], ref)
@@ -363,7 +363,7 @@ def _figure(arrays, conditions, predictors, idx=(0, 3, 5), cell_px=4):
 
 
 def test_figure_examples_size(arrays, conditions, predictors):
-    from spcomapgan.render import legend
+    from spcomapgan.core.render import legend
 
     G = arrays["occupancy"].shape[1]
     for idx, cell_px in (((0, 3, 5), 4), ((7,), 2)):

@@ -1,4 +1,4 @@
-"""Tests for the ROS map_server reader/writer (``spcomapgan.mapserver``).
+"""Tests for the ROS map_server reader/writer (``spcomapgan.sessions.mapserver``).
 
 Real-data tests use ``../shared/data/spcomapping_sigverse`` (skipped when absent); the
 round trips and the bad-input matrix run on small temporary files.
@@ -15,8 +15,8 @@ import pytest
 import yaml
 from conftest import shared_dataset
 
-from spcomapgan.grid import FREE, OCCUPIED, UNKNOWN
-from spcomapgan.mapserver import (MapError, OccupancyMap, occupancy_image, read_map, read_map_values,
+from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
+from spcomapgan.sessions.mapserver import (MapError, OccupancyMap, occupancy_image, read_map, read_map_values,
                                   write_map)
 
 HOMES = {  # name -> (H, W, origin xy) as documented with the data set

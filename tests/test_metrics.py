@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from sklearn.metrics import adjusted_rand_score
 
-from spcomapgan.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.metrics import (
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.core.metrics import (
     ari,
     cell_accuracy,
     class_scores,

@@ -10,7 +10,7 @@ import pytest
 import torch
 from torch import nn
 
-from spcomapgan.networks import (
+from spcomapgan.completion.networks import (
     HingeGANLoss,
     PatchDiscriminator,
     UNetGenerator,
@@ -164,7 +164,7 @@ def test_hinge_loss():
 
 def _two_rooms(g: int = 16):
     """A g x g free grid split by a wall column with a two-cell door; one seed per side."""
-    from spcomapgan.grid import FREE, OCCUPIED
+    from spcomapgan.core.grid import FREE, OCCUPIED
 
     occ = np.full((g, g), FREE, np.int8)
     occ[:, g // 2] = OCCUPIED
@@ -176,9 +176,9 @@ def _two_rooms(g: int = 16):
 
 
 def test_propagate_seeds_is_the_wall_aware_nearest_seed():
-    from spcomapgan.baselines import wall_aware_nearest
-    from spcomapgan.conditions import encode_batch
-    from spcomapgan.networks import propagate_seeds
+    from spcomapgan.completion.baselines import wall_aware_nearest
+    from spcomapgan.completion.conditions import encode_batch
+    from spcomapgan.completion.networks import propagate_seeds
 
     occ, cond = _two_rooms()
     x = torch.from_numpy(encode_batch(occ[None], cond[None], 2))
@@ -196,8 +196,8 @@ def test_propagate_seeds_is_the_wall_aware_nearest_seed():
 
 
 def test_generator_with_seed_propagation_round_trips(tmp_path):
-    from spcomapgan.checkpoint import load_generator, save_checkpoint
-    from spcomapgan.networks import UNetGenerator
+    from spcomapgan.completion.checkpoint import load_generator, save_checkpoint
+    from spcomapgan.completion.networks import UNetGenerator
 
     torch.manual_seed(0)
     gen = UNetGenerator(5, 2, 16, base_channels=4, max_channels=8, seed_propagation=True)

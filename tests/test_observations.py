@@ -5,8 +5,8 @@ import pytest
 from scipy import sparse
 
 from conftest import shared_dataset
-from spcomapgan.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.observations import (
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.observe.observations import (
     TEMPLATE_STOP_WORDS,
     BankFeatures,
     Observations,
@@ -28,7 +28,7 @@ CLASSES = ["living_room", "kitchen", "bedroom", "bathroom", "toilet", "washroom"
 
 def _procedural_homes(n):
     from spcomapgan.plans.procedural import generate_plan
-    from spcomapgan.raster import rasterise_plan
+    from spcomapgan.raster.rasterise import rasterise_plan
 
     gen = {"min_rooms": 3, "max_rooms": 12, "outline_weights": {"rect": 0.4, "L": 0.25, "T": 0.15, "U": 0.2},
            "wall_thickness": 0.12, "door_width": 0.8}

@@ -533,18 +533,18 @@ def test_other_door_and_wall_sizes(door, wall):
 # ------------------------------------------------------------- raster ----
 
 def _raster_module():
-    if importlib.util.find_spec("spcomapgan.raster") is None:
+    if importlib.util.find_spec("spcomapgan.raster.rasterise") is None:
         return None
-    return importlib.import_module("spcomapgan.raster")
+    return importlib.import_module("spcomapgan.raster.rasterise")
 
 
 def test_rasterised_free_space_is_connected(plans):
     raster = _raster_module()
     if raster is None or not hasattr(raster, "rasterise_plan"):
-        pytest.skip("spcomapgan.raster.rasterise_plan is not there yet")
+        pytest.skip("spcomapgan.raster.rasterise.rasterise_plan is not there yet")
     from scipy import ndimage
 
-    from spcomapgan.grid import FREE
+    from spcomapgan.core.grid import FREE
 
     for p in plans[:50]:
         kwargs = {"classes": CLASSES} if "classes" in inspect.signature(raster.rasterise_plan).parameters else {}

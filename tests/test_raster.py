@@ -6,9 +6,9 @@ import cv2
 import numpy as np
 import pytest
 
-from spcomapgan.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.plans import Plan, PlanError, Room, segments
-from spcomapgan.raster import rasterise_plan
+from spcomapgan.raster.rasterise import rasterise_plan
 
 from conftest import shared_dataset
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from spcomapgan import report
-from spcomapgan.config import dump, load_params
+from spcomapgan.evaluation import report
+from spcomapgan.core.config import dump, load_params
 
 from conftest import ROOT
 

@@ -1,4 +1,4 @@
-"""The semantic-mapping table (spcomapgan.semantic_eval): scores, summary, markdown, figures, files."""
+"""The semantic-mapping table (spcomapgan.evaluation.semantic_mapping): scores, summary, markdown, figures, files."""
 
 import json
 import math
@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from spcomapgan import semantic_eval as se
-from spcomapgan.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.evaluation import semantic_mapping as se
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 
 F, O, U = FREE, OCCUPIED, UNKNOWN
 TRUE_NAMES = ["living", "kitchen"]

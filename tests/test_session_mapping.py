@@ -1,5 +1,5 @@
-"""Mapping a recorded session onto a ROS map (spcomapgan.session_mapping) and the real-space
-leave-one-trial-out helpers (spcomapgan.realspace).
+"""Mapping a recorded session onto a ROS map (spcomapgan.sessions.mapping) and the real-space
+leave-one-trial-out helpers (spcomapgan.sessions.realspace).
 
 Synthetic maps use 0.05 m pixels like the SIGVerse maps. The generator checkpoint is a real,
 tiny model trained here in a few seconds on procedural homes (see :func:`smoke_checkpoint_path`,
@@ -20,10 +20,10 @@ import pytest
 from conftest import ROOT, shared_dataset
 from scipy import ndimage
 
-from spcomapgan.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.mapserver import OccupancyMap
-from spcomapgan.session import Origin, Session
-from spcomapgan.session_mapping import (
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.sessions.mapserver import OccupancyMap
+from spcomapgan.sessions.session import Origin, Session
+from spcomapgan.sessions.mapping import (
     METHODS,
     GridFrame,
     SemanticMap,
@@ -54,8 +54,8 @@ _SMOKE: dict[str, Path] = {}
 def _train_smoke_checkpoint(out_dir: Path) -> Path:
     """A real generator: 8 procedural homes rasterised at G = 32, one epoch of SNGAN with tiny channels."""
     from spcomapgan.plans.procedural import DEFAULT_GENERATOR, ROLES, generate_plan
-    from spcomapgan.raster import rasterise_plan
-    from spcomapgan.training import train_model
+    from spcomapgan.raster.rasterise import rasterise_plan
+    from spcomapgan.completion.training import train_model
 
     assert list(ROLES) == CLASSES
     cmap = {c: c for c in CLASSES}
@@ -85,7 +85,7 @@ def smoke_checkpoint(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def smoke_generator(smoke_checkpoint):
-    from spcomapgan.checkpoint import load_generator
+    from spcomapgan.completion.checkpoint import load_generator
 
     gen, meta = load_generator(smoke_checkpoint)
     assert meta["class_names"] == CLASSES and meta["grid_size"] == 32
@@ -94,7 +94,7 @@ def smoke_generator(smoke_checkpoint):
 
 @functools.lru_cache(maxsize=None)
 def _smoke_cfg_cached() -> tuple:
-    from spcomapgan.config import compose
+    from spcomapgan.core.config import compose
 
     cfg = compose(CONF, ["experiment=smoke"])
     return cfg["infer"], cfg["session"]
@@ -272,8 +272,8 @@ def test_doorway_wider_than_two_blocks_stays_open_narrower_than_one_closes(G, sh
 
 @pytest.mark.parametrize("G", [32, 64])
 def test_real_map_room1dk5_is_one_home_with_walls(G):
-    from spcomapgan.mapserver import read_map
-    from spcomapgan.session import read_session
+    from spcomapgan.sessions.mapserver import read_map
+    from spcomapgan.sessions.session import read_session
 
     root = shared_dataset("spcomapping_sigverse")
     m = read_map(root / "map" / "room1dk5.yaml")
@@ -595,7 +595,7 @@ def test_save_load_round_trip(two_room_smap, tmp_path):
 
 
 def test_nearest_utterance_euclidean_crosses_walls_geodesic_does_not():
-    from spcomapgan.realspace import nearest_utterance, nearest_utterance_geodesic
+    from spcomapgan.sessions.realspace import nearest_utterance, nearest_utterance_geodesic
 
     m = two_room_map(door=(60, 72))
     train_xy = xy_of(m, [30, 30], [10, 64])  # kitchen far left in the left room, bedroom just past the wall
@@ -617,7 +617,7 @@ def test_nearest_utterance_euclidean_crosses_walls_geodesic_does_not():
 
 
 def test_place_utterances_filters_whole_place_names_and_trials():
-    from spcomapgan.realspace import place_utterances
+    from spcomapgan.sessions.realspace import place_utterances
 
     m = two_room_map()
     s, _, _ = two_room_session(m, left_word="Kitchen", right_word="the bedroom")
@@ -629,15 +629,15 @@ def test_place_utterances_filters_whole_place_names_and_trials():
 
 @pytest.fixture(scope="module")
 def room1ldk4():
-    from spcomapgan.mapserver import read_map
-    from spcomapgan.session import read_session
+    from spcomapgan.sessions.mapserver import read_map
+    from spcomapgan.sessions.session import read_session
 
     root = shared_dataset("spcomapping_sigverse")
     return read_session(root / "room1ldk4"), read_map(root / "map" / "room1ldk4.yaml")
 
 
 def test_leave_one_trial_out_room1ldk4(room1ldk4, smoke_generator):
-    from spcomapgan.realspace import (
+    from spcomapgan.sessions.realspace import (
         BASELINE_EUCLIDEAN,
         BASELINE_GEODESIC,
         MethodSpec,

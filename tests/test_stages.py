@@ -9,10 +9,11 @@ import warnings
 import numpy as np
 import pytest
 
-from spcomapgan.config import compose
-from spcomapgan.datasets import BadPlanWarning, load_split
+from spcomapgan.core.config import compose
+from spcomapgan.raster.shards import BadPlanWarning, load_split
 from spcomapgan.plans import PlanError
-from spcomapgan.stages import run_plans, run_rasterise
+from spcomapgan.pipeline.plans import run_plans
+from spcomapgan.pipeline.rasterise import run_rasterise
 
 from conftest import ROOT
 

@@ -13,11 +13,11 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-from spcomapgan.checkpoint import check_condition, checkpoint_bytes, load_generator, save_checkpoint
-from spcomapgan.datamodule import ConditionDataModule
-from spcomapgan.grid import FREE, OCCUPIED, UNKNOWN
-from spcomapgan.networks import UNetGenerator
-from spcomapgan.training import METRIC_COLUMNS, MapCompletionModule, train_model
+from spcomapgan.completion.checkpoint import check_condition, checkpoint_bytes, load_generator, save_checkpoint
+from spcomapgan.completion.datamodule import ConditionDataModule
+from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
+from spcomapgan.completion.networks import UNetGenerator
+from spcomapgan.completion.training import METRIC_COLUMNS, MapCompletionModule, train_model
 
 N_CLASSES = 4
 NAMES = ["bedroom", "kitchen", "living", "bath"]
@@ -268,7 +268,7 @@ def test_datamodule_is_deterministic_and_fresh_per_epoch(train_arrays, val_array
 
 
 def test_trainer_sets_the_epoch_of_the_conditions(monkeypatch, train_arrays):
-    from spcomapgan.datamodule import TrainConditionDataset
+    from spcomapgan.completion.datamodule import TrainConditionDataset
 
     seen = []
     original = TrainConditionDataset.__getitem__
@@ -356,7 +356,7 @@ def test_datamodule_rejects_bad_arrays(tmp_path, train_arrays):
 
 
 def test_rho_min_draws_a_rate_per_map():
-    from spcomapgan.datamodule import TrainConditionDataset
+    from spcomapgan.completion.datamodule import TrainConditionDataset
 
     occ = np.zeros((4, 32, 32), np.int8)
     lab = np.zeros((4, 32, 32), np.int8)

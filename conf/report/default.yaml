@@ -1,5 +1,5 @@
 # Stage `report`: reports/index.md (every table and figure of reports/, the configuration hash)
-# and the per-method bar data of `dvc plots` (reports/plots/*.csv). See src/spcomapgan/report.py.
+# and the per-method bar data of `dvc plots` (reports/plots/*.csv). See src/spcomapgan/evaluation/report.py.
 title: SpCoMapGAN reproduction report
 # assignment rate of the inference-model bars (reports/plots/inference_models_<variant>.csv);
 # the paper's Table III figures are at 10 %. The plot titles in dvc.yaml name it: change them too.

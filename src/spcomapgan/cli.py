@@ -14,7 +14,7 @@ _USER_ERRORS = (ValueError, FileNotFoundError, KeyError)
 
 
 def _cmd_compose(args: argparse.Namespace) -> int:
-    from .config import compose, dump, load_params, write_params
+    from spcomapgan.core.config import compose, dump, load_params, write_params
 
     if args.check:
         fresh = compose(args.conf, args.overrides)
@@ -47,7 +47,7 @@ def _conf_dir(given: Path | None) -> Path:
 def _session_config(args: argparse.Namespace) -> tuple[dict, dict]:
     import yaml
 
-    from .config import compose
+    from spcomapgan.core.config import compose
 
     cfg = compose(_conf_dir(args.conf), args.override or [])
     session_cfg = dict(cfg["session"])
@@ -65,7 +65,7 @@ def _session_config(args: argparse.Namespace) -> tuple[dict, dict]:
 
 
 def _cmd_map_session(args: argparse.Namespace) -> int:
-    from .session_mapping import map_session
+    from spcomapgan.sessions.mapping import map_session
 
     if args.seed < 0:
         raise ValueError(f"--seed: expected an integer >= 0, got {args.seed}")
@@ -124,7 +124,7 @@ def _read_positions(path: Path):
 
 
 def _cmd_query(args: argparse.Namespace) -> int:
-    from .session_mapping import SemanticMap, where_word
+    from spcomapgan.sessions.mapping import SemanticMap, where_word
 
     if (args.positions is None) == (args.where is None):
         raise ValueError("query: give exactly one of --positions POSITIONS_CSV or --where WORD")
@@ -169,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--print", action="store_true", help="print the composition instead of writing it")
     p.set_defaults(func=_cmd_compose)
 
-    from .session_mapping import METHODS
+    from spcomapgan.sessions.mapping import METHODS
 
     p = sub.add_parser("map-session", help="map a recorded robot session with a trained generator",
                        description="Crop and resample the map to the checkpoint's grid, run the method on the "

@@ -1,5 +1,5 @@
 """Floor-plan sources. Every source yields :class:`Plan` objects of one model."""
 
-from .model import Plan, PlanError, Room, polygon_area, segments
+from spcomapgan.plans.model import Plan, PlanError, Room, polygon_area, segments
 
 __all__ = ["Plan", "PlanError", "Room", "polygon_area", "segments"]

@@ -85,7 +85,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .model import Plan, PlanError, Room, segments
+from spcomapgan.plans.model import Plan, PlanError, Room, segments
 
 __all__ = ["read_homes_r2v", "list_homes_r2v", "WALL_THICKNESS_M", "FALLBACK_EXTENT_DOORS"]
 

@@ -62,7 +62,7 @@ from typing import Any
 
 import numpy as np
 
-from .model import Plan, PlanError, Room, polygon_area
+from spcomapgan.plans.model import Plan, PlanError, Room, polygon_area
 
 __all__ = ["read_houseexpo", "list_houseexpo"]
 

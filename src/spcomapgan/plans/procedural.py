@@ -127,7 +127,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .model import Plan, Room
+from spcomapgan.plans.model import Plan, Room
 
 SPLIT_CODES = {"train": 0, "val": 1, "test": 2}
 

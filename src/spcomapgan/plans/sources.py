@@ -13,7 +13,7 @@ import hashlib
 from pathlib import Path
 from typing import Any, Iterator, Mapping
 
-from .model import Plan, PlanError
+from spcomapgan.plans.model import Plan, PlanError
 
 SPLITS = ("train", "val", "test")
 SOURCES = ("procedural", "houseexpo", "homes_r2v")
@@ -58,7 +58,7 @@ def iter_plans(cfg: Mapping[str, Any]) -> Iterator[tuple[str, str, Plan | PlanEr
     seed = int(cfg.get("seed", 0))
     cmap = dict(cfg["category_map"])
     if source == "procedural":
-        from .procedural import generate_split
+        from spcomapgan.plans.procedural import generate_split
 
         for split in SPLITS:
             n = sizes[split]
@@ -75,14 +75,14 @@ def iter_plans(cfg: Mapping[str, Any]) -> Iterator[tuple[str, str, Plan | PlanEr
     if not root.is_dir():
         raise FileNotFoundError(f"plans.root: folder '{root}' not found (source {source})")
     if source == "houseexpo":
-        from .houseexpo import list_houseexpo, read_houseexpo
+        from spcomapgan.plans.houseexpo import list_houseexpo, read_houseexpo
 
         files = list_houseexpo(root)
 
         def read(path: Path) -> Plan:
             return read_houseexpo(path, root, cmap)
     else:
-        from .homes_r2v import list_homes_r2v, read_homes_r2v
+        from spcomapgan.plans.homes_r2v import list_homes_r2v, read_homes_r2v
 
         files = list_homes_r2v(root)
         icons = list(cfg.get("icons", []))

@@ -1,0 +1,511 @@
+"""Training of the inference models (SPEC section 4): SNGAN (pix2pix) and U-net.
+
+- ``mode="sngan"``: U-Net generator ``G`` and PatchGAN discriminator ``D``, both
+  spectrally normalised; hinge adversarial loss; generator objective
+  ``lambda_adv * (-mean D(c, G(c))) + lambda_rec * CE``. One discriminator step, then
+  one generator step per batch (manual optimisation, two Adam optimisers).
+- ``mode="unet"``: the same generator with the reconstruction term alone.
+
+The reconstruction term is the cross-entropy of the generator's logits against the
+ground truth on labelled free cells (``ignore_index=-1``). The discriminator sees
+(condition, class map) pairs: the real map is the one-hot ground truth, the fake
+map the generator's softmax, both restricted to the labelled free cells (zero
+elsewhere, so that cells no metric looks at cannot give the fake away).
+
+A non-finite loss raises ``RuntimeError`` and stops training.
+
+Validation (fixed conditions): per map, cell accuracy and
+``sklearn.metrics.adjusted_rand_score`` over the labelled free cells
+(:mod:`spcomapgan.core.metrics`), averaged over maps; logged as ``val/acc``, ``val/ari``
+(and ``val/loss_rec``). Training logs ``train/loss_g``, ``train/loss_d`` (SNGAN only)
+and ``train/loss_rec``.
+
+:func:`train_model` runs the whole thing and writes ``metrics.csv`` (one row per
+epoch, columns :data:`METRIC_COLUMNS`) and the generator checkpoint to ``out_dir``.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import warnings
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import lightning as L
+import numpy as np
+import torch
+import torch.nn.functional as F
+from lightning.pytorch.callbacks import Callback
+
+from spcomapgan.completion.checkpoint import save_checkpoint
+from spcomapgan.completion.datamodule import ConditionDataModule, check_arrays
+from spcomapgan.core.grid import NO_LABEL
+from spcomapgan.core.io import write_csv
+from spcomapgan.core.metrics import ari as ari_score
+from spcomapgan.core.metrics import cell_accuracy
+from spcomapgan.completion.networks import PatchDiscriminator, UNetGenerator, hinge_d_loss, hinge_g_loss, known_mask
+
+__all__ = [
+    "DEFAULTS",
+    "METRIC_COLUMNS",
+    "MODES",
+    "MapCompletionModule",
+    "MetricsCSVWriter",
+    "train_model",
+]
+
+MODES = ("sngan", "unet")
+
+# Network sizes chosen for >= 100 maps/s of SNGAN training at G = 64 on 2 CPU cores
+# (benchmarks/train_throughput.py).
+DEFAULT_BASE_CHANNELS = 24
+DEFAULT_MAX_CHANNELS = 128
+DEFAULT_D_BASE_CHANNELS = 16
+DEFAULT_D_MAX_CHANNELS = 128
+DEFAULT_D_N_LAYERS = 3
+
+#: Columns of ``metrics.csv``, in order. ``step``: training batches (generator updates) so far.
+METRIC_COLUMNS = (
+    "epoch",
+    "step",
+    "train_loss_g",
+    "train_loss_d",
+    "train_loss_rec",
+    "val_acc",
+    "val_ari",
+    "val_loss_rec",
+)
+
+#: Keys :func:`train_model` reads from ``cfg`` and their defaults.
+DEFAULTS: dict[str, Any] = {
+    # run
+    "seed": 0,
+    "mode": "sngan",
+    "max_epochs": 30,
+    "max_steps": None,  # training batches; when set it ends training first if reached earlier
+    "check_val_every_n_epoch": 1,
+    "accelerator": "auto",
+    "devices": "auto",
+    "deterministic": True,  # lightning.Trainer(deterministic=...); "warn" if a CUDA op has no deterministic kernel
+    "progress_bar": True,
+    "log_every_n_steps": 10,
+    "num_threads": None,  # torch.set_num_threads; None leaves torch's default
+    "checkpoint_name": "generator.pt",
+    # optimisation
+    "lr": 2e-4,
+    "lr_d": None,  # discriminator learning rate; None: lr
+    "betas": (0.5, 0.999),
+    "lambda_rec": 10.0,
+    "lambda_adv": 1.0,
+    # networks
+    "base_channels": DEFAULT_BASE_CHANNELS,
+    "max_channels": DEFAULT_MAX_CHANNELS,
+    "bottleneck_size": 2,
+    "norm": "batch",
+    "dropout": 0.0,
+    "seed_propagation": False,
+    "spectral_norm": True,
+    "channels_last": True,
+    "d_base_channels": DEFAULT_D_BASE_CHANNELS,
+    "d_max_channels": DEFAULT_D_MAX_CHANNELS,
+    "d_n_layers": DEFAULT_D_N_LAYERS,
+    # data (ConditionDataModule)
+    "batch_size": 32,
+    "val_batch_size": None,
+    "num_workers": 0,
+    "drop_last": False,
+    "rho": 0.10,
+    "rho_min": None,
+    "noise": 0.0,
+    "p_missing": 0.5,
+    "p_path": 0.0,
+    "path_steps": None,
+    "path_radius": 0,
+    "augment": True,
+    "val_rho": None,
+    "val_noise": None,
+    "val_missing": False,
+}
+
+# cfg keys that do not change the trained weights (left out of the checkpoint's metadata)
+_OPERATIONAL = {"progress_bar", "log_every_n_steps", "num_threads", "num_workers", "checkpoint_name", "val_batch_size"}
+
+
+def _float(x: torch.Tensor) -> float:
+    return float(x.detach().cpu())
+
+
+class MapCompletionModule(L.LightningModule):
+    """Lightning module of the SNGAN / U-net inference models.
+
+    Args:
+        n_classes: ``L``; conditions have ``L + 3`` channels.
+        grid_size: ``G``.
+        mode: ``"sngan"`` (adversarial + reconstruction) or ``"unet"`` (reconstruction only).
+        lr, betas: Adam settings of the generator (and of the discriminator unless ``lr_d``).
+        lambda_rec, lambda_adv: weights of the reconstruction and adversarial terms.
+        base_channels, max_channels, bottleneck_size, norm, dropout, spectral_norm: generator
+            (:class:`~spcomapgan.completion.networks.UNetGenerator`).
+        d_base_channels, d_max_channels, d_n_layers: discriminator
+            (:class:`~spcomapgan.completion.networks.PatchDiscriminator`; SNGAN only).
+        class_names: kept for reference.
+        channels_last: keep the weights in channels-last memory format (faster on CPU).
+    """
+
+    def __init__(
+        self,
+        n_classes: int,
+        grid_size: int,
+        mode: str = "sngan",
+        lr: float = 2e-4,
+        betas: Sequence[float] = (0.5, 0.999),
+        lambda_rec: float = 10.0,
+        lambda_adv: float = 1.0,
+        base_channels: int = DEFAULT_BASE_CHANNELS,
+        max_channels: int = DEFAULT_MAX_CHANNELS,
+        bottleneck_size: int = 2,
+        norm: str = "batch",
+        dropout: float = 0.0,
+        seed_propagation: bool = False,
+        spectral_norm: bool = True,
+        d_base_channels: int = DEFAULT_D_BASE_CHANNELS,
+        d_max_channels: int = DEFAULT_D_MAX_CHANNELS,
+        d_n_layers: int = DEFAULT_D_N_LAYERS,
+        lr_d: float | None = None,
+        class_names: Sequence[str] | None = None,
+        channels_last: bool = True,
+    ) -> None:
+        super().__init__()
+        if mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+        if class_names is not None and len(class_names) != n_classes:
+            raise ValueError(f"{len(class_names)} class names for n_classes = {n_classes}")
+        betas = tuple(float(b) for b in betas)
+        self.save_hyperparameters(ignore=["class_names"])
+        self.class_names = None if class_names is None else list(class_names)
+        self.automatic_optimization = False
+        self.n_classes = int(n_classes)
+        self.mode = mode
+        self.lr = float(lr)
+        self.lr_d = float(lr if lr_d is None else lr_d)
+        self.betas = betas
+        self.lambda_rec = float(lambda_rec)
+        self.lambda_adv = float(lambda_adv)
+        self.generator = UNetGenerator(
+            n_classes + 3, n_classes, grid_size,
+            base_channels=base_channels, max_channels=max_channels, spectral_norm=spectral_norm,
+            bottleneck_size=bottleneck_size, norm=norm, dropout=dropout, seed_propagation=seed_propagation,
+        )
+        self.discriminator = (
+            PatchDiscriminator(
+                # small grids cannot take as many stride-2 layers: keep at least 4x4 patches
+                (n_classes + 3) + n_classes, base_channels=d_base_channels,
+                n_layers=max(1, min(d_n_layers, int(math.log2(grid_size)) - 2)),
+                spectral_norm=spectral_norm, max_channels=d_max_channels,
+            )
+            if mode == "sngan"
+            else None
+        )
+        if channels_last:  # ~10 % faster convolutions on CPU (oneDNN); checkpoints are saved contiguous
+            self.generator.to(memory_format=torch.channels_last)
+            if self.discriminator is not None:
+                self.discriminator.to(memory_format=torch.channels_last)
+        self.batches_seen = 0
+        self.last_val: dict[str, float] = {}
+        self._sums: dict[str, float] = {}
+        self._count = 0
+        self._val_acc: list[float] = []
+        self._val_ari: list[float] = []
+        self._val_rec: list[tuple[float, int]] = []
+
+    # ------------------------------------------------------------------ model
+
+    def forward(self, inputs: torch.Tensor) -> torch.Tensor:
+        return self.generator(inputs)
+
+    def configure_optimizers(self):
+        opt_g = torch.optim.Adam(self.generator.parameters(), lr=self.lr, betas=self.betas)
+        if self.discriminator is None:
+            return opt_g
+        opt_d = torch.optim.Adam(self.discriminator.parameters(), lr=self.lr_d, betas=self.betas)
+        return [opt_g, opt_d]
+
+    def reconstruction_loss(self, logits: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        """Mean cross-entropy over labelled free cells (``target >= 0``); 0 when a batch has none."""
+        if not bool((target >= 0).any()):
+            return logits.sum() * 0.0
+        return F.cross_entropy(logits, target, ignore_index=NO_LABEL)
+
+    def _check_finite(self, name: str, value: torch.Tensor, batch_idx: int) -> None:
+        if not bool(torch.isfinite(value.detach()).all()):
+            raise RuntimeError(
+                f"non-finite {name} ({_float(value)}) in epoch {self.current_epoch}, batch {batch_idx} "
+                f"(after {self.batches_seen} training batches, mode {self.mode!r}); training stopped. "
+                "Lower the learning rate or check the input data."
+            )
+
+    def _real_fake(self, logits: torch.Tensor, target: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        mask = (target >= 0).unsqueeze(1).to(logits.dtype)
+        real = F.one_hot(target.clamp(min=0), self.n_classes).permute(0, 3, 1, 2).to(logits.dtype) * mask
+        fake = torch.softmax(logits, dim=1) * mask
+        return real, fake
+
+    # ------------------------------------------------------------------ training
+
+    def on_train_epoch_start(self) -> None:
+        self._sums = {}
+        self._count = 0
+
+    def training_step(self, batch: Mapping[str, torch.Tensor], batch_idx: int) -> None:
+        x, target = batch["input"], batch["target"]
+        n = x.shape[0]
+        opts = self.optimizers()
+        opts = opts if isinstance(opts, (list, tuple)) else [opts]
+        logits = self.generator(x)
+        rec = self.reconstruction_loss(logits, target)
+        logs: dict[str, torch.Tensor] = {"train/loss_rec": rec.detach()}
+
+        if self.discriminator is None:
+            (opt_g,) = opts
+            loss_g = self.lambda_rec * rec
+            self._check_finite("reconstruction loss", loss_g, batch_idx)
+            opt_g.zero_grad(set_to_none=True)
+            self.manual_backward(loss_g)
+            opt_g.step()
+        else:
+            opt_g, opt_d = opts
+            real, fake = self._real_fake(logits, target)
+            # discriminator step: real and fake pairs in one forward pass
+            pairs = torch.cat([torch.cat([x, real], 1), torch.cat([x, fake.detach()], 1)], 0)
+            scores = self.discriminator(pairs)
+            loss_d = hinge_d_loss(scores[:n], scores[n:])
+            self._check_finite("discriminator loss", loss_d, batch_idx)
+            opt_d.zero_grad(set_to_none=True)
+            self.manual_backward(loss_d)
+            opt_d.step()
+            # generator step (no gradients into the discriminator's weights)
+            d_params = list(self.discriminator.parameters())
+            for p in d_params:
+                p.requires_grad_(False)
+            try:
+                adv = hinge_g_loss(self.discriminator(torch.cat([x, fake], 1)))
+                loss_g = self.lambda_adv * adv + self.lambda_rec * rec
+                self._check_finite("generator loss", loss_g, batch_idx)
+                opt_g.zero_grad(set_to_none=True)
+                self.manual_backward(loss_g)
+                opt_g.step()
+            finally:
+                for p in d_params:
+                    p.requires_grad_(True)
+            logs["train/loss_d"] = loss_d.detach()
+        logs["train/loss_g"] = loss_g.detach()
+
+        self.batches_seen += 1
+        for key, value in logs.items():
+            v = _float(value)
+            self._sums[key] = self._sums.get(key, 0.0) + v * n
+            self.log(key, value, on_step=True, on_epoch=False, prog_bar=True, batch_size=n)
+        self._count += n
+
+    def train_means(self) -> dict[str, float]:
+        """Means (weighted by batch size) of the training losses of the current epoch so far."""
+        if not self._count:
+            return {}
+        return {k: v / self._count for k, v in self._sums.items()}
+
+    # ------------------------------------------------------------------ validation
+
+    def on_validation_epoch_start(self) -> None:
+        self._val_acc, self._val_ari, self._val_rec = [], [], []
+
+    def validation_step(self, batch: Mapping[str, torch.Tensor], batch_idx: int) -> None:
+        x, target, occ = batch["input"], batch["target"], batch["occupancy"]
+        logits = self.generator(x)
+        n_lab = int((target >= 0).sum())
+        if n_lab:
+            rec = F.cross_entropy(logits, target, ignore_index=NO_LABEL, reduction="sum")
+            self._val_rec.append((_float(rec), n_lab))
+        pred = logits.argmax(dim=1).masked_fill(known_mask(x, self.n_classes), NO_LABEL)
+        pred, target, occ = (t.cpu().numpy() for t in (pred, target, occ))
+        for p, t, o in zip(pred, target, occ):
+            self._val_acc.append(cell_accuracy(p, t, o))
+            self._val_ari.append(ari_score(p, t, o))
+
+    def on_validation_epoch_end(self) -> None:
+        if self.trainer is not None and self.trainer.sanity_checking:
+            return
+
+        def nanmean(values: list[float]) -> float:
+            a = np.asarray(values, dtype=np.float64)
+            a = a[np.isfinite(a)]
+            return float(a.mean()) if a.size else math.nan
+
+        total = sum(n for _, n in self._val_rec)
+        metrics = {
+            "val/acc": nanmean(self._val_acc),
+            "val/ari": nanmean(self._val_ari),
+            "val/loss_rec": sum(s for s, _ in self._val_rec) / total if total else math.nan,
+        }
+        self.last_val = metrics
+        for key, value in metrics.items():
+            self.log(key, value, prog_bar=key != "val/loss_rec", sync_dist=True)
+
+
+class MetricsCSVWriter(Callback):
+    """Writes ``path`` (columns :data:`METRIC_COLUMNS`) after every training epoch, atomically.
+
+    Empty fields: ``train_loss_d`` in U-net mode; validation columns in epochs
+    without validation.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.rows: list[list[Any]] = []
+        self._val_seen = -1
+
+    def on_validation_epoch_end(self, trainer: L.Trainer, pl_module: MapCompletionModule) -> None:
+        if not trainer.sanity_checking:
+            self._val_seen = trainer.current_epoch
+
+    def on_train_epoch_end(self, trainer: L.Trainer, pl_module: MapCompletionModule) -> None:
+        if trainer.sanity_checking:
+            return
+        if not trainer.is_global_zero:
+            return
+        train = pl_module.train_means()
+        val = pl_module.last_val if self._val_seen == trainer.current_epoch else {}
+
+        def cell(d: Mapping[str, float], key: str) -> Any:
+            v = d.get(key)
+            return "" if v is None else v
+
+        self.rows.append([
+            trainer.current_epoch,
+            pl_module.batches_seen,
+            cell(train, "train/loss_g"),
+            cell(train, "train/loss_d"),
+            cell(train, "train/loss_rec"),
+            cell(val, "val/acc"),
+            cell(val, "val/ari"),
+            cell(val, "val/loss_rec"),
+        ])
+        write_csv(self.path, METRIC_COLUMNS, self.rows)
+
+    def fill_last_val(self, val: Mapping[str, float]) -> None:
+        """Put validation results of the final weights into the last row (and rewrite the file)."""
+        if not self.rows:
+            return
+        for col, key in ((5, "val/acc"), (6, "val/ari"), (7, "val/loss_rec")):
+            if key in val:
+                self.rows[-1][col] = val[key]
+        write_csv(self.path, METRIC_COLUMNS, self.rows)
+
+
+def _merge_cfg(cfg: Mapping[str, Any] | None) -> dict[str, Any]:
+    cfg = dict(cfg or {})
+    unknown = sorted(k for k in cfg if k not in DEFAULTS and k != "grid_size")
+    if unknown:
+        warnings.warn(f"train_model: ignoring unknown cfg keys {unknown}", stacklevel=3)
+    out = dict(DEFAULTS)
+    out.update({k: v for k, v in cfg.items() if k in DEFAULTS or k == "grid_size"})
+    if out["mode"] not in MODES:
+        raise ValueError(f"cfg['mode'] must be one of {MODES}, got {out['mode']!r}")
+    if out["max_steps"] is None and out["max_epochs"] is None:
+        raise ValueError("cfg needs max_epochs or max_steps")
+    return out
+
+
+def train_model(
+    arrays_train: Any,
+    arrays_val: Any,
+    class_names: Sequence[str],
+    cfg: Mapping[str, Any] | None,
+    out_dir: str | Path,
+) -> Path:
+    """Train an inference model and write ``out_dir/metrics.csv`` and the generator checkpoint.
+
+    Args:
+        arrays_train, arrays_val: dicts with ``occupancy``, ``labels``, ``rooms``
+            ``(N, G, G)`` arrays (or callables returning them); ``arrays_val`` may be
+            ``None`` (no validation).
+        class_names: the ``L`` class names (stored in the checkpoint).
+        cfg: flat dict; keys and defaults in :data:`DEFAULTS` (plus an optional
+            ``grid_size`` that must match the arrays). ``max_steps`` counts training
+            batches.
+        out_dir: created if needed; receives only ``metrics.csv`` and
+            ``cfg["checkpoint_name"]`` (default ``generator.pt``).
+
+    Returns:
+        The checkpoint path (load it with :func:`spcomapgan.completion.checkpoint.load_generator`).
+    """
+    cfg = _merge_cfg(cfg)
+    class_names = [str(c) for c in class_names]
+    n_classes = len(class_names)
+    out_dir = Path(out_dir)
+    if cfg["num_threads"]:
+        torch.set_num_threads(int(cfg["num_threads"]))
+    L.seed_everything(int(cfg["seed"]), workers=True, verbose=False)
+
+    train = check_arrays(arrays_train() if callable(arrays_train) else arrays_train, "train")
+    val = None
+    if arrays_val is not None:
+        val = check_arrays(arrays_val() if callable(arrays_val) else arrays_val, "val")
+    grid_size = int(train["occupancy"].shape[1])
+    if cfg.get("grid_size") is not None and int(cfg["grid_size"]) != grid_size:
+        raise ValueError(f"cfg grid_size = {cfg['grid_size']} but the training grids are {grid_size}x{grid_size}")
+    for name, a in (("train", train), ("val", val)):
+        if a is not None and int(a["labels"].max()) >= n_classes:
+            raise ValueError(f"{name} labels hold class {int(a['labels'].max())} but only {n_classes} class names")
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    dm = ConditionDataModule.from_cfg(train, val, n_classes, cfg)
+    module = MapCompletionModule(
+        n_classes, grid_size, mode=cfg["mode"], lr=cfg["lr"], betas=cfg["betas"], lambda_rec=cfg["lambda_rec"],
+        lambda_adv=cfg["lambda_adv"], base_channels=cfg["base_channels"], max_channels=cfg["max_channels"],
+        bottleneck_size=cfg["bottleneck_size"], norm=cfg["norm"], dropout=cfg["dropout"], seed_propagation=cfg["seed_propagation"],
+        spectral_norm=cfg["spectral_norm"], d_base_channels=cfg["d_base_channels"],
+        d_max_channels=cfg["d_max_channels"], d_n_layers=cfg["d_n_layers"], lr_d=cfg["lr_d"],
+        class_names=class_names, channels_last=cfg["channels_last"],
+    )
+    # Lightning counts every optimizer.step() in global_step (two per batch for SNGAN).
+    n_opt = 2 if cfg["mode"] == "sngan" else 1
+    max_steps = -1 if cfg["max_steps"] is None else int(cfg["max_steps"]) * n_opt
+    writer = MetricsCSVWriter(out_dir / "metrics.csv")
+    extra = {} if val is not None else {"limit_val_batches": 0}
+    with tempfile.TemporaryDirectory(prefix="spcomapgan-lightning-") as tmp:
+        trainer = L.Trainer(
+            accelerator=cfg["accelerator"],
+            devices=cfg["devices"],
+            deterministic=cfg["deterministic"],
+            max_epochs=-1 if cfg["max_epochs"] is None else int(cfg["max_epochs"]),
+            max_steps=max_steps,
+            logger=False,
+            enable_checkpointing=False,
+            enable_progress_bar=bool(cfg["progress_bar"]),
+            enable_model_summary=bool(cfg["progress_bar"]),
+            num_sanity_val_steps=0,
+            log_every_n_steps=int(cfg["log_every_n_steps"]),
+            check_val_every_n_epoch=int(cfg["check_val_every_n_epoch"]),
+            **extra,
+            default_root_dir=tmp,
+            callbacks=[writer],
+        )
+        trainer.fit(module, datamodule=dm)
+        if val is not None and writer.rows and writer.rows[-1][5] == "":
+            # training ended without validating the final weights (max_steps mid-epoch,
+            # check_val_every_n_epoch > 1): validate once more for the last row
+            trainer.validate(module, datamodule=dm, verbose=False)
+            writer.fill_last_val(module.last_val)
+
+    generator = module.generator.to("cpu").eval()
+    training = {k: v for k, v in cfg.items() if k not in _OPERATIONAL}
+    training.update(epochs_run=int(trainer.current_epoch), batches_run=int(module.batches_seen))
+    meta = {
+        "class_names": class_names,
+        "mode": cfg["mode"],
+        "training": training,
+        "discriminator": None if module.discriminator is None else dict(module.discriminator.config),
+    }
+    return save_checkpoint(out_dir / cfg["checkpoint_name"], generator, meta)

@@ -1,0 +1,1 @@
+"""Spatial-concept samplers: SpCoMapGAN (+ MRF), SpCoMapping, SpCoA and their shared parts."""

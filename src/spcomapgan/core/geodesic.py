@@ -1,0 +1,179 @@
+"""Geodesic search on occupancy grids: 4-connected shortest paths through free cells.
+
+Used by the wall-aware baseline, the generator's seed propagation, path-shaped conditions,
+the robot's tour and the real-space evaluation (docs/method.md#geodesic-search).
+
+The search is a multi-source breadth-first search done as a vectorised frontier expansion:
+one numpy step per unit of path length, each step touching only the current frontier (flat
+indices into a one-cell padded grid, so neighbours never wrap around an edge or into the next
+map of a batch). Ties between seeds at the same distance go to the **lowest label** among them,
+so results do not depend on the neighbour order or on how many maps are processed together.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["UNSET", "bfs", "geodesic_distance", "geodesic_seeds", "greedy_room_tour"]
+
+UNSET = np.iinfo(np.int16).max  # label of a cell no seed has reached yet
+
+
+def _pad_flat(a: np.ndarray, value) -> tuple[np.ndarray, tuple[int, ...]]:
+    """Pad the last two axes by one cell of ``value`` and flatten."""
+    pad = [(0, 0)] * (a.ndim - 2) + [(1, 1), (1, 1)]
+    p = np.pad(a, pad, mode="constant", constant_values=value)
+    return p.reshape(-1), p.shape
+
+
+def _unpad(flat: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    return flat.reshape(shape)[..., 1:-1, 1:-1]
+
+
+def bfs(
+    free: np.ndarray,
+    seeds: np.ndarray,
+    seed_labels: np.ndarray | None = None,
+    max_steps: int | None = None,
+    targets: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Multi-source 4-connected BFS over ``free`` cells of a ``(..., H, W)`` stack.
+
+    Returns ``(dist, labels)``: ``dist`` int32 steps from the nearest seed (``-1`` where
+    not reached), ``labels`` (only when ``seed_labels`` is given) int16 minimum seed
+    label among the nearest seeds (:data:`UNSET` where not reached). ``max_steps`` stops
+    the expansion after that many steps; ``targets`` (bool mask) stops it as soon as
+    every target cell has been reached.
+    """
+    seeds = seeds & free
+    fp, shp = _pad_flat(free, False)
+    width = shp[-1]
+    offsets = np.array([-1, 1, -width, width], dtype=np.intp)  # left, right, up, down
+    open_ = fp.copy()  # traversable and not yet reached
+    front = np.flatnonzero(_pad_flat(seeds, False)[0])
+    dist = np.full(fp.size, -1, dtype=np.int32)
+    dist[front] = 0
+    open_[front] = False
+    lab = None
+    if seed_labels is not None:
+        lab = np.full(fp.size, UNSET, dtype=np.int16)
+        lab[front] = _pad_flat(np.asarray(seed_labels, dtype=np.int16), 0)[0][front]
+    need = None
+    if targets is not None:
+        need = np.flatnonzero(_pad_flat(targets & free, False)[0])
+    stamp = np.empty(fp.size, dtype=np.intp)
+    step = 0
+    while front.size and (max_steps is None or step < max_steps):
+        if need is not None and (dist[need] >= 0).all():
+            break
+        nb = (front[:, None] + offsets).ravel()
+        m = open_[nb]
+        cand = nb[m]
+        if cand.size == 0:
+            break
+        step += 1
+        if lab is not None:
+            # every reached neighbour of a new cell lies on the previous frontier, so
+            # the minimum over them is the lowest label among the nearest seeds
+            np.minimum.at(lab, cand, np.repeat(lab[front], 4)[m])
+        open_[cand] = False
+        order = np.arange(cand.size)
+        stamp[cand] = order
+        front = cand[stamp[cand] == order]  # one entry per new cell
+        dist[front] = step
+    return _unpad(dist, shp), (None if lab is None else _unpad(lab, shp))
+
+
+def geodesic_distance(
+    free, sources, max_steps: int | None = None, targets=None
+) -> np.ndarray:
+    """4-connected path length through ``free`` cells from the nearest ``sources`` cell.
+
+    ``free`` and ``sources`` are boolean ``(G, G)`` (or ``(N, G, G)``) masks. Returns
+    int32 steps, ``-1`` where unreachable (or beyond ``max_steps``, or not reached
+    before every ``targets`` cell was). Sources outside ``free`` are ignored.
+    """
+    free = np.asarray(free, dtype=bool)
+    sources = np.asarray(sources, dtype=bool)
+    if free.ndim < 2 or free.shape != sources.shape:
+        raise ValueError(f"sources: shape {sources.shape} must equal free shape {free.shape} (ndim >= 2)")
+    if targets is not None:
+        targets = np.asarray(targets, dtype=bool)
+        if targets.shape != free.shape:
+            raise ValueError(f"targets: shape {targets.shape} must equal free shape {free.shape}")
+    if max_steps is not None and max_steps < 0:
+        raise ValueError(f"max_steps: must be >= 0, got {max_steps}")
+    return bfs(free, sources, max_steps=max_steps, targets=targets)[0]
+
+
+def geodesic_seeds(free: np.ndarray, cond_labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Batched multi-source flood of ``(..., H, W)`` seed labels through ``free`` cells.
+
+    Returns ``(dist, labels)``: int32 geodesic steps to the nearest seed and int16 the lowest
+    label among the nearest seeds, both ``-1`` where no seed reaches. No Euclidean fallback.
+    """
+    free = np.asarray(free, dtype=bool)
+    cond = np.asarray(cond_labels)
+    dist, lab = bfs(free, (cond >= 0) & free, seed_labels=np.where(cond >= 0, cond, 0))
+    return dist, np.where(dist >= 0, lab, -1).astype(np.int16)
+
+
+def greedy_room_tour(free: np.ndarray, cells: np.ndarray, cell_room: np.ndarray, rng: np.random.Generator,
+                     n_rooms: int | None, n_steps: int | None) -> list[int]:
+    """A robot's tour of rooms as flat cell indices (docs/method.md#the-robots-tour).
+
+    ``free``: ``(H, W)`` bool; ``cells``: flat indices of the labelled free cells (non-empty);
+    ``cell_room``: their room instance. The tour starts at a uniformly drawn cell of a uniformly
+    drawn room and visits ``n_rooms`` rooms in all (``None``: uniform in ``1..R``; the start room
+    counts, the others drawn uniformly without replacement). Each room's target is one of its
+    cells, drawn uniformly; the next room is always the remaining one whose target is
+    geodesically nearest, reached by a shortest 4-connected path through ``free`` cells (ties
+    between equally short paths drawn at random). Unreachable rooms are skipped. The tour is cut
+    after ``n_steps`` cells (``None``: no limit).
+    """
+    G0, G1 = free.shape
+    ids = np.unique(cell_room)
+    R = ids.size
+    if n_rooms is None:
+        n_rooms = int(rng.integers(1, R + 1))
+    elif isinstance(n_rooms, bool) or not isinstance(n_rooms, (int, np.integer)) or n_rooms < 1:
+        raise ValueError(f"n_rooms: expected a positive integer or None, got {n_rooms!r}")
+    n_rooms = min(int(n_rooms), R)
+
+    order = rng.permutation(R)[:n_rooms]  # first entry: the start room
+    targets = []
+    for r in ids[order]:
+        members = cells[cell_room == r]
+        targets.append(int(rng.choice(members)))
+    start, remaining = targets[0], targets[1:]
+    path = [start]
+    limit = np.inf if n_steps is None else int(n_steps)
+    cur = start
+    while remaining and len(path) < limit:
+        src = np.zeros(free.shape, dtype=bool)
+        src.flat[cur] = True
+        tmask = np.zeros(free.shape, dtype=bool)
+        tmask.flat[remaining] = True
+        dist = geodesic_distance(free, src, targets=tmask)
+        d_t = dist.reshape(-1)[remaining]
+        reach = d_t >= 0
+        if not reach.any():
+            break
+        best = int(np.argmin(np.where(reach, d_t, np.iinfo(np.int32).max)))
+        goal = remaining[best]
+        remaining = [t for i, t in enumerate(remaining) if reach[i] and i != best]
+        # walk back from the goal along strictly decreasing distance
+        leg = [goal]
+        r, c = divmod(goal, G1)
+        d = int(dist[r, c])
+        while d > 1:
+            nbrs = [(r + dr, c + dc) for dr, dc in ((0, -1), (0, 1), (-1, 0), (1, 0))]
+            ok = [(a, b) for a, b in nbrs if 0 <= a < G0 and 0 <= b < G1 and dist[a, b] == d - 1]
+            r, c = ok[int(rng.integers(len(ok)))] if len(ok) > 1 else ok[0]
+            leg.append(r * G1 + c)
+            d -= 1
+        path.extend(reversed(leg))
+        cur = goal
+    if n_steps is not None:
+        path = path[: int(n_steps)]
+    return path

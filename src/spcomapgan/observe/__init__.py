@@ -1,0 +1,1 @@
+"""Pseudo-observations: the robot's tour, image features, utterances and their counts."""

@@ -1,0 +1,1 @@
+"""One module per DVC stage body (stages/<name>.py calls them)."""

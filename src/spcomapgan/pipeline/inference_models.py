@@ -1,0 +1,60 @@
+"""Stage `inference_models`: the inference-model table (paper Table III) and its figure."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+from spcomapgan.completion.checkpoint import load_generator
+from spcomapgan.completion.networks import predict_labels
+from spcomapgan.evaluation.inference_models import (
+    baseline_predictors,
+    evaluate,
+    figure_examples,
+    flat_metrics,
+    model_predictor,
+    run_predictors,
+    summarise_table,
+    write_reports,
+)
+from spcomapgan.pipeline.conditions import load_conditions
+from spcomapgan.raster.shards import (
+    load_classes,
+    load_split,
+)
+
+
+def run_inference_models(cfg: Mapping[str, Any], raster_dir: str | Path = "data/raster",
+                         conditions_dir: str | Path = "data/conditions", models_dir: str | Path = "data/models",
+                         reports_dir: str | Path = "reports/inference_models") -> dict[str, Any]:
+    """The inference-model table (paper Table III) on the test split."""
+
+    classes = load_classes(raster_dir)
+    arrays = load_split(raster_dir, "test")
+    conds, plan_ids = load_conditions(Path(conditions_dir) / "test.npz")
+    if list(plan_ids) != list(arrays["plan_ids"]):
+        raise ValueError(f"{conditions_dir}/test.npz was built for other plans than {raster_dir}/test: rerun conditions")
+    G = arrays["occupancy"].shape[-1]
+    methods = list(cfg["methods"])
+    predictors = {}
+    baselines = baseline_predictors()
+    for m in methods:
+        if m in baselines:
+            predictors[m] = baselines[m]
+        else:
+            generator, _ = load_generator(Path(models_dir) / m / "generator.pt", expected_grid_size=G,
+                                          expected_classes=classes)
+            predictors[m] = model_predictor(predict_labels, generator, len(classes))
+    per_plan = evaluate(arrays, conds, predictors, batch_size=int(cfg["batch_size"]))
+    summary = summarise_table(per_plan)
+    key = cfg["figure_condition"]
+    if key not in conds:
+        raise KeyError(f"inference_models.figure_condition: no condition '{key}' (have {sorted(conds)})")
+    idx = [i for i in cfg["figure_plans"] if i < len(arrays["plan_ids"])]
+    sub = {k: v[idx] for k, v in arrays.items()}
+    sub_cond = {key: conds[key][idx]}
+    preds = run_predictors(sub, sub_cond[key], predictors, batch_size=int(cfg["batch_size"]))
+    figure = figure_examples(sub, sub_cond, preds, classes, list(range(len(idx))), key)
+    dataset = str(cfg.get("dataset", "procedural"))
+    write_reports(reports_dir, per_plan, summary, figure, dataset, methods)
+    return flat_metrics(summary)

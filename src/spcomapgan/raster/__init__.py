@@ -1,0 +1,1 @@
+"""Floor plans to grids: rasterisation and the sharded raster store."""

@@ -1,0 +1,221 @@
+"""Rasterisation: one :class:`~spcomapgan.plans.Plan` → a ``G x G`` occupancy grid and ground truth.
+
+Rules (SPEC §2):
+
+* The plan's drawn extent is scaled uniformly to fit ``G - 2 * margin_cells`` cells and
+  centred, so the aspect ratio is kept; ``metres_per_cell`` records the scale.
+* Walls are drawn ``max(min_wall_cells, round(wall_thickness / unit_per_cell))`` cells wide
+  (OpenCV lines, 8-connected, so they block 4-connected regions).
+* The home's interior is the plan outline when there is one, else every cell that is not
+  4-connected to the grid border once walls and doors are drawn closed. Outside is UNKNOWN.
+* Doors are open (FREE) in the occupancy grid, but closed when rooms are partitioned:
+  only the wall cells a door opens are door cells, and they carry no room label.
+* Polygon rooms (procedural, HouseExpo boxes) are filled largest first, so where boxes
+  overlap **the smaller box wins**, then clipped to free space.
+* Seed rooms (HOME'S) label the wall-enclosed region that contains their seed; a region
+  holding seeds of different rooms is split by nearest seed (Euclidean). Seeds of one
+  category in one region are one room. A seed that lands on a wall is moved to the
+  nearest free cell within two cells; a seed outside the interior is dropped (counted).
+* Free cells that no room covers get ``NO_LABEL`` (-1).
+
+Arrays: ``occupancy`` int8 in {FREE, OCCUPIED, UNKNOWN}; ``labels`` int8 class index or -1;
+``rooms`` int16 room instance (``0..R-1``, in plan order of the rooms that got cells) or -1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.plans.model import Plan, PlanError, polygon_area
+
+_SHIFT = 4  # OpenCV fixed-point sub-pixel bits
+_ONE = 1 << _SHIFT
+
+
+@dataclass
+class RasterPlan:
+    """The rasterised plan; all grids are ``(G, G)`` with row = y, column = x."""
+
+    occupancy: np.ndarray
+    labels: np.ndarray
+    rooms: np.ndarray
+    metres_per_cell: float
+    room_categories: list[str]
+    dropped_rooms: int
+
+
+@dataclass
+class GridTransform:
+    """Plan units → continuous grid coordinates (cell ``(r, c)`` spans ``[c, c+1) x [r, r+1)``)."""
+
+    cells_per_unit: float
+    offset: np.ndarray  # (2,) added after scaling
+
+    def to_grid(self, points: np.ndarray) -> np.ndarray:
+        return np.asarray(points, dtype=np.float64) * self.cells_per_unit + self.offset
+
+    def to_cv(self, points: np.ndarray) -> np.ndarray:
+        """Fixed-point OpenCV pixel coordinates (pixel centres at integers)."""
+        return np.round((self.to_grid(points) - 0.5) * _ONE).astype(np.int32)
+
+
+def fit_transform(plan: Plan, grid_size: int, margin_cells: int) -> GridTransform:
+    xmin, ymin, xmax, ymax = plan.bounds()
+    span = max(xmax - xmin, ymax - ymin)
+    usable = grid_size - 2 * margin_cells
+    if usable < 4:
+        raise ValueError(f"grid_size {grid_size} too small for margin_cells {margin_cells}")
+    if not span > 0:
+        raise PlanError(plan.source, "outline" if plan.outline is not None else "walls", "plan has zero extent")
+    scale = usable / span
+    offset = np.array([(grid_size - (xmax - xmin) * scale) / 2 - xmin * scale,
+                       (grid_size - (ymax - ymin) * scale) / 2 - ymin * scale])
+    return GridTransform(scale, offset)
+
+
+def _draw_segments(mask: np.ndarray, tf: GridTransform, segs: np.ndarray, thickness: int) -> None:
+    if len(segs) == 0:
+        return
+    pts = tf.to_cv(segs.reshape(-1, 2)).reshape(-1, 2, 2)
+    for (x1, y1), (x2, y2) in pts:
+        cv2.line(mask, (int(x1), int(y1)), (int(x2), int(y2)), 1, thickness, cv2.LINE_8, _SHIFT)
+
+
+def _draw_strips(mask: np.ndarray, tf: GridTransform, segs: np.ndarray, width: float) -> None:
+    """Fill a ``width``-cell-wide rectangle along each segment, exactly as long as the segment
+    (thick OpenCV lines get round caps that would widen a door)."""
+    if len(segs) == 0:
+        return
+    g = tf.to_grid(segs.reshape(-1, 2)).reshape(-1, 2, 2)
+    d = g[:, 1] - g[:, 0]
+    u = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-9)
+    n = np.stack([-u[:, 1], u[:, 0]], axis=1) * (width / 2.0)
+    quads = np.stack([g[:, 0] + n, g[:, 1] + n, g[:, 1] - n, g[:, 0] - n], axis=1)
+    for quad in np.round((quads - 0.5) * _ONE).astype(np.int32):
+        cv2.fillConvexPoly(mask, quad.reshape(-1, 1, 2), 1, cv2.LINE_8, _SHIFT)
+
+
+def _fill_polygon(mask: np.ndarray, tf: GridTransform, poly: np.ndarray, value: int) -> None:
+    cv2.fillPoly(mask, [tf.to_cv(poly).reshape(-1, 1, 2)], value, cv2.LINE_8, _SHIFT)
+
+
+def rasterise_plan(plan: Plan, classes: list[str], grid_size: int = 64, margin_cells: int = 2,
+                   min_wall_cells: int = 1) -> RasterPlan:
+    """Rasterise one plan. Raises :class:`PlanError` for a plan with no free space or no labelled room."""
+    index = {name: i for i, name in enumerate(classes)}
+    G = int(grid_size)
+    tf = fit_transform(plan, G, margin_cells)
+    thickness = max(int(min_wall_cells), int(round(plan.wall_thickness * tf.cells_per_unit)))
+
+    wall = np.zeros((G, G), np.uint8)
+    _draw_segments(wall, tf, plan.walls, thickness)
+    if plan.outline is not None and plan.outline_is_wall:
+        cv2.polylines(wall, [tf.to_cv(plan.outline).reshape(-1, 1, 2)], True, 1, thickness, cv2.LINE_8, _SHIFT)
+    # Door segments are drawn two cells wider than walls so that slightly offset
+    # annotations still open the wall; only the wall cells they cover become doors.
+    door_brush = np.zeros((G, G), np.uint8)
+    _draw_strips(door_brush, tf, plan.doors, thickness + 2)
+    door = (door_brush.astype(bool) & wall.astype(bool))
+    wall_b = wall.astype(bool)
+
+    if plan.outline is not None:
+        inside = np.zeros((G, G), np.uint8)
+        _fill_polygon(inside, tf, plan.outline, 1)
+        inside = inside.astype(bool) | wall_b
+    else:
+        open_space = (~wall_b).astype(np.uint8)
+        _, comp = cv2.connectedComponents(open_space, connectivity=4)
+        border = np.unique(np.concatenate([comp[0], comp[-1], comp[:, 0], comp[:, -1]]))
+        border = border[border > 0]
+        outside = np.isin(comp, border) & ~wall_b
+        inside = ~outside
+
+    free = (inside & ~wall_b) | door
+    occupancy = np.full((G, G), UNKNOWN, np.int8)
+    occupancy[wall_b] = OCCUPIED
+    occupancy[free] = FREE
+    # Unknown pockets enclosed by the home (solid wall masses, HouseExpo notches that close up)
+    # are not "outside": they are obstacles.
+    n_unk, unk = cv2.connectedComponents((occupancy == UNKNOWN).astype(np.uint8), connectivity=4)
+    if n_unk > 2:
+        border = np.unique(np.concatenate([unk[0], unk[-1], unk[:, 0], unk[:, -1]]))
+        occupancy[(unk > 0) & ~np.isin(unk, border)] = OCCUPIED
+    if not free.any():
+        raise PlanError(plan.source, "outline" if plan.outline is not None else "walls", "plan has no free space")
+
+    partition = free & ~door
+    room_map = np.full((G, G), -1, np.int32)
+    merged = 0
+    poly_rooms = [(i, r) for i, r in enumerate(plan.rooms) if r.polygon is not None]
+    seed_rooms = [(i, r) for i, r in enumerate(plan.rooms) if r.seed is not None]
+
+    if poly_rooms:
+        order = sorted(poly_rooms, key=lambda ir: -abs(polygon_area(ir[1].polygon)))
+        canvas = np.zeros((G, G), np.int32)  # room index + 1
+        for i, room in order:
+            _fill_polygon(canvas, tf, room.polygon, i + 1)
+        hit = partition & (canvas > 0)
+        room_map[hit] = canvas[hit] - 1
+
+    if seed_rooms:
+        n_comp, comp = cv2.connectedComponents(partition.astype(np.uint8), connectivity=4)
+        seeds_rc, seed_comp, seed_room = [], [], []
+        first_of = {}  # (component, category) -> room index: one room per category and region
+        for i, room in seed_rooms:
+            gx, gy = tf.to_grid(room.seed)
+            r, c = _snap_to_free(partition, int(np.floor(gy)), int(np.floor(gx)), radius=2)
+            if r < 0:
+                continue
+            key = (int(comp[r, c]), room.category)
+            owner = first_of.setdefault(key, i)
+            merged += owner != i
+            seeds_rc.append((gy, gx))
+            seed_comp.append(key[0])
+            seed_room.append(owner)
+        if seeds_rc:
+            seeds_rc = np.asarray(seeds_rc)
+            seed_comp = np.asarray(seed_comp)
+            seed_room = np.asarray(seed_room)
+            rr, cc = np.nonzero(np.isin(comp, seed_comp) & partition)
+            d2 = ((rr[None, :] + 0.5 - seeds_rc[:, :1]) ** 2 + (cc[None, :] + 0.5 - seeds_rc[:, 1:]) ** 2)
+            d2[seed_comp[:, None] != comp[rr, cc][None, :]] = np.inf
+            room_map[rr, cc] = seed_room[np.argmin(d2, axis=0)]
+
+    present = np.unique(room_map[room_map >= 0])
+    if len(present) == 0:
+        raise PlanError(plan.source, "rooms", "no room label covers a free cell")
+    renumber = np.full(len(plan.rooms) + 1, -1, np.int32)
+    renumber[present] = np.arange(len(present))
+    rooms = renumber[room_map].astype(np.int16)  # -1 maps to the last entry, which is -1
+    cats = [plan.rooms[i].category for i in present]
+    cls_of_room = np.array([index[c] for c in cats] + [NO_LABEL], np.int8)
+    labels = cls_of_room[rooms.astype(np.int64)]
+    labels[rooms < 0] = NO_LABEL
+    return RasterPlan(
+        occupancy=occupancy,
+        labels=labels.astype(np.int8),
+        rooms=rooms,
+        metres_per_cell=float(plan.metres_per_unit / tf.cells_per_unit),
+        room_categories=cats,
+        # rooms that got no cell: too small for the grid, or a seed outside the interior
+        dropped_rooms=int(len(plan.rooms) - merged - len(present)),
+    )
+
+
+def _snap_to_free(mask: np.ndarray, r: int, c: int, radius: int) -> tuple[int, int]:
+    G = mask.shape[0]
+    if 0 <= r < G and 0 <= c < G and mask[r, c]:
+        return r, c
+    r0, r1 = max(r - radius, 0), min(r + radius + 1, G)
+    c0, c1 = max(c - radius, 0), min(c + radius + 1, G)
+    if r0 >= r1 or c0 >= c1:
+        return -1, -1
+    rr, cc = np.nonzero(mask[r0:r1, c0:c1])
+    if len(rr) == 0:
+        return -1, -1
+    k = np.argmin((rr + r0 - r) ** 2 + (cc + c0 - c) ** 2)
+    return int(rr[k] + r0), int(cc[k] + c0)

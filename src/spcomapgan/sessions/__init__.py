@@ -1,0 +1,1 @@
+"""Recorded robot sessions: ROS maps, session readers, map-session / query, real-space evaluation."""

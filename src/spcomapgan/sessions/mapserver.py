@@ -1,0 +1,401 @@
+"""Read and write ROS ``map_server`` occupancy maps (a ``.yaml`` file plus a ``.pgm``/``.png`` image).
+
+This is how a robot's recorded map comes in, and how a semantic layer goes back out in
+a form a robot can load (ROS1 ``map_server`` / ROS2 ``nav2_map_server``).
+
+The yaml keys are ``image`` (relative to the yaml's folder, or absolute), ``resolution``
+(metres per pixel), ``origin`` ``[x, y, yaw]``, ``negate`` (0/1), ``occupied_thresh``,
+``free_thresh`` and the optional ``mode`` (``trinary`` by default, ``scale`` or ``raw``).
+Any other key is kept and ignored (semantic layers add a class legend, for example).
+
+How a pixel becomes a cell state (:data:`~spcomapgan.core.grid.FREE` / ``OCCUPIED`` / ``UNKNOWN``):
+
+* ``trinary`` and ``scale``: the grey value ``v`` (colour images: the mean of the colour
+  channels, alpha ignored) gives ``p = (255 - v) / 255`` (``p = v / 255`` when
+  ``negate: 1``); ``p > occupied_thresh`` is occupied, ``p < free_thresh`` is free and
+  anything between is unknown. ``scale`` would give intermediate occupancy percentages in
+  ROS; with only three states here they are unknown. Beware: in ``trinary`` mode ROS1
+  map_server and nav2 average an alpha channel *in* with the colours, so an opaque RGBA
+  205 reads as free there; :func:`write_map` writes greyscale PNGs, which avoids this.
+* ``raw``: ``v`` itself is the occupancy in percent; ``v > 100`` (255 is ``-1``) is unknown,
+  ``v / 100 >= occupied_thresh`` occupied, ``v / 100 <= free_thresh`` free, the rest
+  unknown. ``negate`` is not applied to raw values (as in nav2; ROS1 applies it, which is
+  why :func:`write_map` refuses ``negate: 1`` with ``mode: raw``).
+
+Geometry: image row 0 is the *top* of the map. ``origin`` is the world pose of the
+lower-left corner of the lower-left pixel, so pixel ``(r, c)`` has its centre at
+map-frame ``((c + 0.5) * res, (H - 1 - r + 0.5) * res)``, which is then rotated by
+``yaw`` and translated by ``(x, y)`` into the world frame.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import yaml
+
+from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
+from spcomapgan.core.io import write_png, write_text
+
+MODES = ("trinary", "scale", "raw")
+REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+STANDARD_KEYS = ("image", "mode", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+
+# map_server's trinary colours (what ``map_saver`` writes), indexed by cell state.
+TRINARY_FREE = 254
+TRINARY_OCCUPIED = 0
+TRINARY_UNKNOWN = 205
+_TRINARY_LUT = np.zeros(3, dtype=np.uint8)
+_TRINARY_LUT[[FREE, OCCUPIED, UNKNOWN]] = [TRINARY_FREE, TRINARY_OCCUPIED, TRINARY_UNKNOWN]
+
+
+class MapError(ValueError):
+    """Bad map input; the message names the file and the field.
+
+    e.g. ``"maps/home.yaml: field 'resolution': expected a number > 0, got -1"``.
+    ``field`` is ``None`` for problems with the yaml file as a whole (missing, not YAML,
+    not a mapping); the message is then ``"<source>: <reason>"``.
+    """
+
+    def __init__(self, source: Any, field: str | None, reason: str):
+        self.source = str(source)
+        self.field = field
+        self.reason = reason
+        where = f"{self.source}: field '{field}'" if field else self.source
+        super().__init__(f"{where}: {reason}")
+
+
+@dataclass(frozen=True, eq=False)
+class OccupancyMap:
+    """An occupancy grid with its placement in the world frame.
+
+    ``occupancy`` is an ``(H, W)`` ``int8`` array of FREE/OCCUPIED/UNKNOWN with row 0 the
+    top row of the image (stored read-only); ``resolution`` is in metres per pixel;
+    ``origin`` is ``(x, y, yaw)`` in metres and radians: the world pose of the lower-left
+    pixel's lower-left corner (ROS convention); ``source`` is the yaml path, for messages.
+    """
+
+    occupancy: np.ndarray
+    resolution: float
+    origin: tuple[float, float, float]
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        occ = np.array(self.occupancy, dtype=np.int8, copy=True)
+        if occ.ndim != 2 or occ.size == 0:
+            raise ValueError(f"occupancy must be a non-empty (H, W) array, got shape {occ.shape}")
+        if not np.isin(occ, (FREE, OCCUPIED, UNKNOWN)).all():
+            raise ValueError("occupancy holds values other than FREE/OCCUPIED/UNKNOWN")
+        occ.setflags(write=False)
+        res = float(self.resolution)
+        if not (math.isfinite(res) and res > 0):
+            raise ValueError(f"resolution must be a finite number > 0, got {self.resolution!r}")
+        origin = tuple(float(v) for v in self.origin)
+        if len(origin) == 2:
+            origin = origin + (0.0,)
+        if len(origin) != 3 or not all(math.isfinite(v) for v in origin):
+            raise ValueError(f"origin must be 2 or 3 finite numbers, got {self.origin!r}")
+        # Frozen dataclass: normalise through object.__setattr__.
+        object.__setattr__(self, "occupancy", occ)
+        object.__setattr__(self, "resolution", res)
+        object.__setattr__(self, "origin", origin)
+        object.__setattr__(self, "source", str(self.source))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(H, W)`` in pixels."""
+        return self.occupancy.shape  # type: ignore[return-value]
+
+    def world_to_pixel(self, xy) -> tuple[np.ndarray, np.ndarray]:
+        """World points ``xy`` ``(N, 2)`` in metres -> ``(rows, cols)``, each ``(N,)`` int64.
+
+        The pixel whose square contains the point (floor); the indices may lie outside the
+        image (see :meth:`contains`).
+        """
+        pts = _points(xy)
+        ox, oy, yaw = self.origin
+        dx, dy = pts[:, 0] - ox, pts[:, 1] - oy
+        # Undo the map's rotation about its origin (rotate by -yaw).
+        c, s = math.cos(yaw), math.sin(yaw)
+        mx, my = c * dx + s * dy, -s * dx + c * dy
+        cols = np.floor(mx / self.resolution).astype(np.int64)
+        # Map-frame y grows upwards while image rows grow downwards.
+        rows = (self.shape[0] - 1) - np.floor(my / self.resolution).astype(np.int64)
+        return rows, cols
+
+    def pixel_to_world(self, rows, cols) -> np.ndarray:
+        """Pixel indices ``rows``, ``cols`` ``(N,)`` -> ``(N, 2)`` world metres of the pixel centres."""
+        r = np.asarray(rows, dtype=np.float64).reshape(-1)
+        col = np.asarray(cols, dtype=np.float64).reshape(-1)
+        if r.shape != col.shape:
+            raise ValueError(f"rows and cols differ in length: {r.shape[0]} vs {col.shape[0]}")
+        mx = (col + 0.5) * self.resolution
+        my = (self.shape[0] - 1 - r + 0.5) * self.resolution
+        ox, oy, yaw = self.origin
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.stack([ox + c * mx - s * my, oy + s * mx + c * my], axis=1)
+
+    def contains(self, xy) -> np.ndarray:
+        """``(N,)`` bool: whether each world point ``xy`` ``(N, 2)`` (metres) falls inside the image."""
+        rows, cols = self.world_to_pixel(xy)
+        h, w = self.shape
+        return (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """``(xmin, xmax, ymin, ymax)`` in world metres.
+
+        The map's extent for ``yaw == 0``; otherwise the axis-aligned box around the
+        rotated map rectangle.
+        """
+        h, w = self.shape
+        ox, oy, yaw = self.origin
+        mx = np.array([0.0, w, w, 0.0]) * self.resolution
+        my = np.array([0.0, 0.0, h, h]) * self.resolution
+        c, s = math.cos(yaw), math.sin(yaw)
+        x = ox + c * mx - s * my
+        y = oy + s * mx + c * my
+        return float(x.min()), float(x.max()), float(y.min()), float(y.max())
+
+
+def _points(xy) -> np.ndarray:
+    pts = np.asarray(xy, dtype=np.float64)
+    if pts.ndim == 1 and pts.shape[0] == 2:
+        pts = pts[None, :]
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"expected points of shape (N, 2), got {pts.shape}")
+    return pts
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def _is_number(value: Any) -> bool:
+    # YAML booleans load as bool, a subclass of int: they are not numbers here.
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+
+def _check_resolution(source, value) -> float:
+    if not _is_number(value) or not math.isfinite(float(value)) or float(value) <= 0:
+        raise MapError(source, "resolution", f"expected a finite number > 0, got {value!r}")
+    return float(value)
+
+
+def _check_origin(source, value) -> tuple[float, float, float]:
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    ok = (isinstance(value, (list, tuple)) and len(value) in (2, 3)
+          and all(_is_number(v) and math.isfinite(float(v)) for v in value))
+    if not ok:
+        raise MapError(source, "origin", f"expected [x, y] or [x, y, yaw] of finite numbers, got {value!r}")
+    out = [float(v) for v in value]
+    # map_server's yaw defaults to 0 when only [x, y] is given.
+    return (out[0], out[1], out[2] if len(out) == 3 else 0.0)
+
+
+def _check_negate(source, value) -> int:
+    if isinstance(value, (bool, np.bool_)):
+        return int(value)
+    if isinstance(value, (int, np.integer)) and value in (0, 1):
+        return int(value)
+    raise MapError(source, "negate", f"expected 0 or 1, got {value!r}")
+
+
+def _check_thresholds(source, occupied, free) -> tuple[float, float]:
+    for name, value in (("occupied_thresh", occupied), ("free_thresh", free)):
+        if not _is_number(value) or not (0.0 <= float(value) <= 1.0):
+            raise MapError(source, name, f"expected a number in [0, 1], got {value!r}")
+    if float(free) >= float(occupied):
+        raise MapError(source, "free_thresh",
+                       f"must be < occupied_thresh ({float(occupied)!r}), got {float(free)!r}")
+    return float(occupied), float(free)
+
+
+def _check_mode(source, value) -> str:
+    if not isinstance(value, str) or value not in MODES:
+        raise MapError(source, "mode", f"expected one of {', '.join(MODES)}, got {value!r}")
+    return value
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def _load_yaml(yaml_path) -> dict:
+    path = Path(yaml_path)
+    if not path.is_file():
+        raise MapError(path, None, "map yaml file not found")
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise MapError(path, None, f"not parseable as YAML ({first})") from exc
+    if not isinstance(doc, dict):
+        raise MapError(path, None, f"expected a mapping of map_server keys, got {type(doc).__name__}")
+    for key in REQUIRED_KEYS:
+        if key not in doc:
+            raise MapError(path, key, "required key missing")
+    return doc
+
+
+def _parse(yaml_path) -> tuple[dict, dict]:
+    """The raw yaml mapping and its validated standard fields (``image`` as a resolved Path)."""
+    path = Path(yaml_path)
+    doc = _load_yaml(path)
+    image = doc["image"]
+    if not isinstance(image, str) or not image.strip():
+        raise MapError(path, "image", f"expected a non-empty file path, got {image!r}")
+    occupied, free = _check_thresholds(path, doc["occupied_thresh"], doc["free_thresh"])
+    fields = {
+        # map_server resolves a relative image path against the yaml's folder, not the cwd.
+        "image": Path(image) if os.path.isabs(image) else path.parent / image,
+        "resolution": _check_resolution(path, doc["resolution"]),
+        "origin": _check_origin(path, doc["origin"]),
+        "negate": _check_negate(path, doc["negate"]),
+        "occupied_thresh": occupied,
+        "free_thresh": free,
+        "mode": _check_mode(path, doc.get("mode", "trinary")),
+    }
+    return doc, fields
+
+
+def _read_grey(source, image_path: Path) -> np.ndarray:
+    """The ``(H, W)`` float64 grey values (0..255) map_server sees in ``image_path``."""
+    import cv2
+
+    if not image_path.is_file():
+        raise MapError(source, "image", f"image file not found: {image_path}")
+    if image_path.stat().st_size == 0:
+        raise MapError(source, "image", f"image file is empty (0 bytes): {image_path}")
+    img = cv2.imread(str(image_path), cv2.IMREAD_UNCHANGED)
+    if img is None or img.size == 0:
+        raise MapError(source, "image", f"image file unreadable (not a PGM/PNG image?): {image_path}")
+    if img.dtype != np.uint8:
+        # map_server maps 0..255; a 16-bit image has no agreed meaning there.
+        raise MapError(source, "image", f"expected an 8-bit image, got {img.dtype} in {image_path}")
+    if img.ndim == 2:
+        return img.astype(np.float64)
+    channels = img.shape[2]
+    if channels == 1:
+        return img[:, :, 0].astype(np.float64)
+    if channels == 2:  # grey + alpha
+        return img[:, :, 0].astype(np.float64)
+    # Mean of the colour channels; the alpha channel (4th) is ignored.
+    return img[:, :, :3].astype(np.float64).mean(axis=2)
+
+
+def _classify(grey: np.ndarray, fields: dict) -> np.ndarray:
+    """Cell states ``(H, W)`` int8 from grey values ``(H, W)`` under the yaml's mode."""
+    occupied, free = fields["occupied_thresh"], fields["free_thresh"]
+    occ = np.full(grey.shape, UNKNOWN, dtype=np.int8)
+    if fields["mode"] == "raw":
+        # Compare v / 100 rather than v against thresh * 100: 0.65 * 100 != 65 in floats.
+        known = grey <= 100
+        p = grey / 100.0
+        occ[known & (p >= occupied)] = OCCUPIED
+        occ[known & (p <= free)] = FREE
+        return occ
+    p = grey / 255.0 if fields["negate"] else (255.0 - grey) / 255.0
+    occ[p > occupied] = OCCUPIED
+    occ[p < free] = FREE
+    return occ
+
+
+def read_map(yaml_path) -> OccupancyMap:
+    """Load a map_server map: yaml at ``yaml_path`` -> :class:`OccupancyMap` ``(H, W)``.
+
+    Raises :class:`MapError` naming the file and field for any bad input, including a map
+    without a single free cell (almost surely a wrong ``negate`` or threshold).
+    """
+    path = Path(yaml_path)
+    _, fields = _parse(path)
+    occ = _classify(_read_grey(path, fields["image"]), fields)
+    if not (occ == FREE).any():
+        raise MapError(path, "image",
+                       f"no free cell in {fields['image']} (mode {fields['mode']}, negate {fields['negate']}, "
+                       f"free_thresh {fields['free_thresh']}): wrong negate or thresholds?")
+    return OccupancyMap(occ, fields["resolution"], fields["origin"], source=str(path))
+
+
+def read_map_values(yaml_path) -> tuple[np.ndarray, dict]:
+    """The raw image values ``(H, W)`` uint8 and the parsed yaml mapping (all keys, extras too).
+
+    For semantic layers written with ``mode: raw``, where each value is a class code rather
+    than an occupancy. Colour images give the rounded channel mean (alpha ignored). The
+    yaml is validated as in :func:`read_map`, but a layer without free cells is allowed.
+    """
+    path = Path(yaml_path)
+    doc, fields = _parse(path)
+    values = np.rint(_read_grey(path, fields["image"])).astype(np.uint8)
+    return values, dict(doc)
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def occupancy_image(occupancy, *, negate: int = 0) -> np.ndarray:
+    """Cell states ``(H, W)`` -> ``(H, W)`` uint8 in map_server's trinary colours.
+
+    254 free, 0 occupied, 205 unknown (as ``map_saver`` writes them); with ``negate=1``
+    the inverted values (1, 255, 50), to be written with ``negate: 1``.
+    """
+    occ = np.asarray(occupancy)
+    if occ.ndim != 2:
+        raise ValueError(f"occupancy must be (H, W), got shape {occ.shape}")
+    if not np.isin(occ, (FREE, OCCUPIED, UNKNOWN)).all():
+        raise ValueError("occupancy holds values other than FREE/OCCUPIED/UNKNOWN")
+    img = _TRINARY_LUT[occ.astype(np.intp)]
+    return 255 - img if negate else img
+
+
+def write_map(yaml_path, image, resolution, origin, *, mode: str = "trinary", negate: int = 0,
+              occupied_thresh: float = 0.65, free_thresh: float = 0.196,
+              extra: Mapping[str, Any] | None = None, image_name: str | None = None) -> Path:
+    """Write a map_server map: ``<stem>.png`` (or ``image_name``) next to ``yaml_path`` and the yaml itself.
+
+    ``image`` is ``(H, W)`` uint8, row 0 the top of the map (e.g. :func:`occupancy_image`,
+    or class codes for ``mode="raw"``); ``resolution`` in metres per pixel; ``origin``
+    ``(x, y[, yaw])`` in metres/radians. The yaml refers to the image by its bare file
+    name (relative, so the pair can be moved together). ``extra`` keys (e.g. a class
+    legend) follow the standard ones. Both files are written atomically, the image first
+    so the yaml never points at a missing file. Returns the yaml path.
+    """
+    path = Path(yaml_path)
+    img = np.asarray(image)
+    if img.dtype != np.uint8 or img.ndim != 2 or img.size == 0:
+        raise MapError(path, "image", f"expected a non-empty (H, W) uint8 array, got {img.dtype} {img.shape}")
+    mode = _check_mode(path, mode)
+    negate = _check_negate(path, negate)
+    if mode == "raw" and negate:
+        # ROS1 map_server negates raw values, nav2 does not: refuse the ambiguity.
+        raise MapError(path, "negate", "must be 0 with mode raw (ROS1 and nav2 disagree on negated raw maps)")
+    occupied_thresh, free_thresh = _check_thresholds(path, occupied_thresh, free_thresh)
+    if image_name is not None and (Path(image_name).name != image_name or not image_name.endswith(".png")):
+        raise MapError(path, "image", f"image_name must be a bare .png file name, got {image_name!r}")
+    header = {
+        "image": image_name or f"{path.stem}.png",
+        "mode": mode,
+        "resolution": _check_resolution(path, resolution),
+        "origin": list(_check_origin(path, origin)),
+        "negate": negate,
+        "occupied_thresh": occupied_thresh,
+        "free_thresh": free_thresh,
+    }
+    # PyYAML writes floats with repr (exact round trip) and fixes exponent forms like 1e-05.
+    text = yaml.safe_dump(header, sort_keys=False, default_flow_style=None)
+    if extra:
+        if not isinstance(extra, Mapping):
+            raise MapError(path, "extra", f"expected a mapping of yaml keys, got {type(extra).__name__}")
+        clash = [k for k in extra if k in STANDARD_KEYS]
+        if clash:
+            raise MapError(path, "extra", f"may not override the standard keys {clash}")
+        try:
+            text += yaml.safe_dump(dict(extra), sort_keys=False, default_flow_style=False, allow_unicode=True)
+        except yaml.YAMLError as exc:
+            raise MapError(path, "extra", f"not representable in YAML ({exc})") from exc
+    write_png(path.parent / header["image"], img)
+    write_text(path, text)
+    return path

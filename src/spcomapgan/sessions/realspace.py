@@ -1,0 +1,185 @@
+"""Real-space evaluation of a recorded session without a ground-truth room map.
+
+Leave one trial out: every method learns from the other trials of a home, then predicts
+the place name at each position where the held-out trial's person said a place name
+(``session.eval_place_names``: kitchen living bedroom entrance toilet washroom shower);
+the score is the fraction of those utterances whose word the map predicts there.
+
+Baselines a semantic map must beat (they need no model):
+
+- ``nearest utterance``: the place name of the Euclidean-nearest place-name utterance of
+  the training trials;
+- ``nearest utterance (wall-aware)`` **[beyond the issue]**: the same with geodesic
+  distance through the map's free pixels (4-connected; unreachable targets fall back to
+  Euclidean).
+
+A method's answer at a position is the place name of its map at that position
+(:meth:`~spcomapgan.sessions.mapping.SemanticMap.place_names_at`: the position's pixel, or
+the nearest labelled one).
+"""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from spcomapgan.core.grid import FREE
+
+log = logging.getLogger(__name__)
+
+BASELINE_EUCLIDEAN = "nearest utterance"
+BASELINE_GEODESIC = "nearest utterance (wall-aware)"
+
+
+def _norm(words: Sequence[str]) -> np.ndarray:
+    return np.asarray([str(w).strip().lower() for w in words], dtype=object)
+
+
+def place_utterances(session, place_names: Sequence[str], trials: Sequence[int] | None = None):
+    """``(xy (n, 2), words (n,))`` of the utterances that are a place name (whole utterance,
+    case-insensitive), optionally only those of ``trials``."""
+    names = set(_norm(place_names))
+    words = _norm(session.utterances)
+    keep = np.array([w in names for w in words], dtype=bool)
+    if trials is not None:
+        keep &= np.isin(session.word_trial, np.asarray(list(trials)))
+    return session.word_xy[keep], words[keep]
+
+
+def nearest_utterance(train_xy: np.ndarray, train_words: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """The word of the Euclidean-nearest training utterance for each position."""
+    from scipy.spatial import cKDTree
+
+    if len(train_xy) == 0:
+        return np.full(len(xy), "", dtype=object)
+    _, idx = cKDTree(train_xy).query(np.asarray(xy, dtype=np.float64).reshape(-1, 2))
+    return np.asarray(train_words, dtype=object)[idx]
+
+
+def nearest_utterance_geodesic(occ_map, train_xy: np.ndarray, train_words: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """The word of the geodesically nearest training utterance (through free map pixels)."""
+    from scipy import ndimage
+
+    from spcomapgan.core.geodesic import geodesic_seeds
+
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if len(train_xy) == 0:
+        return np.full(len(xy), "", dtype=object)
+    free = occ_map.occupancy == FREE
+    _, (ni, nj) = ndimage.distance_transform_edt(~free, return_indices=True)
+
+    def on_free(p):
+        r, c = occ_map.world_to_pixel(p)
+        r, c = np.clip(r, 0, free.shape[0] - 1), np.clip(c, 0, free.shape[1] - 1)
+        return ni[r, c], nj[r, c]
+
+    vocab, code = np.unique(np.asarray(train_words, dtype=str), return_inverse=True)
+    seeds = np.full(free.shape, -1, dtype=np.int16)
+    sr, sc = on_free(np.asarray(train_xy, dtype=np.float64))
+    order = np.argsort(code, kind="stable")[::-1]  # the lowest code wins a shared pixel
+    seeds[sr[order], sc[order]] = code[order]
+    _, lab = geodesic_seeds(free, seeds)
+    tr, tc = on_free(xy)
+    got = lab[tr, tc]
+    out = np.where(got >= 0, vocab[np.maximum(got, 0)].astype(object), None)
+    miss = got < 0
+    if miss.any():
+        out[miss] = nearest_utterance(train_xy, train_words, xy[miss])
+    return out.astype(object)
+
+
+@dataclass(frozen=True)
+class MethodSpec:
+    """One row of the table: a ``method`` of :data:`~spcomapgan.sessions.mapping.METHODS` with
+    the generator ``checkpoint`` (its name in ``generators``)."""
+
+    label: str
+    method: str
+    checkpoint: str
+
+
+def leave_one_trial_out(session, occ_map, generators: Mapping[str, tuple[Any, list[str]]],
+                        specs: Sequence[MethodSpec], infer_cfg: Mapping[str, Any],
+                        session_cfg: Mapping[str, Any], seeds: Sequence[int], home: str = "",
+                        progress: bool = True) -> pd.DataFrame:
+    """Per (held-out trial, method, seed): ``n`` scored utterances, ``correct``, ``accuracy``.
+
+    ``generators``: checkpoint name -> ``(generator, class names)``. Baselines are
+    deterministic and get one row per held-out trial (seed ``-1``).
+    """
+    from tqdm import tqdm
+
+    from spcomapgan.sessions.mapping import build_semantic_map
+
+    place_names = list(session_cfg["eval_place_names"])
+    trials = session.trials
+    if len(trials) < 2:
+        raise ValueError(f"{session.source}: leave-one-trial-out needs >= 2 trials, got {trials}")
+    rows = []
+    total = len(trials) * (2 + len(specs) * len(seeds))
+    with tqdm(total=total, desc=f"realspace {home}", unit="run", disable=not progress) as bar:
+        for held in trials:
+            rest = [t for t in trials if t != held]
+            train = session.select_trials(rest)
+            xy, truth = place_utterances(session, place_names, [held])
+            if len(xy) == 0:
+                warnings.warn(f"{session.source}: trial {held} has no place-name utterance; skipped", stacklevel=2)
+                bar.update(2 + len(specs) * len(seeds))
+                continue
+            txy, twords = place_utterances(train, place_names)
+
+            def add(label, seed, pred):
+                ok = _norm(pred) == truth
+                rows.append({"home": home, "held_out": int(held), "method": label, "seed": int(seed),
+                             "n": int(len(truth)), "correct": int(ok.sum()), "accuracy": float(ok.mean())})
+
+            add(BASELINE_EUCLIDEAN, -1, nearest_utterance(txy, twords, xy))
+            bar.update(1)
+            add(BASELINE_GEODESIC, -1, nearest_utterance_geodesic(occ_map, txy, twords, xy))
+            bar.update(1)
+            for spec in specs:
+                gen, classes = generators[spec.checkpoint]
+                for seed in seeds:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore")  # dropped-observation counts are in the meta
+                        smap = build_semantic_map(train, occ_map, gen, classes, spec.method, infer_cfg,
+                                                  session_cfg, int(seed))
+                    add(spec.label, seed, smap.place_names_at(xy))
+                    bar.update(1)
+    return pd.DataFrame(rows)
+
+
+def summarise(per_run: pd.DataFrame) -> pd.DataFrame:
+    """Per method: utterance-weighted accuracy over every home and held-out trial, the mean and
+    standard deviation over seeds, and the accuracy per home."""
+    out = []
+    for method, g in per_run.groupby("method", sort=False):
+        by_seed = g.groupby("seed")[["correct", "n"]].sum()
+        acc = by_seed["correct"] / by_seed["n"]
+        row = {"method": method, "accuracy": float(acc.mean()),
+               "sd_over_seeds": float(acc.std(ddof=0)) if len(acc) > 1 else 0.0,
+               "seeds": int(len(acc)), "utterances": int(by_seed["n"].iloc[0])}
+        for home, h in g.groupby("home", sort=True):
+            hs = h.groupby("seed")[["correct", "n"]].sum()
+            row[f"acc_{home}"] = float((hs["correct"] / hs["n"]).mean())
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def markdown_table(summary: pd.DataFrame) -> str:
+    homes = [c[4:] for c in summary.columns if c.startswith("acc_")]
+    head = "| method | accuracy | sd over seeds | " + " | ".join(homes) + " |"
+    sep = "|---|---:|---:|" + "---:|" * len(homes)
+    best = summary["accuracy"].max()
+    lines = [head, sep]
+    for r in summary.itertuples(index=False):
+        d = r._asdict()
+        acc = f"**{d['accuracy']:.3f}**" if abs(d["accuracy"] - best) < 1e-12 else f"{d['accuracy']:.3f}"
+        sd = "—" if d["seeds"] <= 1 else f"{d['sd_over_seeds']:.3f}"
+        lines.append(f"| {d['method']} | {acc} | {sd} | " + " | ".join(f"{d['acc_' + h]:.3f}" for h in homes) + " |")
+    return "\n".join(lines) + "\n"

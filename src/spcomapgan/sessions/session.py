@@ -1,0 +1,609 @@
+"""Recorded robot sessions: where images were taken (with their features) and where words were heard.
+
+A :class:`Session` holds two sets of observations in the map frame (metres):
+
+* image rows: ``image_xy`` (N, 2) with ``features`` (N, K) (non-negative, e.g. scene-classifier
+  probabilities; a row of zeros means "no image") and ``image_trial`` (N,);
+* word rows: ``word_xy`` (M, 2) with ``utterances`` (M strings: a word or a sentence, any
+  vocabulary) and ``word_trial`` (M,).
+
+Every row remembers the file and 1-based line its position came from, so that later checks that
+need the map (off-map positions, occupied cells) can say ``session.where("image", i)`` ->
+``"room1dk5/Xtx.csv row 12"``. Bad input raises :class:`SessionError` naming the file, the row
+(1-based line number in that file) and the field.
+
+Two on-disk formats are read; :func:`read_session` tells them apart.
+
+SpCoMapping data set (``fmt="spcomapping"``; Katsumata et al.)
+    ``Ft.csv`` one line per image, K comma-separated numbers (205 Places205 probabilities; a
+    trailing comma is allowed), ``Xtx.csv`` / ``Xty.csv`` one number per line (the position of
+    each ``Ft`` row), ``St.csv`` one line of M comma-separated words (trailing comma allowed),
+    ``StXtx.csv`` / ``StXty.csv`` one number per line (where each word was said). Optional
+    ``pose_<k>.csv`` / ``word_<k>.csv``: their line counts split the ``Ft`` and ``St`` rows into
+    trials k (concatenated in increasing k); without them everything is trial 0.
+
+Own format (``fmt="csv"``), for sessions recorded with other robots
+    A folder with two files, one record per time step of the robot:
+
+    ``observations.csv``
+        UTF-8 CSV with a header line. Required columns ``x``, ``y``, ``words``; optional column
+        ``trial``; other columns are ignored; column order is free. ``x``, ``y``: the robot's
+        position in metres in the map frame (the frame of the occupancy map the session is
+        mapped onto). ``words``: what was said at that step, a word or a sentence, may be empty;
+        fields containing commas, quotes or line breaks must be quoted the usual CSV way
+        (``"in the kitchen, by the sink"``, a quote inside written ``""``). ``trial``: an integer
+        (a recording run); without the column every row is trial 0. Blank lines are skipped.
+    ``features.npy`` or ``features.csv`` (exactly one of them)
+        The image feature of each ``observations.csv`` record, in the same order (record i <->
+        feature row i). ``features.npy``: a 2-D float array of shape (N, K), N = number of
+        records. ``features.csv``: no header, exactly N lines, each K comma-separated numbers
+        (a trailing comma is allowed) or EMPTY (no image at that step, read as zeros; an empty
+        last line means the file ends with a blank line). Features must be finite and >= 0.
+
+    A record whose features are not all zero is an image row (at its ``x``, ``y``); a record with
+    non-empty ``words`` is a word row; a record can be both, or neither (ignored).
+
+    Example ``observations.csv``::
+
+        x,y,words,trial
+        0.50,-1.25,kitchen,0
+        0.82,-1.10,"this is the kitchen, next to the fridge",0
+        1.40,-0.75,,1
+
+    :func:`write_csv_session` writes this format (``features.npy``, float64) from any session.
+"""
+
+from __future__ import annotations
+
+import csv
+import io as _stdio
+import re
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from spcomapgan.core import io
+
+FORMATS = ("spcomapping", "csv")
+KINDS = ("image", "word")
+OBSERVATIONS = "observations.csv"
+FEATURES_NPY = "features.npy"
+FEATURES_CSV = "features.csv"
+SPCOMAPPING_FILES = ("Ft.csv", "Xtx.csv", "Xty.csv", "St.csv", "StXtx.csv", "StXty.csv")
+# pose files are written with ~12 significant digits, Xtx/Xty with 19: agreement to a micrometre
+# means the trial split lines up; anything worse means rows are shifted.
+_POSE_TOL_M = 1e-6
+
+
+class SessionError(ValueError):
+    """A session that cannot be read. ``source`` names the file, ``row`` its 1-based line."""
+
+    def __init__(self, source, reason, row=None, field=None):
+        self.source = str(source)
+        self.reason = str(reason)
+        self.row = None if row is None else int(row)
+        self.field = None if field is None else str(field)
+        where = self.source
+        if self.row is not None:
+            where += f" row {self.row}"
+        if self.field is not None:
+            where += f", field '{self.field}'"
+        super().__init__(f"{where}: {self.reason}")
+
+
+class SessionWarning(UserWarning):
+    """A session that can be read but whose files disagree with each other somewhere."""
+
+
+@dataclass(eq=False)
+class Origin:
+    """Where a kind's rows came from: one file (display name) and a 1-based line per row.
+
+    ``origin[i]`` -> ``("room1dk5/Xtx.csv", 12)``; ``len(origin)`` = number of rows.
+    """
+
+    file: str
+    rows: np.ndarray  # (n,) int64, 1-based line numbers in ``file``
+
+    def __post_init__(self) -> None:
+        self.rows = np.asarray(self.rows, dtype=np.int64).reshape(-1)
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __getitem__(self, i: int) -> tuple[str, int]:
+        return self.file, int(self.rows[i])
+
+    def take(self, index: np.ndarray) -> "Origin":
+        return Origin(self.file, self.rows[index])
+
+
+def _points(xy, name: str) -> np.ndarray:
+    arr = np.asarray(xy, dtype=np.float64)
+    if arr.size == 0:
+        return arr.reshape(0, 2)  # [] and np.zeros((0, 2)) alike
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"Session.{name} must have shape (n, 2), got {arr.shape}")
+    return arr
+
+
+@dataclass(eq=False)
+class Session:
+    """One recorded session (see the module docstring). Arrays are float64 metres / int64."""
+
+    image_xy: np.ndarray  # (N, 2) float64 metres, map frame: where each image was taken
+    features: np.ndarray  # (N, K) float64 >= 0; a row of zeros = no image
+    image_trial: np.ndarray  # (N,) int64
+    word_xy: np.ndarray  # (M, 2) float64 metres, map frame: where each utterance was heard
+    utterances: list[str]  # (M,) a word or a sentence each
+    word_trial: np.ndarray  # (M,) int64
+    image_origin: Origin  # (N,) file + 1-based line of each image row's position
+    word_origin: Origin  # (M,) file + 1-based line of each word row's position
+    source: str  # the session folder
+    fmt: str  # "spcomapping" or "csv"
+
+    def __post_init__(self) -> None:
+        # A Session built by hand (tests, other robots' converters) gets the same guarantees as
+        # a read one, so that downstream code can rely on shapes and dtypes.
+        self.image_xy = _points(self.image_xy, "image_xy")
+        self.word_xy = _points(self.word_xy, "word_xy")
+        self.features = np.asarray(self.features, dtype=np.float64)
+        if self.features.ndim != 2:
+            raise ValueError(f"Session.features must be 2-D (N, K), got shape {self.features.shape}")
+        self.image_trial = np.asarray(self.image_trial, dtype=np.int64).reshape(-1)
+        self.word_trial = np.asarray(self.word_trial, dtype=np.int64).reshape(-1)
+        self.utterances = [str(u) for u in self.utterances]
+        n, m = len(self.image_xy), len(self.word_xy)
+        for name, length, want in (("features", len(self.features), n), ("image_trial", len(self.image_trial), n),
+                                   ("image_origin", len(self.image_origin), n), ("utterances", len(self.utterances), m),
+                                   ("word_trial", len(self.word_trial), m), ("word_origin", len(self.word_origin), m)):
+            if length != want:
+                raise ValueError(f"Session.{name} has {length} rows, expected {want}")
+        if self.fmt not in FORMATS:
+            raise ValueError(f"Session.fmt must be one of {FORMATS}, got {self.fmt!r}")
+
+    @property
+    def trials(self) -> list[int]:
+        """Sorted trial ids that have at least one image or word row."""
+        return np.union1d(self.image_trial, self.word_trial).astype(np.int64).tolist()
+
+    @property
+    def n_features(self) -> int:
+        """K, the length of a feature vector."""
+        return int(self.features.shape[1])
+
+    def select_trials(self, trials: Iterable[int] | int) -> "Session":
+        """The rows of the given trials (any order; row order kept). Unknown trial -> SessionError."""
+        wanted = _as_trial_list(trials, self.source)
+        available = self.trials
+        unknown = sorted(set(wanted) - set(available))
+        if unknown:
+            raise SessionError(self.source, f"trial(s) {unknown} not in the session; available trials: {available}",
+                               field="trial")
+        if not wanted:
+            raise SessionError(self.source, f"no trials selected; available trials: {available}", field="trial")
+        keep_i = np.flatnonzero(np.isin(self.image_trial, wanted))
+        keep_w = np.flatnonzero(np.isin(self.word_trial, wanted))
+        return Session(
+            image_xy=self.image_xy[keep_i], features=self.features[keep_i], image_trial=self.image_trial[keep_i],
+            word_xy=self.word_xy[keep_w], utterances=[self.utterances[j] for j in keep_w],
+            word_trial=self.word_trial[keep_w], image_origin=self.image_origin.take(keep_i),
+            word_origin=self.word_origin.take(keep_w), source=self.source, fmt=self.fmt)
+
+    def where(self, kind: str, i: int) -> str:
+        """``"room1dk5/Xtx.csv row 12"``: the file and line of row ``i`` of ``kind`` ("image"/"word")."""
+        if kind not in KINDS:
+            raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+        file, row = (self.image_origin if kind == "image" else self.word_origin)[i]
+        return f"{file} row {row}"
+
+
+# ---------------------------------------------------------------------------------------------
+# small parsing helpers (each raises SessionError with file, row, field)
+
+
+def _display(root: Path, name: str) -> str:
+    # the folder name plus file name is what a user recognises ("room1dk5/Ft.csv") without the
+    # noise of an absolute path
+    return f"{root.name}/{name}" if root.name else name
+
+
+def _read_text(path: Path, display: str) -> str:
+    if not path.is_file():
+        raise SessionError(display, "required file is missing")
+    try:
+        # utf-8-sig: spreadsheet programs put a byte-order mark in front of the header
+        return path.read_bytes().decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise SessionError(display, f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+
+
+def _lines(text: str) -> list[str]:
+    """Lines of a file, without trailing blank lines (an editor's extra newline at the end)."""
+    lines = text.splitlines()
+    while lines and not lines[-1].strip():
+        lines.pop()
+    return lines
+
+
+def _split_values(line: str) -> list[str]:
+    """Comma-separated fields of one line; the SpCoMapping writer ends lines with a comma."""
+    fields = line.split(",")
+    if fields[-1].strip() == "":
+        fields.pop()
+    return fields
+
+
+def _to_float(tokens: np.ndarray, display: str, rows: np.ndarray, fields: Sequence[str]) -> np.ndarray:
+    """(n, k) strings -> (n, k) float64, finite; ``rows`` (n,) 1-based lines, ``fields`` (k,) names."""
+    try:
+        values = tokens.astype(np.float64)
+    except ValueError:
+        # slow path only to find the offending cell for the message
+        for (r, c), tok in np.ndenumerate(tokens):
+            try:
+                float(tok)
+            except ValueError:
+                raise SessionError(display, f"not a number: {str(tok).strip()!r}", row=rows[r], field=fields[c]) from None
+        raise
+    bad = ~np.isfinite(values)
+    if bad.any():
+        r, c = np.argwhere(bad)[0]
+        raise SessionError(display, f"{values[r, c]} is not a finite number", row=rows[r], field=fields[c])
+    return values
+
+
+def _value_fields(k: int) -> list[str]:
+    return [f"value {j + 1}" for j in range(k)]
+
+
+def _read_matrix(path: Path, display: str, ncols: int | None, fields: Sequence[str] | None = None) -> np.ndarray:
+    """A headerless numeric CSV with the same number of values on every line -> (n, k) float64.
+
+    ``ncols`` None: k is taken from the first line. Blank lines inside the file are errors.
+    """
+    rows = [_split_values(line) for line in _lines(_read_text(path, display))]
+    if not rows:
+        return np.zeros((0, ncols or 0), dtype=np.float64)
+    counts = np.fromiter((len(r) for r in rows), dtype=np.int64, count=len(rows))
+    k = int(counts[0]) if ncols is None else ncols
+    if k == 0:
+        raise SessionError(display, "empty line", row=1)
+    bad = np.flatnonzero(counts != k)
+    if bad.size:
+        r = int(bad[0])
+        what = "empty line" if counts[r] == 0 else f"{counts[r]} values"
+        ref = "" if ncols is not None else " (as on row 1)"
+        raise SessionError(display, f"{what}, expected {k}{ref}", row=r + 1)
+    lines = np.arange(1, len(rows) + 1)
+    return _to_float(np.array(rows, dtype=str), display, lines, fields or _value_fields(k))
+
+
+def _check_features(features: np.ndarray, display: str, rows: np.ndarray) -> None:
+    neg = features < 0
+    if neg.any():
+        r, c = np.argwhere(neg)[0]
+        raise SessionError(display, f"negative feature {features[r, c]} (features must be >= 0)",
+                           row=rows[r], field=f"value {c + 1}")
+
+
+def _length_mismatch(display: str, name: str, n: int, ref: str, n_ref: int) -> SessionError:
+    row = min(n, n_ref) + 1
+    what = "extra row" if n > n_ref else "missing"
+    return SessionError(display, f"{what} ({name} has {n} rows, {ref} has {n_ref}; they must match line by line)",
+                        row=row)
+
+
+def _as_trial_list(trials, source: str) -> list[int]:
+    if isinstance(trials, (int, np.integer)):
+        trials = [trials]
+    out = []
+    for t in trials:
+        if isinstance(t, (bool, np.bool_)) or not isinstance(t, (int, np.integer)):
+            raise SessionError(source, f"trial ids are integers, got {t!r}", field="trial")
+        out.append(int(t))
+    return out
+
+
+def _finish(session: Session, trials, display: str, row: int | None) -> Session:
+    """Refuse an empty session (``display``/``row``: where rows were expected), then select trials."""
+    if len(session.image_xy) == 0 and len(session.word_xy) == 0:
+        raise SessionError(display, "empty session: no image rows and no word rows", row=row)
+    return session if trials is None else session.select_trials(trials)
+
+
+# ---------------------------------------------------------------------------------------------
+# SpCoMapping data set
+
+
+def _trial_files(root: Path, prefix: str) -> dict[int, Path]:
+    pattern = re.compile(rf"{prefix}_(\d+)\.csv")
+    found: dict[int, Path] = {}
+    for path in sorted(root.iterdir()):
+        m = pattern.fullmatch(path.name)
+        if m and path.is_file():
+            k = int(m.group(1))
+            if k in found:
+                raise SessionError(_display(root, path.name), f"same trial {k} as {found[k].name}")
+            found[k] = path
+    return dict(sorted(found.items()))
+
+
+def _split_trials(root: Path, files: dict[int, Path], total: int, total_file: str) -> np.ndarray:
+    """(total,) int64 trial of each row: trial k owns the next ``lines(prefix_k.csv)`` rows."""
+    ks = np.array(list(files), dtype=np.int64)
+    counts = np.array([len(_lines(_read_text(p, _display(root, p.name)))) for p in files.values()], dtype=np.int64)
+    if counts.sum() != total:
+        names = " + ".join(p.name for p in files.values())
+        nums = " + ".join(str(c) for c in counts)
+        raise SessionError(_display(root, total_file),
+                           f"{total} rows, but {names} have {nums} = {counts.sum()} lines (trials must add up)")
+    return np.repeat(ks, counts)
+
+
+def _read_words(path: Path, display: str) -> list[str]:
+    lines = _lines(_read_text(path, display))
+    if not lines:
+        return []
+    if len(lines) > 1:
+        raise SessionError(display, "St.csv must be ONE line of comma-separated words", row=2)
+    words = [w.strip() for w in _split_values(lines[0])]
+    empty = [j for j, w in enumerate(words) if not w]
+    if empty:
+        raise SessionError(display, "empty word", row=1, field=f"word {empty[0] + 1}")
+    return words
+
+
+def _read_positions(root: Path, disp: dict, names: tuple[str, str], of: str, n: int) -> np.ndarray:
+    """``(n, 2)`` x, y from two one-number-per-line files, whose lengths must equal ``n`` rows of ``of``."""
+    xy = np.zeros((n, 2))
+    for c, name in enumerate(names):
+        col = _read_matrix(root / name, disp[name], 1, ["xy"[c]])[:, 0]
+        if len(col) != n:
+            raise _length_mismatch(disp[name], name, len(col), of, n)
+        xy[:, c] = col
+    return xy
+
+
+def read_spcomapping(root, trials=None) -> Session:
+    """Read a SpCoMapping session folder (``Ft.csv``, ``Xtx.csv``, ..., see the module docstring).
+
+    Returns image rows = ``Ft`` rows (N, K=205 for the published data) at (``Xtx``, ``Xty``) and
+    word rows = ``St`` words at (``StXtx``, ``StXty``), positions in metres in the map frame.
+    ``trials`` None keeps all trials, else the listed ones. Warns (:class:`SessionWarning`) where
+    ``word_<k>.csv`` differs from its ``St`` slice or ``pose_<k>.csv`` from its ``Xt`` slice.
+    """
+    root = Path(root)
+    if not root.is_dir():
+        raise SessionError(str(root), "session folder not found")
+    disp = {name: _display(root, name) for name in SPCOMAPPING_FILES}
+    features = _read_matrix(root / "Ft.csv", disp["Ft.csv"], None)
+    n, k = features.shape
+    lines_n = np.arange(1, n + 1)
+    _check_features(features, disp["Ft.csv"], lines_n)
+    image_xy = _read_positions(root, disp, ("Xtx.csv", "Xty.csv"), "Ft.csv", n)
+
+    words = _read_words(root / "St.csv", disp["St.csv"])
+    m = len(words)
+    word_xy = _read_positions(root, disp, ("StXtx.csv", "StXty.csv"), "St.csv (words)", m)
+
+    pose_files, word_files = _trial_files(root, "pose"), _trial_files(root, "word")
+    if bool(pose_files) != bool(word_files):
+        have, lack = ("pose", "word") if pose_files else ("word", "pose")
+        raise SessionError(str(root), f"found {have}_<k>.csv but no {lack}_<k>.csv: cannot split both kinds into trials")
+    if pose_files:
+        image_trial = _split_trials(root, pose_files, n, "Ft.csv")
+        word_trial = _split_trials(root, word_files, m, "St.csv")
+
+        def check_words(k: int, path: Path, rows: np.ndarray) -> None:
+            got = [w.strip() for w in _lines(_read_text(path, _display(root, path.name)))]
+            for j, (a, r) in enumerate(zip(got, rows)):
+                if a != words[r]:
+                    warnings.warn(f"{_display(root, path.name)} line {j + 1}: {a!r}, but St.csv word {r + 1} "
+                                  f"(the same utterance) is {words[r]!r}", SessionWarning, stacklevel=2)
+                    return
+
+        def check_poses(k: int, path: Path, rows: np.ndarray) -> None:
+            display = _display(root, path.name)
+            try:
+                pose = _read_matrix(path, display, None)
+            except SessionError as exc:
+                warnings.warn(f"cannot cross-check trial {k} positions: {exc}", SessionWarning, stacklevel=2)
+                return
+            if pose.shape[1] < 2:
+                warnings.warn(f"{display}: fewer than 2 columns, cannot cross-check positions", SessionWarning,
+                              stacklevel=2)
+                return
+            off = np.abs(pose[:, :2] - image_xy[rows]).max(axis=1) > _POSE_TOL_M
+            if off.any():
+                j = int(np.argmax(off))
+                warnings.warn(f"{display} line {j + 1}: position {pose[j, :2].tolist()} differs from Xtx/Xty row "
+                              f"{rows[j] + 1} {image_xy[rows[j]].tolist()}", SessionWarning, stacklevel=2)
+
+        for k, path in word_files.items():
+            check_words(k, path, np.flatnonzero(word_trial == k))
+        for k, path in pose_files.items():
+            check_poses(k, path, np.flatnonzero(image_trial == k))
+    else:
+        image_trial = np.zeros(n, dtype=np.int64)
+        word_trial = np.zeros(m, dtype=np.int64)
+
+    session = Session(image_xy=image_xy, features=features, image_trial=image_trial, word_xy=word_xy,
+                      utterances=words, word_trial=word_trial,
+                      image_origin=Origin(disp["Xtx.csv"], lines_n), word_origin=Origin(disp["StXtx.csv"], np.arange(1, m + 1)),
+                      source=str(root), fmt="spcomapping")
+    return _finish(session, trials, f"{disp['Ft.csv']} and St.csv", 1)
+
+
+# ---------------------------------------------------------------------------------------------
+# own CSV format
+
+
+def _read_observations(root: Path) -> tuple[dict[str, list[str]], np.ndarray, str]:
+    """observations.csv -> (column -> (R,) strings, (R,) 1-based first line of each record, display)."""
+    display = _display(root, OBSERVATIONS)
+    text = _read_text(root / OBSERVATIONS, display)
+    reader = csv.reader(_stdio.StringIO(text, newline=""))
+    try:
+        header = next(reader, None)
+        if header is None:
+            raise SessionError(display, "empty file: a header line x,y,words[,trial] is required", row=1)
+        names = [h.strip().lower() for h in header]
+        missing = [c for c in ("x", "y", "words") if c not in names]
+        if missing:
+            raise SessionError(display, f"missing column(s) {', '.join(missing)} in the header (found: "
+                                        f"{', '.join(header)}); required: x,y,words, optional: trial", row=1)
+        dup = sorted({c for c in names if names.count(c) > 1 and c in ("x", "y", "words", "trial")})
+        if dup:
+            raise SessionError(display, f"column(s) {', '.join(dup)} appear more than once", row=1)
+        wanted = [c for c in ("x", "y", "words", "trial") if c in names]
+        index = [names.index(c) for c in wanted]
+        columns: dict[str, list[str]] = {c: [] for c in wanted}
+        starts: list[int] = []
+        prev = reader.line_num
+        for record in reader:
+            start, prev = prev + 1, reader.line_num  # a quoted field may span several lines
+            if not record or (len(record) == 1 and not record[0].strip()):
+                continue
+            if len(record) != len(header):
+                raise SessionError(display, f"{len(record)} fields, the header has {len(header)} (quote fields "
+                                            f"that contain commas)", row=start)
+            for c, i in zip(wanted, index):
+                columns[c].append(record[i])
+            starts.append(start)
+    except csv.Error as exc:
+        raise SessionError(display, f"malformed CSV: {exc}", row=reader.line_num) from None
+    return columns, np.array(starts, dtype=np.int64), display
+
+
+def _read_feature_rows(root: Path, n: int, obs_rows: np.ndarray) -> tuple[np.ndarray, str, np.ndarray]:
+    """The (n, K) float64 feature matrix, its display name and its (n,) 1-based rows for messages."""
+    npy, fcsv = root / FEATURES_NPY, root / FEATURES_CSV
+    if npy.exists() and fcsv.exists():
+        raise SessionError(str(root), f"both {FEATURES_NPY} and {FEATURES_CSV} exist; keep exactly one")
+    if not npy.exists() and not fcsv.exists():
+        raise SessionError(_display(root, FEATURES_NPY), f"required file is missing (or {FEATURES_CSV})")
+    if npy.exists():
+        display = _display(root, FEATURES_NPY)
+        try:
+            arr = np.load(npy, allow_pickle=False)
+        except (ValueError, OSError, EOFError) as exc:
+            raise SessionError(display, f"not a readable .npy array ({exc})") from None
+        if arr.ndim != 2:
+            raise SessionError(display, f"shape {arr.shape}: must be 2-D (rows of {OBSERVATIONS}, K)")
+        if arr.shape[0] != n:
+            raise _length_mismatch(display, FEATURES_NPY, arr.shape[0], f"{OBSERVATIONS} (records)", n)
+        if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+            raise SessionError(display, f"dtype {arr.dtype}: must be a float (or integer) array")
+        features = arr.astype(np.float64)
+        rows = np.arange(1, n + 1)  # 1-based row index: a .npy has no lines
+        bad = ~np.isfinite(features)
+        if bad.any():
+            r, c = np.argwhere(bad)[0]
+            raise SessionError(display, f"{features[r, c]} is not a finite number ({OBSERVATIONS} row {obs_rows[r]})",
+                               row=rows[r], field=f"value {c + 1}")
+        return features, display, rows
+
+    display = _display(root, FEATURES_CSV)
+    # no trailing-blank stripping here: an empty last line is a step without an image
+    lines = _read_text(fcsv, display).splitlines()
+    if len(lines) != n:
+        raise _length_mismatch(display, FEATURES_CSV, len(lines), f"{OBSERVATIONS} (records)", n)
+    rows = np.arange(1, n + 1)
+    filled = np.array([bool(line.strip()) for line in lines], dtype=bool)
+    values = [_split_values(line) for line, f in zip(lines, filled) if f]
+    k = len(values[0]) if values else 0
+    counts = np.fromiter((len(v) for v in values), dtype=np.int64, count=len(values))
+    bad = np.flatnonzero(counts != k)
+    filled_rows = rows[filled]
+    if bad.size:
+        first = int(filled_rows[0])
+        raise SessionError(display, f"{counts[bad[0]]} values, expected {k} (as on row {first})",
+                           row=filled_rows[bad[0]])
+    features = np.zeros((n, k), dtype=np.float64)
+    if values:
+        features[filled] = _to_float(np.array(values, dtype=str), display, filled_rows, _value_fields(k))
+    return features, display, rows
+
+
+def read_csv_session(root, trials=None) -> Session:
+    """Read the own format (``observations.csv`` + ``features.npy|csv``, see the module docstring)."""
+    root = Path(root)
+    if not root.is_dir():
+        raise SessionError(str(root), "session folder not found")
+    columns, obs_rows, display = _read_observations(root)
+    n = len(obs_rows)
+    xy = np.zeros((n, 2))
+    if n:
+        xy = _to_float(np.array([columns["x"], columns["y"]], dtype=str).T, display, obs_rows, ["x", "y"])
+    if "trial" in columns:
+        tok = np.array(columns["trial"], dtype=str)
+        try:
+            trial = tok.astype(np.int64)
+        except ValueError:
+            for r, t in enumerate(tok):
+                try:
+                    int(t)
+                except ValueError:
+                    raise SessionError(display, f"trial must be an integer, got {t.strip()!r}", row=obs_rows[r],
+                                       field="trial") from None
+            raise
+    else:
+        trial = np.zeros(n, dtype=np.int64)
+    words = [w.strip() for w in columns["words"]]
+
+    features, feat_display, feat_rows = _read_feature_rows(root, n, obs_rows)
+    _check_features(features, feat_display, feat_rows)
+    is_image = np.flatnonzero(features.any(axis=1))
+    is_word = np.flatnonzero(np.array([bool(w) for w in words], dtype=bool))
+    session = Session(image_xy=xy[is_image], features=features[is_image], image_trial=trial[is_image],
+                      word_xy=xy[is_word], utterances=[words[j] for j in is_word], word_trial=trial[is_word],
+                      image_origin=Origin(display, obs_rows[is_image]), word_origin=Origin(display, obs_rows[is_word]),
+                      source=str(root), fmt="csv")
+    # no records at all: point at the line where the first one was expected
+    return _finish(session, trials, display, 2 if n == 0 else None)
+
+
+def write_csv_session(root, session: Session) -> None:
+    """Write ``session`` in the own format into folder ``root`` (created if needed).
+
+    ``observations.csv`` gets one record per image row (empty ``words``) followed by one per word
+    row (zero features), each with its trial; ``features.npy`` is (N + M, K) float64. Positions are
+    written with Python's shortest round-trip repr, so reading back gives the same numbers. Image
+    rows whose features are all zero mean "no image" and are not read back as image rows.
+    """
+    root = Path(root)
+    n, m, k = len(session.image_xy), len(session.word_xy), session.n_features
+    if n + m == 0:
+        raise SessionError(str(root), "empty session: nothing to write")
+    if (root / FEATURES_CSV).exists():
+        # never delete a user's file; a folder with both feature files would be unreadable
+        raise SessionError(_display(root, FEATURES_CSV), f"exists; it would conflict with the {FEATURES_NPY} "
+                                                         "written here (remove it or choose another folder)")
+    xy = np.concatenate([session.image_xy, session.word_xy]).tolist()  # Python floats -> exact repr
+    trial = np.concatenate([session.image_trial, session.word_trial]).tolist()
+    words = [""] * n + list(session.utterances)
+    io.write_csv(root / OBSERVATIONS, ["x", "y", "words", "trial"],
+                 ([p[0], p[1], w, t] for p, w, t in zip(xy, words, trial)))
+    features = np.zeros((n + m, k), dtype=np.float64)
+    features[:n] = session.features
+    buf = _stdio.BytesIO()
+    np.save(buf, features, allow_pickle=False)  # the .npy header has no timestamp: deterministic
+    io.write_bytes(root / FEATURES_NPY, buf.getvalue())
+
+
+def read_session(root, trials=None) -> Session:
+    """Read a session folder in either format: ``observations.csv`` -> own format, ``Ft.csv`` -> SpCoMapping."""
+    root = Path(root)
+    if not root.is_dir():
+        raise SessionError(str(root), "session folder not found")
+    if (root / OBSERVATIONS).is_file():
+        return read_csv_session(root, trials)
+    if (root / "Ft.csv").is_file():
+        return read_spcomapping(root, trials)
+    raise SessionError(str(root), f"not a session folder: looked for {OBSERVATIONS} (own format: with "
+                                  f"{FEATURES_NPY} or {FEATURES_CSV}) and Ft.csv (SpCoMapping: with "
+                                  f"{', '.join(SPCOMAPPING_FILES[1:])})")
