@@ -4,7 +4,6 @@ stages:
     cmd: python stages/plans.py
     deps:
       - src/spcomapgan/core/config.py
-      - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/pipeline/plans.py
       - src/spcomapgan/plans/__init__.py
@@ -13,8 +12,7 @@ stages:
       - src/spcomapgan/plans/model.py
       - src/spcomapgan/plans/procedural.py
       - src/spcomapgan/plans/sources.py
-      - src/spcomapgan/raster/rasterise.py
-      - src/spcomapgan/raster/shards.py
+      - src/spcomapgan/plans/store.py
       - stages/_common.py
       - stages/plans.py
       - ${plans.dep}
@@ -37,6 +35,7 @@ stages:
       - src/spcomapgan/plans/model.py
       - src/spcomapgan/plans/procedural.py
       - src/spcomapgan/plans/sources.py
+      - src/spcomapgan/plans/store.py
       - src/spcomapgan/raster/rasterise.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
@@ -62,24 +61,14 @@ stages:
   conditions:
     cmd: python stages/conditions.py
     deps:
-      - src/spcomapgan/completion/baselines.py
       - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/completion/test_conditions.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
-      - src/spcomapgan/core/metrics.py
-      - src/spcomapgan/core/render.py
-      - src/spcomapgan/evaluation/inference_models.py
       - src/spcomapgan/pipeline/conditions.py
-      - src/spcomapgan/plans/__init__.py
-      - src/spcomapgan/plans/homes_r2v.py
-      - src/spcomapgan/plans/houseexpo.py
-      - src/spcomapgan/plans/model.py
-      - src/spcomapgan/plans/procedural.py
-      - src/spcomapgan/plans/sources.py
-      - src/spcomapgan/raster/rasterise.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
       - stages/conditions.py
@@ -106,13 +95,6 @@ stages:
         - src/spcomapgan/core/io.py
         - src/spcomapgan/core/metrics.py
         - src/spcomapgan/pipeline/train.py
-        - src/spcomapgan/plans/__init__.py
-        - src/spcomapgan/plans/homes_r2v.py
-        - src/spcomapgan/plans/houseexpo.py
-        - src/spcomapgan/plans/model.py
-        - src/spcomapgan/plans/procedural.py
-        - src/spcomapgan/plans/sources.py
-        - src/spcomapgan/raster/rasterise.py
         - src/spcomapgan/raster/shards.py
         - stages/_common.py
         - stages/train.py
@@ -132,6 +114,7 @@ stages:
       - src/spcomapgan/completion/checkpoint.py
       - src/spcomapgan/completion/conditions.py
       - src/spcomapgan/completion/networks.py
+      - src/spcomapgan/completion/test_conditions.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/geodesic.py
@@ -140,15 +123,7 @@ stages:
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/render.py
       - src/spcomapgan/evaluation/inference_models.py
-      - src/spcomapgan/pipeline/conditions.py
       - src/spcomapgan/pipeline/inference_models.py
-      - src/spcomapgan/plans/__init__.py
-      - src/spcomapgan/plans/homes_r2v.py
-      - src/spcomapgan/plans/houseexpo.py
-      - src/spcomapgan/plans/model.py
-      - src/spcomapgan/plans/procedural.py
-      - src/spcomapgan/plans/sources.py
-      - src/spcomapgan/raster/rasterise.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
       - stages/inference_models.py
@@ -186,13 +161,6 @@ stages:
       - src/spcomapgan/observe/observations.py
       - src/spcomapgan/observe/scene_cnn.py
       - src/spcomapgan/pipeline/observe.py
-      - src/spcomapgan/plans/__init__.py
-      - src/spcomapgan/plans/homes_r2v.py
-      - src/spcomapgan/plans/houseexpo.py
-      - src/spcomapgan/plans/model.py
-      - src/spcomapgan/plans/procedural.py
-      - src/spcomapgan/plans/sources.py
-      - src/spcomapgan/raster/rasterise.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
       - stages/observe.py
@@ -218,13 +186,6 @@ stages:
       - src/spcomapgan/observe/scene_cnn.py
       - src/spcomapgan/pipeline/infer.py
       - src/spcomapgan/pipeline/observe.py
-      - src/spcomapgan/plans/__init__.py
-      - src/spcomapgan/plans/homes_r2v.py
-      - src/spcomapgan/plans/houseexpo.py
-      - src/spcomapgan/plans/model.py
-      - src/spcomapgan/plans/procedural.py
-      - src/spcomapgan/plans/sources.py
-      - src/spcomapgan/raster/rasterise.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
       - stages/infer.py
@@ -243,6 +204,7 @@ stages:
     deps:
       - src/spcomapgan/completion/baselines.py
       - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/completion/test_conditions.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/geodesic.py
@@ -253,13 +215,6 @@ stages:
       - src/spcomapgan/evaluation/inference_models.py
       - src/spcomapgan/evaluation/semantic_mapping.py
       - src/spcomapgan/pipeline/semantic_mapping.py
-      - src/spcomapgan/plans/__init__.py
-      - src/spcomapgan/plans/homes_r2v.py
-      - src/spcomapgan/plans/houseexpo.py
-      - src/spcomapgan/plans/model.py
-      - src/spcomapgan/plans/procedural.py
-      - src/spcomapgan/plans/sources.py
-      - src/spcomapgan/raster/rasterise.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
       - stages/semantic_mapping.py
@@ -289,6 +244,7 @@ stages:
     deps:
       - src/spcomapgan/completion/baselines.py
       - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/completion/test_conditions.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/geodesic.py

@@ -55,9 +55,13 @@ SIGVERSE = ROOT.parent / "shared" / "data" / "spcomapping_sigverse"
 def read_home(home: str):
     """``(occupancy (H, W), F, S, observed, vocabulary)`` of a SIGVerse home at the map's full
     resolution (the package's map_server and session readers; observations snapped to free cells)."""
+    from spcomapgan.sessions.mapping import (
+        GridFrame,
+        place_observations,
+        session_counts,
+    )
     from spcomapgan.sessions.mapserver import read_map
     from spcomapgan.sessions.session import read_session
-    from spcomapgan.sessions.mapping import GridFrame, place_observations, session_counts
 
     occ_map = read_map(SIGVERSE / "map" / f"{home}.yaml")
     occ = np.asarray(occ_map.occupancy)

@@ -49,13 +49,19 @@ def main(argv=None) -> int:
         return 0
     import torch
 
-    from spcomapgan.core import io
     from spcomapgan.completion.checkpoint import load_generator
+    from spcomapgan.core import io
     from spcomapgan.core.config import compose
-    from spcomapgan.sessions.mapserver import read_map
-    from spcomapgan.sessions.realspace import BASELINE_EUCLIDEAN, MethodSpec, leave_one_trial_out, markdown_table, summarise
-    from spcomapgan.sessions.session import read_session
     from spcomapgan.sessions.mapping import file_sha256, map_session
+    from spcomapgan.sessions.mapserver import read_map
+    from spcomapgan.sessions.realspace import (
+        BASELINE_EUCLIDEAN,
+        MethodSpec,
+        leave_one_trial_out,
+        markdown_table,
+        summarise,
+    )
+    from spcomapgan.sessions.session import read_session
 
     torch.set_num_threads(1)
     cfg = compose(args.conf)

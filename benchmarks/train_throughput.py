@@ -31,9 +31,9 @@ import torch
 from torch.utils.data import DataLoader, Dataset
 
 from spcomapgan.completion.datamodule import ConditionDataModule
-from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 from spcomapgan.completion.networks import count_parameters
 from spcomapgan.completion.training import DEFAULTS, MapCompletionModule
+from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 
 
 def synthetic_maps(n: int, grid: int, n_classes: int, seed: int = 0) -> dict[str, np.ndarray]:

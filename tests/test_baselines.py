@@ -3,10 +3,13 @@ from collections import deque
 import numpy as np
 import pytest
 
-from spcomapgan.completion.baselines import nearest_neighbour, predict_batch, wall_aware_nearest
+from spcomapgan.completion.baselines import (
+    nearest_neighbour,
+    predict_batch,
+    wall_aware_nearest,
+)
 from spcomapgan.core.geodesic import geodesic_distance
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-
 
 # ------------------------------------------------------------------ references (slow, obvious)
 

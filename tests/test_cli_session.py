@@ -27,12 +27,17 @@ from test_session_mapping import (
     two_room_session,
 )
 
-from spcomapgan.sessions import mapping
 from spcomapgan.cli import main
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
-from spcomapgan.sessions.mapserver import occupancy_image, read_map, read_map_values, write_map
-from spcomapgan.sessions.session import read_session, write_csv_session
+from spcomapgan.sessions import mapping
 from spcomapgan.sessions.mapping import METHODS, NPZ_NAME, SemanticMap
+from spcomapgan.sessions.mapserver import (
+    occupancy_image,
+    read_map,
+    read_map_values,
+    write_map,
+)
+from spcomapgan.sessions.session import read_session, write_csv_session
 
 CONF = str(ROOT / "conf")
 SMOKE = ["--conf", CONF, "-o", "experiment=smoke", "-q"]

@@ -17,6 +17,7 @@ import torch
 from scipy import ndimage, sparse
 from sklearn.metrics import adjusted_rand_score
 
+from spcomapgan.completion.networks import UNetGenerator
 from spcomapgan.concepts.samplers import (
     PottsSampler,
     SimpleConceptModel,
@@ -31,7 +32,6 @@ from spcomapgan.concepts.samplers import (
     place_word_class,
 )
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.completion.networks import UNetGenerator
 
 CLASS_WORDS = [["kitchen"], ["bedroom"], ["toilet", "restroom"]]
 VOCAB = ["kitchen", "bedroom", "restroom", "table", "bed", "the"]

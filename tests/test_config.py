@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import yaml
+from conftest import ROOT
 
 from spcomapgan.core.config import compose, load_params
-
-from conftest import ROOT
 
 
 def test_committed_params_yaml_is_fresh():

@@ -6,10 +6,11 @@ import pandas as pd
 import pytest
 from scipy import ndimage
 
-from spcomapgan.evaluation import inference_models as ev
+from spcomapgan.completion import test_conditions as tc
 from spcomapgan.completion.baselines import predict_batch
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.core.metrics import ari, cell_accuracy
+from spcomapgan.evaluation import inference_models as ev
 
 N_CLASSES = 4
 CLASS_NAMES = ["living", "kitchen", "bedroom", "bath"]
@@ -60,7 +61,7 @@ def arrays():
 
 @pytest.fixture(scope="module")
 def conditions(arrays):
-    return ev.make_test_conditions(arrays, N_CLASSES)
+    return tc.make_test_conditions(arrays, N_CLASSES)
 
 
 def oracle(arrays):
@@ -94,39 +95,39 @@ def per_plan(arrays, conditions, predictors):
 
 
 def test_condition_key_scheme():
-    assert ev.condition_key(0.10, True, True) == "r10_noisy_missing"
-    assert ev.condition_key(0.025, False, False) == "r2.5_clean_complete"
-    assert ev.condition_key(0.05, False, True) == "r5_clean_missing"
-    assert ev.condition_key(0.05, True, False) == "r5_noisy_complete"
-    for rate in ev.RATES:
-        for noisy, missing in ev.VARIANTS:
-            assert ev.parse_condition_key(ev.condition_key(rate, noisy, missing)) == (rate, noisy, missing)
+    assert tc.condition_key(0.10, True, True) == "r10_noisy_missing"
+    assert tc.condition_key(0.025, False, False) == "r2.5_clean_complete"
+    assert tc.condition_key(0.05, False, True) == "r5_clean_missing"
+    assert tc.condition_key(0.05, True, False) == "r5_noisy_complete"
+    for rate in tc.RATES:
+        for noisy, missing in tc.VARIANTS:
+            assert tc.parse_condition_key(tc.condition_key(rate, noisy, missing)) == (rate, noisy, missing)
     for bad in ("r10_noisy", "10_clean_complete", "r10_dirty_complete", "rx_clean_complete", "r0_clean_complete"):
         with pytest.raises(ValueError, match="condition key"):
-            ev.parse_condition_key(bad)
+            tc.parse_condition_key(bad)
     with pytest.raises(ValueError):
-        ev.condition_key(0.0, False, False)
+        tc.condition_key(0.0, False, False)
 
 
 def test_variants_cover_all_four():
-    assert sorted(ev.VARIANTS) == [(False, False), (False, True), (True, False), (True, True)]
-    assert ev.RATES == (0.025, 0.05, 0.10)
+    assert sorted(tc.VARIANTS) == [(False, False), (False, True), (True, False), (True, True)]
+    assert tc.RATES == (0.025, 0.05, 0.10)
 
 
 # ------------------------------------------------------------------ conditions
 
 
 def test_make_test_conditions_keys_and_determinism(arrays, conditions):
-    expect = [ev.condition_key(r, n, m) for r in ev.RATES for n, m in ev.VARIANTS]
+    expect = [tc.condition_key(r, n, m) for r in tc.RATES for n, m in tc.VARIANTS]
     assert list(conditions) == expect
-    again = ev.make_test_conditions(arrays, N_CLASSES)
+    again = tc.make_test_conditions(arrays, N_CLASSES)
     for k in expect:
         c = conditions[k]
         assert c.dtype == np.int8 and c.shape == arrays["occupancy"].shape
         np.testing.assert_array_equal(c, again[k])
     # plan i depends on (seed, rate, variant, i) only: a prefix of the plans gives a prefix
     sub = {k: v[:5] for k, v in arrays.items()}
-    part = ev.make_test_conditions(sub, N_CLASSES)
+    part = tc.make_test_conditions(sub, N_CLASSES)
     for k in expect:
         np.testing.assert_array_equal(part[k], conditions[k][:5])
     # the explicit seeding recipe
@@ -136,7 +137,7 @@ def test_make_test_conditions_keys_and_determinism(arrays, conditions):
                                   missing=True, n_classes=N_CLASSES)
     np.testing.assert_array_equal(conditions["r10_noisy_missing"][4], ref)
     # another seed gives other conditions; plans and variants differ from one another
-    other = ev.make_test_conditions(arrays, N_CLASSES, seed=1)
+    other = tc.make_test_conditions(arrays, N_CLASSES, seed=1)
     assert not np.array_equal(other["r10_clean_complete"], conditions["r10_clean_complete"])
     c = conditions["r10_clean_complete"]
     assert not np.array_equal(c[0] >= 0, c[1] >= 0)
@@ -144,48 +145,48 @@ def test_make_test_conditions_keys_and_determinism(arrays, conditions):
 
 def test_make_test_conditions_respects_rate_noise_missing(arrays, conditions):
     occ, labels, rooms = arrays["occupancy"], arrays["labels"], arrays["rooms"]
-    for rate in ev.RATES:
+    for rate in tc.RATES:
         for i in range(len(occ)):
             lab = labels[i] >= 0
             n = int(lab.sum())
             k = max(1, math.floor(rate * n + 0.5))
-            clean = conditions[ev.condition_key(rate, False, False)][i]
+            clean = conditions[tc.condition_key(rate, False, False)][i]
             seeds = clean >= 0
             assert seeds.sum() == k
             assert not (seeds & ~lab).any()
             assert (occ[i][seeds] == FREE).all()
             np.testing.assert_array_equal(clean[seeds], labels[i][seeds])
             # noisy: exactly round(0.1 * k) (>= 1) seeds carry a wrong class, same cells
-            noisy = conditions[ev.condition_key(rate, True, False)][i]
+            noisy = conditions[tc.condition_key(rate, True, False)][i]
             assert (noisy >= 0).sum() == k
             wrong = int((noisy[noisy >= 0] != labels[i][noisy >= 0]).sum())
             assert wrong == max(1, math.floor(0.1 * k + 0.5))
             # missing: seeds in at most R - R // 2 rooms, all correct
-            miss = conditions[ev.condition_key(rate, False, True)][i]
+            miss = conditions[tc.condition_key(rate, False, True)][i]
             R = len(np.unique(rooms[i][lab]))
             seeded_rooms = np.unique(rooms[i][miss >= 0])
             assert 1 <= len(seeded_rooms) <= R - R // 2
             assert (miss >= 0).sum() <= k
             np.testing.assert_array_equal(miss[miss >= 0], labels[i][miss >= 0])
-            nm = conditions[ev.condition_key(rate, True, True)][i]
+            nm = conditions[tc.condition_key(rate, True, True)][i]
             assert len(np.unique(rooms[i][nm >= 0])) <= R - R // 2
             assert (nm[nm >= 0] != labels[i][nm >= 0]).any()
     # zero noise: the noisy variants equal the clean ones
-    quiet = ev.make_test_conditions(arrays, N_CLASSES, rates=[0.05], noise=0.0)
-    assert list(quiet) == [ev.condition_key(0.05, n, m) for n, m in ev.VARIANTS]
+    quiet = tc.make_test_conditions(arrays, N_CLASSES, rates=[0.05], noise=0.0)
+    assert list(quiet) == [tc.condition_key(0.05, n, m) for n, m in tc.VARIANTS]
 
 
 def test_make_test_conditions_validates(arrays):
     with pytest.raises(ValueError, match="rooms"):
-        ev.make_test_conditions({k: v for k, v in arrays.items() if k != "rooms"}, N_CLASSES)
+        tc.make_test_conditions({k: v for k, v in arrays.items() if k != "rooms"}, N_CLASSES)
     with pytest.raises(ValueError, match="rate"):
-        ev.make_test_conditions(arrays, N_CLASSES, rates=(0.0,))
+        tc.make_test_conditions(arrays, N_CLASSES, rates=(0.0,))
     with pytest.raises(ValueError, match="duplicate"):
-        ev.make_test_conditions(arrays, N_CLASSES, rates=(0.1, 0.1))
+        tc.make_test_conditions(arrays, N_CLASSES, rates=(0.1, 0.1))
     with pytest.raises(ValueError, match="noise"):
-        ev.make_test_conditions(arrays, N_CLASSES, noise=1.5)
+        tc.make_test_conditions(arrays, N_CLASSES, noise=1.5)
     with pytest.raises(ValueError, match="labels"):
-        ev.make_test_conditions(dict(arrays, labels=arrays["labels"][:, :5]), N_CLASSES)
+        tc.make_test_conditions(dict(arrays, labels=arrays["labels"][:, :5]), N_CLASSES)
 
 
 # ------------------------------------------------------------------ evaluate
@@ -201,7 +202,7 @@ def test_evaluate_rows_and_known_scores(arrays, conditions, predictors, per_plan
     assert (row["method"], row["condition"], row["plan"], row["plan_id"]) == (
         "nn", "r2.5_clean_complete", 0, "plan_000")
     for key, g in per_plan.groupby("condition"):
-        rate, noisy, missing = ev.parse_condition_key(key)
+        rate, noisy, missing = tc.parse_condition_key(key)
         assert (g["rate"] == rate).all() and (g["noisy"] == noisy).all() and (g["missing"] == missing).all()
 
     orc = per_plan[per_plan["method"] == "oracle"]

@@ -16,8 +16,14 @@ import yaml
 from conftest import shared_dataset
 
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
-from spcomapgan.sessions.mapserver import (MapError, OccupancyMap, occupancy_image, read_map, read_map_values,
-                                  write_map)
+from spcomapgan.sessions.mapserver import (
+    MapError,
+    OccupancyMap,
+    occupancy_image,
+    read_map,
+    read_map_values,
+    write_map,
+)
 
 HOMES = {  # name -> (H, W, origin xy) as documented with the data set
     "room1dk5": (384, 384, (-10.0, -10.0)),

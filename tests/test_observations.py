@@ -2,9 +2,9 @@ import re
 
 import numpy as np
 import pytest
+from conftest import shared_dataset
 from scipy import sparse
 
-from conftest import shared_dataset
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.observe.observations import (
     TEMPLATE_STOP_WORDS,

@@ -5,12 +5,11 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
+from conftest import shared_dataset
 
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.plans import Plan, PlanError, Room, segments
 from spcomapgan.raster.rasterise import rasterise_plan
-
-from conftest import shared_dataset
 
 CLASSES = ["living_room", "kitchen", "bedroom"]
 

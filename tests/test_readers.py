@@ -14,8 +14,12 @@ import numpy as np
 import pytest
 import yaml
 
-from spcomapgan.plans.homes_r2v import (FALLBACK_EXTENT_DOORS, WALL_THICKNESS_M,
-                                        list_homes_r2v, read_homes_r2v)
+from spcomapgan.plans.homes_r2v import (
+    FALLBACK_EXTENT_DOORS,
+    WALL_THICKNESS_M,
+    list_homes_r2v,
+    read_homes_r2v,
+)
 from spcomapgan.plans.houseexpo import list_houseexpo, read_houseexpo
 from spcomapgan.plans.model import PlanError, polygon_area
 

@@ -9,11 +9,10 @@ from pathlib import Path
 
 import pytest
 import yaml
-
-from spcomapgan.evaluation import report
-from spcomapgan.core.config import dump, load_params
-
 from conftest import ROOT
+
+from spcomapgan.core.config import dump, load_params
+from spcomapgan.evaluation import report
 
 IMAGE = re.compile(r"!\[[^\]]*\]\(([^)\s]+)\)")
 LINK = re.compile(r"(?<!!)\[[^\]]*\]\(([^)\s]+)\)")

@@ -2,8 +2,8 @@ import cv2
 import numpy as np
 import pytest
 import torch
-
 from conftest import SHARED_DATA
+
 from spcomapgan.observe.scene_cnn import (
     IMAGENET_MEAN,
     IMAGENET_STD,

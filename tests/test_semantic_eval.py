@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from spcomapgan.evaluation import semantic_mapping as se
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.evaluation import semantic_mapping as se
 
 F, O, U = FREE, OCCUPIED, UNKNOWN
 TRUE_NAMES = ["living", "kitchen"]

@@ -9,8 +9,16 @@ import numpy as np
 import pytest
 from conftest import shared_dataset
 
-from spcomapgan.sessions.session import (Origin, Session, SessionError, SessionWarning, read_csv_session, read_session,
-                                read_spcomapping, write_csv_session)
+from spcomapgan.sessions.session import (
+    Origin,
+    Session,
+    SessionError,
+    SessionWarning,
+    read_csv_session,
+    read_session,
+    read_spcomapping,
+    write_csv_session,
+)
 
 # documented counts of the published data set (data/README.md, "spcomapping_sigverse")
 HOMES = {

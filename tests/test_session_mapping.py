@@ -21,8 +21,6 @@ from conftest import ROOT, shared_dataset
 from scipy import ndimage
 
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.sessions.mapserver import OccupancyMap
-from spcomapgan.sessions.session import Origin, Session
 from spcomapgan.sessions.mapping import (
     METHODS,
     GridFrame,
@@ -36,6 +34,8 @@ from spcomapgan.sessions.mapping import (
     where_word,
     write_outputs,
 )
+from spcomapgan.sessions.mapserver import OccupancyMap
+from spcomapgan.sessions.session import Origin, Session
 
 CONF = ROOT / "conf"
 RES = 0.05
@@ -53,9 +53,9 @@ _SMOKE: dict[str, Path] = {}
 
 def _train_smoke_checkpoint(out_dir: Path) -> Path:
     """A real generator: 8 procedural homes rasterised at G = 32, one epoch of SNGAN with tiny channels."""
+    from spcomapgan.completion.training import train_model
     from spcomapgan.plans.procedural import DEFAULT_GENERATOR, ROLES, generate_plan
     from spcomapgan.raster.rasterise import rasterise_plan
-    from spcomapgan.completion.training import train_model
 
     assert list(ROLES) == CLASSES
     cmap = {c: c for c in CLASSES}
@@ -595,7 +595,10 @@ def test_save_load_round_trip(two_room_smap, tmp_path):
 
 
 def test_nearest_utterance_euclidean_crosses_walls_geodesic_does_not():
-    from spcomapgan.sessions.realspace import nearest_utterance, nearest_utterance_geodesic
+    from spcomapgan.sessions.realspace import (
+        nearest_utterance,
+        nearest_utterance_geodesic,
+    )
 
     m = two_room_map(door=(60, 72))
     train_xy = xy_of(m, [30, 30], [10, 64])  # kitchen far left in the left room, bedroom just past the wall

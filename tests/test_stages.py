@@ -8,14 +8,14 @@ import warnings
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from spcomapgan.core.config import compose
-from spcomapgan.raster.shards import BadPlanWarning, load_split
-from spcomapgan.plans import PlanError
 from spcomapgan.pipeline.plans import run_plans
 from spcomapgan.pipeline.rasterise import run_rasterise
-
-from conftest import ROOT
+from spcomapgan.plans import PlanError
+from spcomapgan.raster.rasterise import BadPlanWarning
+from spcomapgan.raster.shards import load_split
 
 GOOD = {
     "id": "good", "room_num": 2, "bbox": {"min": [0, 0], "max": [8, 5]},

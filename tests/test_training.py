@@ -13,11 +13,20 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-from spcomapgan.completion.checkpoint import check_condition, checkpoint_bytes, load_generator, save_checkpoint
+from spcomapgan.completion.checkpoint import (
+    check_condition,
+    checkpoint_bytes,
+    load_generator,
+    save_checkpoint,
+)
 from spcomapgan.completion.datamodule import ConditionDataModule
-from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 from spcomapgan.completion.networks import UNetGenerator
-from spcomapgan.completion.training import METRIC_COLUMNS, MapCompletionModule, train_model
+from spcomapgan.completion.training import (
+    METRIC_COLUMNS,
+    MapCompletionModule,
+    train_model,
+)
+from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 
 N_CLASSES = 4
 NAMES = ["bedroom", "kitchen", "living", "bath"]

@@ -28,8 +28,8 @@ from typing import Any
 import numpy as np
 import torch
 
-from spcomapgan.core.io import write_bytes
 from spcomapgan.completion.networks import UNetGenerator, check_condition
+from spcomapgan.core.io import write_bytes
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "save_checkpoint", "load_generator", "checkpoint_bytes", "check_condition"]
 

@@ -29,7 +29,6 @@ labels; rooms never entered get no seed.
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from spcomapgan.core.checks import as_rng, check_occupancy, int_array, round_half_up

@@ -39,7 +39,11 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, Dataset, Sampler
 
-from spcomapgan.completion.conditions import encode_batch, path_condition_labels, sample_condition_labels
+from spcomapgan.completion.conditions import (
+    encode_batch,
+    path_condition_labels,
+    sample_condition_labels,
+)
 from spcomapgan.core.grid import FREE, NO_LABEL
 
 __all__ = ["ConditionDataModule", "EpochSampler", "TrainConditionDataset", "ValConditionDataset", "check_arrays"]

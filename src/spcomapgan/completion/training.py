@@ -41,11 +41,17 @@ from lightning.pytorch.callbacks import Callback
 
 from spcomapgan.completion.checkpoint import save_checkpoint
 from spcomapgan.completion.datamodule import ConditionDataModule, check_arrays
+from spcomapgan.completion.networks import (
+    PatchDiscriminator,
+    UNetGenerator,
+    hinge_d_loss,
+    hinge_g_loss,
+    known_mask,
+)
 from spcomapgan.core.grid import NO_LABEL
 from spcomapgan.core.io import write_csv
 from spcomapgan.core.metrics import ari as ari_score
 from spcomapgan.core.metrics import cell_accuracy
-from spcomapgan.completion.networks import PatchDiscriminator, UNetGenerator, hinge_d_loss, hinge_g_loss, known_mask
 
 __all__ = [
     "DEFAULTS",

@@ -1359,7 +1359,10 @@ class SpCoMapGAN:
         """``(L, G, G)`` float64 class distribution of the generator for one condition."""
         import torch
 
-        from spcomapgan.completion.conditions import encode_condition, encode_soft_condition
+        from spcomapgan.completion.conditions import (
+            encode_condition,
+            encode_soft_condition,
+        )
         from spcomapgan.completion.networks import complete
 
         L = self.n_classes

@@ -3,13 +3,8 @@
 Every inference model -- the learned generators and the rule-based baselines -- is
 given the same condition maps ``C_tmp`` of the test plans and scored per plan:
 
-1. :func:`make_test_conditions` draws, for every assignment rate in :data:`RATES`
-   and every variant in :data:`VARIANTS` (clean/noisy x complete/missing), one
-   condition map per plan with :func:`spcomapgan.completion.conditions.sample_condition_labels`.
-   Plan ``i`` of rate ``rates[r]`` and variant ``VARIANTS[v]`` uses
-   ``np.random.default_rng(np.random.SeedSequence([seed, r, v, i]))``, so a plan's
-   condition depends only on ``(seed, r, v, i)``: not on how many plans are drawn,
-   nor on the other plans.
+1. :func:`spcomapgan.completion.test_conditions.make_test_conditions` draws the fixed
+   conditions (conditions stage): one per plan, rate and clean/noisy x complete/missing variant.
 2. :func:`evaluate` runs each predictor (a callable ``(occupancy, cond) -> pred`` on
    ``(n, G, G)`` batches) on every condition and records per plan the per-cell
    accuracy and the ARI over ``E`` (free cells with a ground-truth label; see
@@ -22,9 +17,7 @@ given the same condition maps ``C_tmp`` of the test plans and scored per plan:
 
 Condition keys
 --------------
-``r<percent>_<clean|noisy>_<complete|missing>``, the percent written with ``%g``
-(at most six significant digits): ``r2.5_clean_complete``, ``r5_noisy_complete``,
-``r10_noisy_missing``. :func:`parse_condition_key` inverts it. The flat metric keys
+See :mod:`spcomapgan.completion.test_conditions` (``r10_noisy_missing``). The flat metric keys
 use the same parts: ``<method>/r<percent>/<clean|noisy>_<complete|missing>/<stat>``
 with ``stat`` in ``acc``, ``acc_std``, ``ari``, ``ari_std``.
 
@@ -64,10 +57,18 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from spcomapgan.core import io, render
 from spcomapgan.completion.baselines import predict_batch
-from spcomapgan.completion.conditions import encode_batch, sample_condition_labels
-from spcomapgan.core.grid import FREE, NO_LABEL
+from spcomapgan.completion.conditions import encode_batch
+from spcomapgan.completion.test_conditions import (
+    VARIANTS,
+    check_split_arrays,
+    condition_key,
+    parse_condition_key,
+    rate_token,
+    variant_name,
+)
+from spcomapgan.core import io, render
+from spcomapgan.core.grid import NO_LABEL
 from spcomapgan.core.metrics import ari as _ari
 from spcomapgan.core.metrics import cell_accuracy, summarise
 
@@ -75,30 +76,19 @@ __all__ = [
     "METHOD_LABELS",
     "PAPER",
     "PER_PLAN_COLUMNS",
-    "RATES",
     "SUMMARY_COLUMNS",
-    "VARIANTS",
     "baseline_predictors",
-    "condition_key",
     "evaluate",
     "figure_examples",
     "flat_metrics",
-    "make_test_conditions",
     "markdown_table",
     "model_predictor",
     "paper_entry",
-    "parse_condition_key",
     "run_predictors",
     "summarise_table",
-    "variant_name",
     "write_reports",
 ]
 
-RATES = (0.025, 0.05, 0.10)
-"""Assignment rates ``rho`` of the table (SPEC section 3)."""
-
-VARIANTS = [(False, False), (False, True), (True, False), (True, True)]
-"""``(noisy, missing)`` condition variants, in table order; the index is the seed's ``variant_index``."""
 
 METHOD_LABELS = {
     "sngan": "SNGAN",
@@ -148,84 +138,7 @@ _PAPER_ALIASES = {"houseexpo": ("houseexpo",), "homes": ("homes", "r2v")}
 # --------------------------------------------------------------------------- keys
 
 
-def _check_rate(rate) -> float:
-    if isinstance(rate, bool) or not isinstance(rate, (int, float, np.integer, np.floating)):
-        raise ValueError(f"rate: expected a number in (0, 1], got {rate!r}")
-    rate = float(rate)
-    if not (0.0 < rate <= 1.0):
-        raise ValueError(f"rate: must lie in (0, 1], got {rate}")
-    return rate
-
-
-def _rate_token(rate) -> str:
-    """``0.025 -> "r2.5"``, ``0.1 -> "r10"``."""
-    return f"r{round(_check_rate(rate) * 100.0, 6):g}"
-
-
-def variant_name(noisy: bool, missing: bool) -> str:
-    """``"clean_complete"``, ``"clean_missing"``, ``"noisy_complete"`` or ``"noisy_missing"``."""
-    return f"{'noisy' if noisy else 'clean'}_{'missing' if missing else 'complete'}"
-
-
-def condition_key(rate, noisy: bool, missing: bool) -> str:
-    """Key of one test condition: ``r<percent>_<clean|noisy>_<complete|missing>``.
-
-    The percent is ``100 * rate`` written with ``%g``: ``condition_key(0.1, True, True)
-    == "r10_noisy_missing"``, ``condition_key(0.025, False, False) == "r2.5_clean_complete"``.
-    """
-    return f"{_rate_token(rate)}_{variant_name(bool(noisy), bool(missing))}"
-
-
-def parse_condition_key(key: str) -> tuple[float, bool, bool]:
-    """Inverse of :func:`condition_key`: ``(rate, noisy, missing)``."""
-    parts = key.split("_") if isinstance(key, str) else []
-    try:
-        if len(parts) != 3 or not parts[0].startswith("r"):
-            raise ValueError
-        if parts[1] not in ("clean", "noisy") or parts[2] not in ("complete", "missing"):
-            raise ValueError
-        rate = round(float(parts[0][1:]) / 100.0, 10)
-        _check_rate(rate)
-    except ValueError:
-        raise ValueError(
-            f"condition key {key!r}: expected 'r<percent>_<clean|noisy>_<complete|missing>', "
-            "e.g. 'r10_noisy_missing'"
-        ) from None
-    return rate, parts[1] == "noisy", parts[2] == "missing"
-
-
 # --------------------------------------------------------------------------- checks
-
-
-def _check_arrays(arrays: Mapping[str, Any], need_rooms: bool = False) -> dict[str, np.ndarray]:
-    if not isinstance(arrays, Mapping):
-        raise ValueError(f"arrays: expected a mapping like datasets.load_split's, got {type(arrays).__name__}")
-    names = ("occupancy", "labels", "rooms") if need_rooms else ("occupancy", "labels")
-    out: dict[str, np.ndarray] = {}
-    for name in names:
-        if name not in arrays:
-            raise ValueError(f"arrays: missing '{name}' (have {sorted(arrays)})")
-        a = np.asarray(arrays[name])
-        if a.ndim != 3:
-            raise ValueError(f"arrays['{name}']: expected an (N, G, G) array, got shape {a.shape}")
-        if not np.issubdtype(a.dtype, np.integer):
-            raise ValueError(f"arrays['{name}']: expected an integer array, got dtype {a.dtype}")
-        if name != "occupancy" and a.shape != out["occupancy"].shape:
-            raise ValueError(
-                f"arrays['{name}']: shape {a.shape} does not match occupancy shape {out['occupancy'].shape}"
-            )
-        out[name] = a
-    n = out["occupancy"].shape[0]
-    if n == 0:
-        raise ValueError("arrays: no plans (N = 0)")
-    if "plan_ids" in arrays and arrays["plan_ids"] is not None:
-        ids = np.asarray(arrays["plan_ids"])
-        if ids.shape != (n,):
-            raise ValueError(f"arrays['plan_ids']: expected shape ({n},), got {ids.shape}")
-        out["plan_ids"] = np.array([str(x) for x in ids], dtype=object)
-    else:
-        out["plan_ids"] = np.array([str(i) for i in range(n)], dtype=object)
-    return out
 
 
 def _check_conditions(conditions: Mapping[str, Any], shape: tuple[int, ...]) -> dict[str, tuple]:
@@ -281,55 +194,6 @@ def _check_prediction(method: str, pred, shape: tuple[int, ...]) -> np.ndarray:
 # --------------------------------------------------------------------------- conditions
 
 
-def make_test_conditions(arrays, n_classes: int, rates=RATES, noise: float = 0.10,
-                         seed: int = 0) -> dict[str, np.ndarray]:
-    """The fixed test conditions: one ``(N, G, G)`` int8 condition map per rate and variant.
-
-    For rate ``rates[r]`` and variant ``VARIANTS[v] = (noisy, missing)``, plan ``i`` gets
-    ``sample_condition_labels(labels_i, rooms_i, rate, rng, noise=noise if noisy else 0,
-    missing=missing, n_classes=n_classes)`` with
-    ``rng = np.random.default_rng(np.random.SeedSequence([seed, r, v, i]))``. Ground-truth
-    labels on cells that are not ``FREE`` are ignored. Keys: :func:`condition_key`, rates
-    in the given order, variants in :data:`VARIANTS` order.
-
-    ``arrays`` needs ``occupancy``, ``labels`` and ``rooms`` (as from
-    :func:`spcomapgan.raster.shards.load_split`).
-    """
-    a = _check_arrays(arrays, need_rooms=True)
-    if isinstance(n_classes, bool) or not isinstance(n_classes, (int, np.integer)) or not 1 <= n_classes <= 127:
-        raise ValueError(f"n_classes: expected an integer in [1, 127], got {n_classes!r}")
-    n_classes = int(n_classes)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
-    if isinstance(rates, (int, float, np.integer, np.floating)):
-        rates = (rates,)
-    rates = tuple(_check_rate(r) for r in rates)
-    if not rates:
-        raise ValueError("rates: expected at least one assignment rate")
-    if len({_rate_token(r) for r in rates}) != len(rates):
-        raise ValueError(f"rates: duplicate rates {rates}")
-    noise = float(noise)
-    if not 0.0 <= noise < 1.0:
-        raise ValueError(f"noise: must lie in [0, 1), got {noise}")
-    if noise > 0 and n_classes < 2:
-        raise ValueError("n_classes: noisy conditions need at least 2 classes")
-
-    occ, rooms = a["occupancy"], a["rooms"]
-    labels = np.where(occ == FREE, a["labels"], NO_LABEL)
-    out: dict[str, np.ndarray] = {}
-    for r, rate in enumerate(rates):
-        for v, (noisy, missing) in enumerate(VARIANTS):
-            cond = np.full(occ.shape, NO_LABEL, dtype=np.int8)
-            for i in range(occ.shape[0]):
-                rng = np.random.default_rng(np.random.SeedSequence([int(seed), r, v, i]))
-                cond[i] = sample_condition_labels(
-                    labels[i], rooms[i], rate, rng, noise=noise if noisy else 0.0,
-                    missing=missing, n_classes=n_classes,
-                )
-            out[condition_key(rate, noisy, missing)] = cond
-    return out
-
-
 # --------------------------------------------------------------------------- predictors
 
 
@@ -382,7 +246,7 @@ def _predict(method: str, fn: Callable, occ: np.ndarray, cond: np.ndarray, batch
 def run_predictors(arrays, cond_labels, predictors: Mapping[str, Callable], batch_size: int = 64,
                    progress: bool = False) -> dict[str, np.ndarray]:
     """Every predictor's ``(N, G, G)`` int8 output for one ``(N, G, G)`` condition map stack."""
-    a = _check_arrays(arrays)
+    a = check_split_arrays(arrays)
     predictors = _check_predictors(predictors)
     batch_size = _check_batch_size(batch_size)
     cond = np.asarray(cond_labels)
@@ -413,7 +277,7 @@ def evaluate(arrays, conditions: Mapping[str, np.ndarray], predictors: Mapping[s
     ``rate``, ``noisy``, ``missing``, ``plan`` (row in ``arrays``), ``plan_id``, ``acc``,
     ``ari``; rows in (condition, method, plan) order of the inputs.
     """
-    a = _check_arrays(arrays)
+    a = check_split_arrays(arrays)
     occ, labels, ids = a["occupancy"], a["labels"], a["plan_ids"]
     conds = _check_conditions(conditions, occ.shape)
     predictors = _check_predictors(predictors)
@@ -497,7 +361,7 @@ def flat_metrics(summary: pd.DataFrame) -> dict[str, float | None]:
     _check_columns("summary", summary, SUMMARY_COLUMNS)
     out: dict[str, float | None] = {}
     for row in summary.itertuples(index=False):
-        base = f"{row.method}/{_rate_token(row.rate)}/{variant_name(row.noisy, row.missing)}"
+        base = f"{row.method}/{rate_token(row.rate)}/{variant_name(row.noisy, row.missing)}"
         out[f"{base}/acc"] = _round(row.acc_mean)
         out[f"{base}/acc_std"] = _round(row.acc_std)
         out[f"{base}/ari"] = _round(row.ari_mean)
@@ -529,7 +393,7 @@ def paper_entry(dataset_name: str) -> dict | None:
 
 
 def _lookup(summary: pd.DataFrame) -> dict[tuple, Any]:
-    return {(r.method, _rate_token(r.rate), bool(r.noisy), bool(r.missing)): r
+    return {(r.method, rate_token(r.rate), bool(r.noisy), bool(r.missing)): r
             for r in summary.itertuples(index=False)}
 
 
@@ -558,7 +422,7 @@ def markdown_table(summary: pd.DataFrame, dataset_name: str, methods_order: Sequ
     methods = _methods(summary, methods_order)
     look = _lookup(summary)
     rates = sorted({float(r) for r in summary["rate"]})
-    tokens = [_rate_token(r) for r in rates]
+    tokens = [rate_token(r) for r in rates]
     present = {(bool(r.noisy), bool(r.missing)) for r in summary.itertuples(index=False)}
     ns = sorted({int(n) for n in summary["n"]})
     n_text = "–" if not ns else (str(ns[0]) if len(ns) == 1 else f"{ns[0]}–{ns[-1]}")
@@ -625,7 +489,7 @@ def _paper_block(look: dict, dataset_name: str) -> list[str]:
                 lines.append(f"| {e['dataset']} | {e['rate'] * 100:g} % | {_label(m)} | "
                              f"{v['acc']:.3f} / {v['ari']:.3f} |")
         return lines + ["", note, ""]
-    t = _rate_token(entry["rate"])
+    t = rate_token(entry["rate"])
     lines += [f"{entry['dataset']}, {entry['rate'] * 100:g} % assignment: paper vs ours "
               "(Acc / ARI, our means over plans).", ""]
     heads = [variant_name(n, mi).replace("_", ", ") for n, mi in VARIANTS]
@@ -655,7 +519,7 @@ def figure_examples(arrays, conditions: Mapping[str, np.ndarray], predictions: M
     :func:`run_predictors`) captioned with the plan's accuracy and the method's name. A legend
     of ``class_names`` closes the sheet (:func:`spcomapgan.core.render.contact_sheet`, pad 4).
     """
-    a = _check_arrays(arrays)
+    a = check_split_arrays(arrays)
     occ, labels, ids = a["occupancy"], a["labels"], a["plan_ids"]
     n = occ.shape[0]
     if not isinstance(conditions, Mapping) or condition_key not in conditions:

@@ -79,10 +79,16 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from spcomapgan.core import io, render
-from spcomapgan.core import metrics
-from spcomapgan.evaluation.inference_models import _check_columns, _csv_rows, _fmt, _method_rank, _methods, _round
+from spcomapgan.core import io, metrics, render
 from spcomapgan.core.grid import NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.evaluation.inference_models import (
+    _check_columns,
+    _csv_rows,
+    _fmt,
+    _method_rank,
+    _methods,
+    _round,
+)
 
 __all__ = [
     "CONDITIONS",

@@ -68,9 +68,9 @@ from typing import Any, NamedTuple
 import numpy as np
 from scipy import sparse
 
-from spcomapgan.core.geodesic import geodesic_seeds
 from spcomapgan.completion.conditions import path_condition_labels
 from spcomapgan.core.checks import as_rng, round_half_up
+from spcomapgan.core.geodesic import geodesic_seeds
 from spcomapgan.core.grid import FREE, NO_LABEL
 
 __all__ = [

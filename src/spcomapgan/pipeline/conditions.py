@@ -6,14 +6,9 @@ import logging
 from pathlib import Path
 from typing import Any, Mapping
 
-import numpy as np
-
+from spcomapgan.completion.test_conditions import make_test_conditions
 from spcomapgan.core import io
-from spcomapgan.evaluation.inference_models import make_test_conditions
-from spcomapgan.raster.shards import (
-    load_classes,
-    load_split,
-)
+from spcomapgan.raster.shards import load_classes, load_split
 
 log = logging.getLogger(__name__)
 
@@ -23,9 +18,8 @@ def run_conditions(cfg: Mapping[str, Any], raster_dir: str | Path = "data/raster
     """Test conditions ``C_tmp`` for every rate x {clean, noisy} x {complete, missing}, per split.
 
     ``<split>.npz`` holds one ``(N, G, G)`` int8 condition-label array per condition key
-    (see :func:`spcomapgan.evaluation.inference_models.condition_key`) and ``plan_ids``.
+    (see :func:`spcomapgan.completion.test_conditions.condition_key`) and ``plan_ids``.
     """
-
     classes = load_classes(raster_dir)
     with io.atomic_dir(out_dir) as tmp:
         for split in cfg["splits"]:
@@ -34,9 +28,3 @@ def run_conditions(cfg: Mapping[str, Any], raster_dir: str | Path = "data/raster
                                          noise=float(cfg["noise"]), seed=int(cfg["seed"]))
             io.write_npz(tmp / f"{split}.npz", {**conds, "plan_ids": arrays["plan_ids"]})
             log.info("conditions %s: %d plans x %d conditions", split, len(arrays["plan_ids"]), len(conds))
-
-
-def load_conditions(path: str | Path) -> tuple[dict[str, np.ndarray], np.ndarray]:
-    with np.load(path, allow_pickle=False) as z:
-        conds = {k: z[k] for k in z.files if k != "plan_ids"}
-        return conds, z["plan_ids"]

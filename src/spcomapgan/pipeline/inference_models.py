@@ -7,6 +7,7 @@ from typing import Any, Mapping
 
 from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.completion.networks import predict_labels
+from spcomapgan.completion.test_conditions import load_conditions
 from spcomapgan.evaluation.inference_models import (
     baseline_predictors,
     evaluate,
@@ -17,11 +18,7 @@ from spcomapgan.evaluation.inference_models import (
     summarise_table,
     write_reports,
 )
-from spcomapgan.pipeline.conditions import load_conditions
-from spcomapgan.raster.shards import (
-    load_classes,
-    load_split,
-)
+from spcomapgan.raster.shards import load_classes, load_split
 
 
 def run_inference_models(cfg: Mapping[str, Any], raster_dir: str | Path = "data/raster",

@@ -6,9 +6,7 @@ import logging
 from pathlib import Path
 from typing import Any, Mapping
 
-from spcomapgan.raster.shards import (
-    build_plans,
-)
+from spcomapgan.plans.store import build_plans
 
 log = logging.getLogger(__name__)
 

@@ -9,12 +9,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from spcomapgan.core import io, render
-from spcomapgan.raster.shards import (
-    SKIPPED_COLUMNS,
-    load_classes,
-    load_split,
-    rasterise_splits,
-)
+from spcomapgan.raster.rasterise import SKIPPED_COLUMNS, rasterise_splits
+from spcomapgan.raster.shards import load_classes, load_split
 
 log = logging.getLogger(__name__)
 

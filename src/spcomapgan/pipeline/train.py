@@ -7,10 +7,7 @@ from typing import Any, Mapping
 
 from spcomapgan.completion.training import train_model
 from spcomapgan.core import io
-from spcomapgan.raster.shards import (
-    load_classes,
-    load_split,
-)
+from spcomapgan.raster.shards import load_classes, load_split
 
 # keys of a model's params section that the stage uses itself (not passed to train_model)
 _STAGE_KEYS = {"val_plans"}

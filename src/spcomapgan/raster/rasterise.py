@@ -18,19 +18,31 @@ Rules (SPEC §2):
   nearest free cell within two cells; a seed outside the interior is dropped (counted).
 * Free cells that no room covers get ``NO_LABEL`` (-1).
 
+:func:`rasterise_splits` runs it over every split of the plans store and writes the raster
+store (layout in :mod:`spcomapgan.raster.shards`), skipping bad plans with a count and a list
+(or stopping at the first, ``strict``); memory stays bounded by one shard.
+
 Arrays: ``occupancy`` int8 in {FREE, OCCUPIED, UNKNOWN}; ``labels`` int8 class index or -1;
 ``rooms`` int16 room instance (``0..R-1``, in plan order of the rooms that got cells) or -1.
 """
 
 from __future__ import annotations
 
+import json
+import warnings
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
 
 import cv2
 import numpy as np
+from tqdm import tqdm
 
+from spcomapgan.core import io
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.plans.model import Plan, PlanError, polygon_area
+from spcomapgan.plans.sources import SPLITS
+from spcomapgan.plans.store import iter_plan_records
 
 _SHIFT = 4  # OpenCV fixed-point sub-pixel bits
 _ONE = 1 << _SHIFT
@@ -219,3 +231,127 @@ def _snap_to_free(mask: np.ndarray, r: int, c: int, radius: int) -> tuple[int, i
         return -1, -1
     k = np.argmin((rr + r0 - r) ** 2 + (cc + c0 - c) ** 2)
     return int(rr[k] + r0), int(cc[k] + c0)
+
+
+INDEX_COLUMNS = ["shard", "row", "plan_id", "source", "n_rooms", "dropped_rooms",
+                 "free_cells", "labelled_cells", "metres_per_cell"]
+
+
+SKIPPED_COLUMNS = ["split", "plan_id", "file", "field", "reason"]
+
+
+class BadPlanWarning(UserWarning):
+    """Some plans were skipped; ``skipped.csv`` lists them."""
+
+
+def rasterise_splits(plans_dir: str | Path, cfg: Mapping[str, Any], out_dir: str | Path) -> dict[str, Any]:
+    """Rasterise stage: every split's plans → shards + index. Returns skipped rows and statistics.
+
+    With ``cfg['strict']`` the first bad plan raises :class:`PlanError` (nothing is written);
+    otherwise bad plans are skipped, listed, and a :class:`BadPlanWarning` reports the count.
+    """
+    plans_dir = Path(plans_dir)
+    classes = json.loads((plans_dir / "classes.json").read_text())["classes"]
+    G = int(cfg["grid_size"])
+    shard_size = int(cfg["shard_size"])
+    if shard_size < 1:
+        raise ValueError(f"rasterise.shard_size must be >= 1, got {shard_size}")
+    strict = bool(cfg.get("strict", False))
+    skipped: list[list[Any]] = []
+    stats: dict[str, Any] = {}
+    with io.atomic_dir(out_dir) as tmp:
+        io.write_json(tmp / "classes.json", {"classes": classes, "grid_size": G})
+        for split in SPLITS:
+            (tmp / split).mkdir()
+            acc = _SplitAccumulator(tmp / split, shard_size, G, classes)
+            for rec in tqdm(iter_plan_records(plans_dir, split), desc=f"rasterise {split}", unit="plan",
+                            mininterval=1.0):
+                try:
+                    if "error" in rec:
+                        raise PlanError(rec["source"], rec["error"]["field"], rec["error"]["reason"])
+                    plan = Plan.from_dict(rec)
+                    raster = rasterise_plan(plan, classes, G, int(cfg["margin_cells"]), int(cfg["min_wall_cells"]))
+                except PlanError as exc:
+                    if strict:
+                        raise
+                    skipped.append([split, rec.get("plan_id", ""), exc.source, exc.field, exc.reason])
+                    continue
+                acc.add(plan, raster)
+            stats[split] = acc.finish()
+        io.write_csv(tmp / "skipped.csv", SKIPPED_COLUMNS, skipped)
+    if skipped:
+        warnings.warn(f"skipped {len(skipped)} bad plan(s); see skipped.csv", BadPlanWarning, stacklevel=2)
+    return {"skipped": skipped, "stats": stats, "classes": classes}
+
+
+class _SplitAccumulator:
+    """Buffers one shard at a time, so memory stays bounded for any number of plans."""
+
+    def __init__(self, out_dir: Path, shard_size: int, grid_size: int, classes: list[str]):
+        self.out_dir, self.shard_size, self.G = out_dir, shard_size, grid_size
+        self.n_classes = len(classes)
+        self.buf: list[tuple[Plan, RasterPlan]] = []
+        self.index: list[list[Any]] = []
+        self.shard = 0
+        self.rooms_per_plan: list[int] = []
+        self.class_cells = np.zeros(self.n_classes, np.int64)
+        self.class_rooms = np.zeros(self.n_classes, np.int64)
+        self.free_cells = 0
+        self.labelled_cells = 0
+        self.dropped = 0
+        self.mpc: list[float] = []
+
+    def add(self, plan: Plan, raster: RasterPlan) -> None:
+        self.buf.append((plan, raster))
+        if len(self.buf) >= self.shard_size:
+            self._flush()
+
+    def _flush(self) -> None:
+        if not self.buf:
+            return
+        occ = np.stack([r.occupancy for _, r in self.buf])
+        lab = np.stack([r.labels for _, r in self.buf])
+        rooms = np.stack([r.rooms for _, r in self.buf])
+        ids = np.array([p.plan_id for p, _ in self.buf])
+        mpc = np.array([r.metres_per_cell for _, r in self.buf], np.float32)
+        io.write_npz(self.out_dir / f"shard_{self.shard:05d}.npz",
+                     {"occupancy": occ, "labels": lab, "rooms": rooms, "plan_ids": ids, "metres_per_cell": mpc})
+        for row, (plan, r) in enumerate(self.buf):
+            free = int((r.occupancy == FREE).sum())
+            labelled = int((r.labels >= 0).sum())
+            n_rooms = int(r.rooms.max()) + 1
+            self.index.append([self.shard, row, plan.plan_id, plan.source, n_rooms, r.dropped_rooms,
+                               free, labelled, round(r.metres_per_cell, 6)])
+            self.rooms_per_plan.append(n_rooms)
+            self.class_cells += np.bincount(r.labels[r.labels >= 0], minlength=self.n_classes)
+            cats = r.labels[r.rooms >= 0]
+            inst = r.rooms[r.rooms >= 0]
+            _, first = np.unique(inst, return_index=True)
+            self.class_rooms += np.bincount(cats[first], minlength=self.n_classes)
+            self.free_cells += free
+            self.labelled_cells += labelled
+            self.dropped += r.dropped_rooms
+            self.mpc.append(r.metres_per_cell)
+        self.shard += 1
+        self.buf = []
+
+    def finish(self) -> dict[str, Any]:
+        self._flush()
+        io.write_csv(self.out_dir / "index.csv", INDEX_COLUMNS, self.index)
+        rpp = np.asarray(self.rooms_per_plan, dtype=np.float64)
+        return {
+            "plans": len(self.index),
+            "shards": self.shard,
+            "rooms_per_plan": _describe(rpp),
+            "metres_per_cell": _describe(np.asarray(self.mpc)),
+            "dropped_rooms": int(self.dropped),
+            "labelled_fraction_of_free": round(self.labelled_cells / self.free_cells, 4) if self.free_cells else None,
+            "class_cells": self.class_cells.tolist(),
+            "class_rooms": self.class_rooms.tolist(),
+        }
+
+
+def _describe(x: np.ndarray) -> dict[str, float | None]:
+    if x.size == 0:
+        return {"mean": None, "min": None, "max": None}
+    return {"mean": round(float(x.mean()), 4), "min": round(float(x.min()), 4), "max": round(float(x.max()), 4)}
