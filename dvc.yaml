@@ -158,6 +158,7 @@ stages:
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/vocabulary.py
       - src/spcomapgan/observe/observations.py
       - src/spcomapgan/observe/scene_cnn.py
       - src/spcomapgan/pipeline/observe.py
@@ -182,6 +183,7 @@ stages:
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/vocabulary.py
       - src/spcomapgan/observe/observations.py
       - src/spcomapgan/observe/scene_cnn.py
       - src/spcomapgan/pipeline/infer.py

@@ -28,10 +28,10 @@ from spcomapgan.concepts.samplers import (
     _log_dirichlet,
     align_concepts,
     concept_place_names,
-    default_place_words,
     place_word_class,
 )
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.core.vocabulary import default_place_words
 
 CLASS_WORDS = [["kitchen"], ["bedroom"], ["toilet", "restroom"]]
 VOCAB = ["kitchen", "bedroom", "restroom", "table", "bed", "the"]

@@ -51,8 +51,7 @@ from __future__ import annotations
 
 import contextlib
 import math
-import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -61,6 +60,7 @@ from scipy.optimize import linear_sum_assignment
 from scipy.special import logsumexp
 
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.core.vocabulary import default_place_words, normalise_place_words
 
 __all__ = [
     "PottsSampler",
@@ -316,64 +316,6 @@ def _check_init(init) -> str:
 # =========================================================================== words
 
 
-_TOKEN_SPLIT = re.compile(r"[\s_\-/]+")
-_GENERIC_TOKENS = frozenset({"room"})
-
-
-def default_place_words(class_names: Sequence[str]) -> list[list[str]]:
-    """Place-name words of each class: its name's tokens, lower case.
-
-    ``"living_room" -> ["living"]``: the generic token ``room`` is dropped when the name
-    has other tokens (``"room" -> ["room"]`` stays).
-    """
-    out = []
-    for name in class_names:
-        if not isinstance(name, str) or not name.strip():
-            raise ValueError(f"class_names: expected non-empty strings, got {name!r}")
-        toks = [t for t in _TOKEN_SPLIT.split(name.strip().lower()) if t]
-        kept = [t for t in toks if t not in _GENERIC_TOKENS] or toks
-        out.append(kept)
-    return out
-
-
-def _normalise_place_words(class_place_words, class_names=None) -> tuple[list[list[str]], list[str] | None]:
-    """``class_place_words`` as a list (one list of lower-case words per class) and the class names."""
-    if class_place_words is None:
-        if class_names is None:
-            raise ValueError("class_place_words: give the place-name words of each class, or class_names")
-        names = list(class_names)
-        return default_place_words(names), names
-    if isinstance(class_place_words, Mapping):
-        if class_names is None:
-            names = list(class_place_words)
-        else:
-            names = list(class_names)
-            missing = [n for n in names if n not in class_place_words]
-            if missing:
-                raise ValueError(f"class_place_words: no entry for classes {missing}")
-        items = [class_place_words[n] for n in names]
-    else:
-        if isinstance(class_place_words, str):
-            raise ValueError("class_place_words: expected one entry per class, got a single string")
-        items = list(class_place_words)
-        names = None if class_names is None else list(class_names)
-        if names is not None and len(names) != len(items):
-            raise ValueError(
-                f"class_place_words has {len(items)} entries but class_names has {len(names)} classes"
-            )
-    out = []
-    for i, words in enumerate(items):
-        if isinstance(words, str):
-            words = [words]
-        words = [str(w).strip().lower() for w in words]
-        if not words or not all(words):
-            raise ValueError(f"class_place_words[{i}]: expected one or more non-empty words, got {items[i]!r}")
-        out.append(words)
-    if not out:
-        raise ValueError("class_place_words: needs at least one class")
-    return out, names
-
-
 def _word_index(vocabulary: Sequence[str]) -> dict[str, int]:
     idx: dict[str, int] = {}
     for j, v in enumerate(vocabulary):
@@ -416,7 +358,7 @@ def align_concepts(
         raise ValueError(f"vocabulary: {len(voc)} words, but w has {w.shape[1]} columns")
     if not (np.isfinite(w).all() and (w >= 0).all()):
         raise ValueError("w: entries must be finite and non-negative")
-    words, _ = _normalise_place_words(list(class_place_words))
+    words, _ = normalise_place_words(list(class_place_words))
     min_mass = _float_param("min_mass", min_mass, strict=False)
     index = _word_index(voc)
     A = np.zeros((w.shape[1], len(words)))  # word -> class indicator
@@ -478,7 +420,7 @@ def place_word_class(words, class_place_words) -> np.ndarray:
     Turns :meth:`SpCoMapGAN.predicted_place_names` into class indices for
     :mod:`spcomapgan.core.metrics` (a word shared by two classes goes to the first).
     """
-    groups, _ = _normalise_place_words(list(class_place_words))
+    groups, _ = normalise_place_words(list(class_place_words))
     table: dict[str, int] = {}
     for k, toks in enumerate(groups):
         for t in toks:
@@ -1304,7 +1246,7 @@ class SpCoMapGAN:
     ) -> None:
         if not callable(generator):
             raise ValueError(f"generator: expected a torch module or a callable, got {type(generator).__name__}")
-        words, names = _normalise_place_words(class_place_words, class_names)
+        words, names = normalise_place_words(class_place_words, class_names)
         self.generator = generator
         self.class_place_words = class_place_words
         self.class_names = class_names

@@ -72,6 +72,7 @@ from spcomapgan.completion.conditions import path_condition_labels
 from spcomapgan.core.checks import as_rng, round_half_up
 from spcomapgan.core.geodesic import geodesic_seeds
 from spcomapgan.core.grid import FREE, NO_LABEL
+from spcomapgan.core.vocabulary import GENERIC_TOKENS, name_tokens, norm_key
 
 __all__ = [
     "DEFAULT_BANK_PLACES",
@@ -152,14 +153,6 @@ def _check_features(name: str, f, n_rows: int | None = None, n_cols: int | None 
 
 def _stable_rng(seed: int, key: str) -> np.random.Generator:
     return np.random.default_rng([int(seed), zlib.crc32(key.encode("utf-8"))])
-
-
-def _norm_key(name: str) -> str:
-    return re.sub(r"[^a-z0-9]+", "_", str(name).lower()).strip("_")
-
-
-def _name_tokens(name: str) -> list[str]:
-    return [t for t in _norm_key(name).split("_") if t]
 
 
 # --------------------------------------------------------------------------- observations
@@ -341,7 +334,7 @@ _TOKEN_ALIASES = {
 
 
 def _canon_tokens(name: str) -> set[str]:
-    return {_TOKEN_ALIASES.get(t, t) for t in _name_tokens(name)}
+    return {_TOKEN_ALIASES.get(t, t) for t in name_tokens(name)}
 
 
 class PlaceModelFeatures:
@@ -410,9 +403,9 @@ class PlaceModelFeatures:
         for g in groups_in:
             if isinstance(g, str) or not all(isinstance(m, str) for m in g):
                 raise ValueError(f"shared: each group must be a list of names, got {g!r}")
-            want = [_TOKEN_ALIASES.get(_norm_key(m), _norm_key(m)) for m in g]
+            want = [_TOKEN_ALIASES.get(norm_key(m), norm_key(m)) for m in g]
             members = sorted({i for i, t in enumerate(toks) for m in want
-                              if m in t or m == _norm_key(self.class_names[i])})
+                              if m in t or m == norm_key(self.class_names[i])})
             if len(members) >= 2:
                 groups["group:" + "+".join(sorted(self.class_names[i] for i in members))] = members
         self.groups = {k[len("group:"):]: [self.class_names[i] for i in v] for k, v in groups.items()}
@@ -795,7 +788,6 @@ _VOCAB_ALIASES = {
     "dining": "dining_room", "bath": "bathroom", "shower": "bathroom", "shower_room": "bathroom",
 }
 
-_GENERIC_TOKENS = {"room", "area", "space"}
 
 TOKEN_PATTERN = r"(?u)\b\w+(?:'\w+)*\b"
 """Bag-of-words tokens: word characters, optionally joined by apostrophes ("john's")."""
@@ -895,9 +887,9 @@ class WordModel:
             raise ValueError(f"vocab: classes {unknown} are not in class_names {self.class_names}")
         self.entries: list[dict[str, tuple[str, ...]]] = []
         for c in self.class_names:
-            key = _norm_key(c)
+            key = norm_key(c)
             key = key if key in DEFAULT_VOCAB else _VOCAB_ALIASES.get(key, key)
-            base = dict(DEFAULT_VOCAB.get(key, {"names": (" ".join(_name_tokens(c)) or c,)}))
+            base = dict(DEFAULT_VOCAB.get(key, {"names": (" ".join(name_tokens(c)) or c,)}))
             over = vocab.get(c, {})
             if isinstance(over, (str, Sequence)) and not isinstance(over, Mapping):
                 over = {"names": over}
@@ -921,7 +913,7 @@ class WordModel:
         name that is not generic ("room", "area", "space"); e.g. living_room -> "living"."""
         i = self.class_names.index(cls) if isinstance(cls, str) else int(cls)
         toks = _TOKEN_RE.findall(_preprocess_text(self.entries[i]["names"][0]))
-        good = [t for t in toks if t not in _GENERIC_TOKENS]
+        good = [t for t in toks if t not in GENERIC_TOKENS]
         return (good or toks or [self.class_names[i].lower()])[0]
 
     @property

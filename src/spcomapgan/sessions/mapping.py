@@ -59,6 +59,7 @@ from scipy.special import logsumexp
 
 from spcomapgan.core import io
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.core.vocabulary import default_place_words, normalise_place_words
 
 log = logging.getLogger(__name__)
 
@@ -275,8 +276,7 @@ def session_counts(image_cells, features, word_cells, utterances, grid_size: int
 
 def class_place_words(class_names: Sequence[str], aliases: Mapping[str, Sequence[str]] | None) -> list[list[str]]:
     """The place-name words of each class: its aliases (lower case) when listed, else its
-    name's tokens (:func:`~spcomapgan.concepts.samplers.default_place_words`)."""
-    from spcomapgan.concepts.samplers import _normalise_place_words, default_place_words
+    name's tokens (:func:`~spcomapgan.core.vocabulary.default_place_words`)."""
 
     aliases = dict(aliases or {})
     for name, words in aliases.items():
@@ -286,7 +286,7 @@ def class_place_words(class_names: Sequence[str], aliases: Mapping[str, Sequence
             raise ValueError(f"aliases: class '{name}' needs a list of one or more non-empty words, got {words!r}")
     full = {name: (default if aliases.get(name) is None else aliases[name])
             for name, default in zip(class_names, default_place_words(class_names))}
-    out, _ = _normalise_place_words(full, list(class_names))
+    out, _ = normalise_place_words(full, list(class_names))
     unknown = sorted(set(aliases) - set(class_names))
     if unknown:
         log.info("aliases for classes the checkpoint does not have (ignored): %s", unknown)
