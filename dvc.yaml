@@ -3,14 +3,21 @@ stages:
   plans:
     cmd: python stages/plans.py
     deps:
+      - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/pipeline/plans.py
       - src/spcomapgan/plans/__init__.py
       - src/spcomapgan/plans/homes_r2v.py
       - src/spcomapgan/plans/houseexpo.py
       - src/spcomapgan/plans/model.py
-      - src/spcomapgan/plans/procedural.py
+      - src/spcomapgan/plans/procedural/config.py
+      - src/spcomapgan/plans/procedural/corridor.py
+      - src/spcomapgan/plans/procedural/doors.py
+      - src/spcomapgan/plans/procedural/generator.py
+      - src/spcomapgan/plans/procedural/layout.py
+      - src/spcomapgan/plans/procedural/studio.py
       - src/spcomapgan/plans/sources.py
       - src/spcomapgan/plans/store.py
       - stages/_common.py
@@ -24,6 +31,7 @@ stages:
   rasterise:
     cmd: python stages/rasterise.py
     deps:
+      - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
@@ -33,7 +41,12 @@ stages:
       - src/spcomapgan/plans/homes_r2v.py
       - src/spcomapgan/plans/houseexpo.py
       - src/spcomapgan/plans/model.py
-      - src/spcomapgan/plans/procedural.py
+      - src/spcomapgan/plans/procedural/config.py
+      - src/spcomapgan/plans/procedural/corridor.py
+      - src/spcomapgan/plans/procedural/doors.py
+      - src/spcomapgan/plans/procedural/generator.py
+      - src/spcomapgan/plans/procedural/layout.py
+      - src/spcomapgan/plans/procedural/studio.py
       - src/spcomapgan/plans/sources.py
       - src/spcomapgan/plans/store.py
       - src/spcomapgan/raster/rasterise.py
@@ -78,10 +91,11 @@ stages:
     outs:
       - data/conditions
 
+  # one stage per trained model: the keys of params.yaml's `train` (conf/train/default.yaml)
   train:
-    foreach: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path]
+    foreach: ${train}
     do:
-      cmd: python stages/train.py ${item}
+      cmd: python stages/train.py ${key}
       deps:
         - src/spcomapgan/completion/checkpoint.py
         - src/spcomapgan/completion/conditions.py
@@ -100,11 +114,11 @@ stages:
         - stages/train.py
         - data/raster
       params:
-        - train.${item}
+        - train.${key}
       outs:
-        - data/models/${item}
+        - data/models/${key}
       plots:
-        - reports/train/${item}/metrics.csv:
+        - reports/train/${key}/metrics.csv:
             cache: false
 
   inference_models:
@@ -123,17 +137,15 @@ stages:
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/render.py
       - src/spcomapgan/evaluation/inference_models.py
+      - src/spcomapgan/evaluation/tables.py
       - src/spcomapgan/pipeline/inference_models.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
       - stages/inference_models.py
       - data/raster
       - data/conditions
-      - data/models/sngan
-      - data/models/sngan_noise
-      - data/models/unet
-      - data/models/unet_noise
-      - data/models/sngan_paper
+      # every trained model (the rows are inference_models.methods)
+      - data/models
     params:
       - inference_models
     metrics:
@@ -152,15 +164,19 @@ stages:
   observe:
     cmd: python stages/observe.py
     deps:
-      - src/spcomapgan/completion/conditions.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/vocabulary.py
+      - src/spcomapgan/observe/checks.py
+      - src/spcomapgan/observe/features.py
       - src/spcomapgan/observe/observations.py
       - src/spcomapgan/observe/scene_cnn.py
+      - src/spcomapgan/observe/session_files.py
+      - src/spcomapgan/observe/tour.py
+      - src/spcomapgan/observe/words.py
       - src/spcomapgan/pipeline/observe.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
@@ -177,15 +193,28 @@ stages:
       - src/spcomapgan/completion/checkpoint.py
       - src/spcomapgan/completion/conditions.py
       - src/spcomapgan/completion/networks.py
-      - src/spcomapgan/concepts/samplers.py
+      - src/spcomapgan/concepts/alignment.py
+      - src/spcomapgan/concepts/base.py
+      - src/spcomapgan/concepts/potts.py
+      - src/spcomapgan/concepts/registry.py
+      - src/spcomapgan/concepts/simple.py
+      - src/spcomapgan/concepts/spcoa.py
+      - src/spcomapgan/concepts/spcomapgan.py
+      - src/spcomapgan/concepts/spcomapping.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/vocabulary.py
+      - src/spcomapgan/observe/checks.py
+      - src/spcomapgan/observe/counts.py
+      - src/spcomapgan/observe/features.py
       - src/spcomapgan/observe/observations.py
       - src/spcomapgan/observe/scene_cnn.py
+      - src/spcomapgan/observe/session_files.py
+      - src/spcomapgan/observe/tour.py
+      - src/spcomapgan/observe/words.py
       - src/spcomapgan/pipeline/infer.py
       - src/spcomapgan/pipeline/observe.py
       - src/spcomapgan/raster/shards.py
@@ -204,18 +233,15 @@ stages:
   semantic_mapping:
     cmd: python stages/semantic_mapping.py
     deps:
-      - src/spcomapgan/completion/baselines.py
-      - src/spcomapgan/completion/conditions.py
-      - src/spcomapgan/completion/test_conditions.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
-      - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/render.py
-      - src/spcomapgan/evaluation/inference_models.py
+      - src/spcomapgan/evaluation/semantic_figures.py
       - src/spcomapgan/evaluation/semantic_mapping.py
+      - src/spcomapgan/evaluation/tables.py
       - src/spcomapgan/pipeline/semantic_mapping.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
@@ -244,19 +270,10 @@ stages:
   report:
     cmd: python stages/report.py
     deps:
-      - src/spcomapgan/completion/baselines.py
-      - src/spcomapgan/completion/conditions.py
-      - src/spcomapgan/completion/test_conditions.py
-      - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
-      - src/spcomapgan/core/geodesic.py
-      - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
-      - src/spcomapgan/core/metrics.py
-      - src/spcomapgan/core/render.py
-      - src/spcomapgan/evaluation/inference_models.py
       - src/spcomapgan/evaluation/report.py
-      - src/spcomapgan/evaluation/semantic_mapping.py
+      - src/spcomapgan/evaluation/tables.py
       - src/spcomapgan/pipeline/report.py
       - stages/_common.py
       - stages/report.py
@@ -266,12 +283,7 @@ stages:
       - reports/inference_models/table.md
       - reports/inference_models/table.csv
       - reports/inference_models/examples.png
-      - reports/train/sngan/metrics.csv
-      - reports/train/sngan_noise/metrics.csv
-      - reports/train/unet/metrics.csv
-      - reports/train/unet_noise/metrics.csv
-      - reports/train/sngan_paper/metrics.csv
-      - reports/train/sngan_path/metrics.csv
+      - reports/train            # every model's training curve (report.train_models)
       - reports/semantic_mapping/table.md
       - reports/semantic_mapping/table.csv
       - reports/semantic_mapping/maps.png

@@ -2,7 +2,7 @@
 plans:
   source: procedural
   root: null
-  dep: src/spcomapgan/plans/procedural.py
+  dep: src/spcomapgan/plans/procedural
   seed: 0
   splits: {train: 5000, val: 200, test: 100}
   classes: [living_room, kitchen, bedroom, bathroom, toilet, washroom, closet, balcony, corridor, entrance]
@@ -244,7 +244,8 @@ train:
     val_plans: 100
     mode: sngan
 inference_models:
-  methods: [sngan, sngan_noise, unet, unet_noise, sngan_paper, nn, nn_wall]
+  methods: {sngan: SNGAN, sngan_noise: SNGAN (noise), unet: U-net, unet_noise: U-net (noise), sngan_paper: SNGAN
+      (paper protocol), nn: NN, nn_wall: NN (wall-aware)}
   batch_size: 64
   figure_plans: [0, 1, 2, 3]
   figure_condition: r10_clean_missing
@@ -257,7 +258,8 @@ observe:
   missing_fraction: 0.5
   words: {p_speak: 0.3, word_noise: 0.0}
 infer:
-  methods: [spcomapgan, spcomapgan_noise, spcomapgan_path, spcomapgan_mrf, spcomapping, spcoa]
+  methods: {spcomapgan: SpCoMapGAN, spcomapgan_noise: SpCoMapGAN (noise), spcomapgan_path: SpCoMapGAN
+      (path-trained), spcomapgan_mrf: SpCoMapGAN + MRF, spcomapping: SpCoMapping, spcoa: SpCoA}
   count_scale: 100
   tfidf: false
   torch_threads: 1
@@ -272,7 +274,8 @@ infer:
     n_sweeps: 100, init_unobserved: nearest}
   spcoa: {sampler: spcoa, n_concepts: 10, n_positions: 10, alpha: 1.0, chi: 1.0, beta: 0.1, n_sweeps: 100}
 semantic_mapping:
-  methods: [spcomapgan, spcomapgan_noise, spcomapgan_path, spcomapgan_mrf, spcomapping, spcoa]
+  methods: {spcomapgan: SpCoMapGAN, spcomapgan_noise: SpCoMapGAN (noise), spcomapgan_path: SpCoMapGAN
+      (path-trained), spcomapgan_mrf: SpCoMapGAN + MRF, spcomapping: SpCoMapping, spcoa: SpCoA}
   figure_homes: [0, 1, 2]
   dataset: procedural
 session:
@@ -298,6 +301,12 @@ report:
   title: SpCoMapGAN reproduction report
   bar_rate: 0.1
   train_models: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path]
+  labels:
+    inference_models: {sngan: SNGAN, sngan_noise: SNGAN (noise), unet: U-net, unet_noise: U-net (noise),
+      sngan_paper: SNGAN (paper protocol), nn: NN, nn_wall: NN (wall-aware)}
+    semantic_mapping: {spcomapgan: SpCoMapGAN, spcomapgan_noise: SpCoMapGAN (noise), spcomapgan_path: SpCoMapGAN
+        (path-trained), spcomapgan_mrf: SpCoMapGAN + MRF, spcomapping: SpCoMapping, spcoa: SpCoA}
+    train: {sngan_path: SNGAN (path-trained)}
   sections:
   - title: HOME'S data set (by hand)
     folder: homes_r2v

@@ -33,17 +33,19 @@ import time
 from pathlib import Path
 
 import numpy as np
+import torch
 from scipy import sparse
 
-from spcomapgan.concepts.samplers import (
-    SpCoMapGAN,
-    SpCoMapping,
-    _log_dirichlet,
-    _sample_parameters,
-    _single_thread_blas,
-    concept_log_likelihood,
-)
+from spcomapgan.completion.networks import UNetGenerator
+from spcomapgan.concepts.base import concept_log_likelihood, log_dirichlet, sample_parameters
+from spcomapgan.concepts.spcomapgan import SpCoMapGAN
+from spcomapgan.concepts.spcomapping import SpCoMapping
+from spcomapgan.core.checks import single_thread_blas
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
+from spcomapgan.sessions.mapping import session_counts
+from spcomapgan.sessions.mapserver import read_map
+from spcomapgan.sessions.semantic_map import GridFrame, place_observations
+from spcomapgan.sessions.session import read_session
 
 ROOT = Path(__file__).resolve().parents[1]
 SIGVERSE = ROOT.parent / "shared" / "data" / "spcomapping_sigverse"
@@ -55,14 +57,6 @@ SIGVERSE = ROOT.parent / "shared" / "data" / "spcomapping_sigverse"
 def read_home(home: str):
     """``(occupancy (H, W), F, S, observed, vocabulary)`` of a SIGVerse home at the map's full
     resolution (the package's map_server and session readers; observations snapped to free cells)."""
-    from spcomapgan.sessions.mapping import (
-        GridFrame,
-        place_observations,
-        session_counts,
-    )
-    from spcomapgan.sessions.mapserver import read_map
-    from spcomapgan.sessions.session import read_session
-
     occ_map = read_map(SIGVERSE / "map" / f"{home}.yaml")
     occ = np.asarray(occ_map.occupancy)
     if occ.shape[0] != occ.shape[1]:
@@ -109,8 +103,8 @@ def bench_mrf(args) -> None:
 
     def update():
         n = np.bincount(z, minlength=args.concepts).astype(np.float64)
-        log_pi = _log_dirichlet(rng, model.alpha + n)
-        p = _sample_parameters(rng, z[pos], Fo, So, args.concepts, model.alpha, model.chi, model.beta, pi=False)
+        log_pi = log_dirichlet(rng, model.alpha + n)
+        p = sample_parameters(rng, z[pos], Fo, So, args.concepts, model.alpha, model.chi, model.beta, pi=False)
         sampler.set_potentials(log_pi, concept_log_likelihood(Fo, So, p[1], p[2]))
 
     update()  # warm-up
@@ -173,10 +167,6 @@ def synthetic_home(G: int, rng: np.random.Generator, K: int, V: int, n_classes: 
 
 
 def bench_gan(args) -> None:
-    import torch
-
-    from spcomapgan.completion.networks import UNetGenerator
-
     G, L, K, V = 64, 10, 205, 30
     torch.manual_seed(0)
     gen = UNetGenerator(L + 3, L, G, base_channels=24, max_channels=128).eval()
@@ -214,12 +204,10 @@ def main(argv=None) -> int:
     ap.add_argument("--gan-homes", type=int, default=3)
     ap.add_argument("--skip-gan", action="store_true")
     args = ap.parse_args(argv)
-    import torch
-
     torch.set_num_threads(args.threads)
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, torch {torch.__version__}, "
           f"{platform.machine()}, torch threads {args.threads}")
-    with _single_thread_blas():  # as every fit() does: small products, one BLAS thread
+    with single_thread_blas():  # as every fit() does: small products, one BLAS thread
         bench_mrf(args)
     if not args.skip_gan:
         bench_gan(args)

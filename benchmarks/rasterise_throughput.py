@@ -25,6 +25,11 @@ sys.path.insert(0, str(ROOT / "src"))
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from spcomapgan.core.config import compose  # noqa: E402
+from spcomapgan.pipeline.plans import run_plans  # noqa: E402
+from spcomapgan.pipeline.rasterise import run_rasterise  # noqa: E402
+from spcomapgan.plans.homes_r2v import list_homes_r2v, read_homes_r2v  # noqa: E402
+from spcomapgan.plans.model import PlanError  # noqa: E402
+from spcomapgan.plans.procedural.generator import generate_split  # noqa: E402
 from spcomapgan.raster.rasterise import rasterise_plan  # noqa: E402
 
 
@@ -46,8 +51,6 @@ def time_rasterise(plans, classes, grid_size: int, repeats: int = 3) -> float:
 
 
 def procedural(n: int, grid_size: int) -> None:
-    from spcomapgan.plans.procedural import generate_split
-
     cfg = compose(ROOT / "conf")["plans"]
     t0 = time.perf_counter()
     plans = list(generate_split(0, "train", n, cfg["generator"], cfg["category_map"]))
@@ -57,9 +60,6 @@ def procedural(n: int, grid_size: int) -> None:
 
 
 def homes(grid_size: int) -> None:
-    from spcomapgan.plans import PlanError
-    from spcomapgan.plans.homes_r2v import list_homes_r2v, read_homes_r2v
-
     root = ROOT.parent / "shared" / "data" / "homes_r2v"
     if not root.is_dir():
         print(f"HOME'S: skipped ({root} not found)")
@@ -78,9 +78,6 @@ def homes(grid_size: int) -> None:
 
 
 def stream(n: int, grid_size: int) -> None:
-    from spcomapgan.pipeline.plans import run_plans
-    from spcomapgan.pipeline.rasterise import run_rasterise
-
     cfg = compose(ROOT / "conf", [f"plans.splits.train={n}", "plans.splits.val=0", "plans.splits.test=0",
                                   f"rasterise.grid_size={grid_size}"])
     with tempfile.TemporaryDirectory() as tmp:

@@ -29,6 +29,23 @@ import tempfile
 import time
 from pathlib import Path
 
+import pandas as pd
+import torch
+
+from spcomapgan.completion.checkpoint import load_generator
+from spcomapgan.core import io
+from spcomapgan.core.config import compose
+from spcomapgan.sessions.mapping import file_sha256, map_session
+from spcomapgan.sessions.mapserver import read_map
+from spcomapgan.sessions.realspace import (
+    BASELINE_EUCLIDEAN,
+    MethodSpec,
+    leave_one_trial_out,
+    markdown_table,
+    summarise,
+)
+from spcomapgan.sessions.session import read_session
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -47,22 +64,6 @@ def main(argv=None) -> int:
     if not args.data.is_dir():
         print(f"skipped: SIGVerse sessions not found at {args.data} (pass --data)")
         return 0
-    import torch
-
-    from spcomapgan.completion.checkpoint import load_generator
-    from spcomapgan.core import io
-    from spcomapgan.core.config import compose
-    from spcomapgan.sessions.mapping import file_sha256, map_session
-    from spcomapgan.sessions.mapserver import read_map
-    from spcomapgan.sessions.realspace import (
-        BASELINE_EUCLIDEAN,
-        MethodSpec,
-        leave_one_trial_out,
-        markdown_table,
-        summarise,
-    )
-    from spcomapgan.sessions.session import read_session
-
     torch.set_num_threads(1)
     cfg = compose(args.conf)
     infer_cfg, session_cfg = cfg["infer"], cfg["session"]
@@ -80,8 +81,6 @@ def main(argv=None) -> int:
         specs += [MethodSpec(f"SpCoMapGAN [{name}]", "spcomapgan", name),
                   MethodSpec(f"SpCoMapGAN + MRF [{name}]", "spcomapgan_mrf", name)]
     specs += [MethodSpec("SpCoMapping", "spcomapping", first), MethodSpec("SpCoA", "spcoa", first)]
-
-    import pandas as pd
 
     frames, t0 = [], time.perf_counter()
     for home in args.homes:

@@ -28,15 +28,16 @@ from test_session_mapping import (
 )
 
 from spcomapgan.cli import main
+from spcomapgan.concepts.registry import SAMPLERS
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 from spcomapgan.sessions import mapping
-from spcomapgan.sessions.mapping import METHODS, NPZ_NAME, SemanticMap
 from spcomapgan.sessions.mapserver import (
     occupancy_image,
     read_map,
     read_map_values,
     write_map,
 )
+from spcomapgan.sessions.semantic_map import NPZ_NAME, SemanticMap
 from spcomapgan.sessions.session import read_session, write_csv_session
 
 CONF = str(ROOT / "conf")
@@ -83,13 +84,13 @@ def outputs(sigverse, checkpoint, tmp_path_factory):
     session_dir, map_yaml = sigverse
     base = tmp_path_factory.mktemp("room1dk5")
     out = {}
-    for method in METHODS:
+    for method in SAMPLERS:
         out[method] = base / method
         assert map_session(session_dir, map_yaml, checkpoint, out[method], "--method", method) == 0
     return out
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", list(SAMPLERS))
 def test_map_session_outputs(outputs, sigverse, checkpoint, method):
     import cv2
 

@@ -1,4 +1,4 @@
-"""Spatial concept models and semantic-mapping samplers (spcomapgan.concepts.samplers).
+"""Spatial concept models and semantic-mapping samplers (the spcomapgan.concepts subpackage).
 
 Homes are tiny hand-made grids. The SpCoMapGAN quality tests replace the trained GAN
 by ``oracle_generator``, a **test double for the GAN** (each wall-enclosed region takes
@@ -18,18 +18,13 @@ from scipy import ndimage, sparse
 from sklearn.metrics import adjusted_rand_score
 
 from spcomapgan.completion.networks import UNetGenerator
-from spcomapgan.concepts.samplers import (
-    PottsSampler,
-    SimpleConceptModel,
-    SpCoA,
-    SpCoMapGAN,
-    SpCoMapGANMRF,
-    SpCoMapping,
-    _log_dirichlet,
-    align_concepts,
-    concept_place_names,
-    place_word_class,
-)
+from spcomapgan.concepts.alignment import align_concepts, concept_place_names, place_word_class
+from spcomapgan.concepts.base import log_dirichlet
+from spcomapgan.concepts.potts import PottsSampler
+from spcomapgan.concepts.simple import SimpleConceptModel
+from spcomapgan.concepts.spcoa import SpCoA
+from spcomapgan.concepts.spcomapgan import SpCoMapGAN, SpCoMapGANMRF
+from spcomapgan.concepts.spcomapping import SpCoMapping
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.core.vocabulary import default_place_words
 
@@ -148,11 +143,11 @@ def home():
 def test_log_dirichlet_is_finite_and_unbiased():
     rng = np.random.default_rng(0)
     conc = np.tile(np.array([0.1, 0.1, 2.0, 5.0]), (20000, 1))
-    lg = _log_dirichlet(rng, conc)
+    lg = log_dirichlet(rng, conc)
     assert np.isfinite(lg).all()
     np.testing.assert_allclose(np.exp(lg).sum(axis=1), 1.0, rtol=1e-12)
     np.testing.assert_allclose(np.exp(lg).mean(axis=0), conc[0] / conc[0].sum(), atol=0.006)
-    tiny = _log_dirichlet(rng, np.full((5, 50), 1e-3))  # would underflow to 0 as probabilities
+    tiny = log_dirichlet(rng, np.full((5, 50), 1e-3))  # would underflow to 0 as probabilities
     assert np.isfinite(tiny).all()
 
 

@@ -1,5 +1,6 @@
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -8,9 +9,17 @@ from scipy import ndimage
 
 from spcomapgan.completion import test_conditions as tc
 from spcomapgan.completion.baselines import predict_batch
+from spcomapgan.completion.conditions import sample_condition_labels
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.core.metrics import ari, cell_accuracy
+from spcomapgan.core.render import legend
 from spcomapgan.evaluation import inference_models as ev
+from spcomapgan.evaluation import tables
+
+from spcomapgan.core.config import load_params
+
+# the table's rows and printed names: the config's, the one place they are defined
+LABELS = dict(load_params(Path(__file__).resolve().parents[1] / "params.yaml")["inference_models"]["methods"])
 
 N_CLASSES = 4
 CLASS_NAMES = ["living", "kitchen", "bedroom", "bath"]
@@ -132,7 +141,6 @@ def test_make_test_conditions_keys_and_determinism(arrays, conditions):
         np.testing.assert_array_equal(part[k], conditions[k][:5])
     # the explicit seeding recipe
     rng = np.random.default_rng(np.random.SeedSequence([0, 2, 3, 4]))
-    from spcomapgan.completion.conditions import sample_condition_labels
     ref = sample_condition_labels(arrays["labels"][4], arrays["rooms"][4], 0.10, rng, noise=0.10,
                                   missing=True, n_classes=N_CLASSES)
     np.testing.assert_array_equal(conditions["r10_noisy_missing"][4], ref)
@@ -317,7 +325,7 @@ def test_summary_ignores_nan_plans():
 def test_markdown_table_rows_and_paper_figures(per_plan):
     summary = ev.summarise_table(per_plan)
     order = ["oracle", "nn", "nn_wall", "sngan"]
-    md = ev.markdown_table(summary, "HouseExpo", order, "Test split, 8 plans.")
+    md = ev.markdown_table(summary, "HouseExpo", order, "Test split, 8 plans.", labels=LABELS)
     assert "Test split, 8 plans." in md
     for label in ("| NN |", "| NN (wall-aware) |", "| oracle |", "| constant |", "| SNGAN |"):
         assert label in md
@@ -364,8 +372,6 @@ def _figure(arrays, conditions, predictors, idx=(0, 3, 5), cell_px=4):
 
 
 def test_figure_examples_size(arrays, conditions, predictors):
-    from spcomapgan.core.render import legend
-
     G = arrays["occupancy"].shape[1]
     for idx, cell_px in (((0, 3, 5), 4), ((7,), 2)):
         img = _figure(arrays, conditions, predictors, idx, cell_px)
@@ -426,3 +432,55 @@ def test_write_reports_is_byte_deterministic(tmp_path, arrays, conditions, predi
     c = tmp_path / "c"
     ev.write_reports(c, per_plan, summary, None, "HouseExpo", order)
     assert not (c / "examples.png").exists() and (c / "table.md").exists()
+
+
+# ------------------------------------------------------------------ shared table machinery
+
+
+def test_label_from_the_given_names_else_the_id():
+    assert tables.label("sngan", LABELS) == "SNGAN" and tables.label("nn_wall", LABELS) == "NN (wall-aware)"
+    assert tables.label("oracle", LABELS) == "oracle" and tables.label("sngan") == "sngan"
+    assert tables.label("sngan", {"sngan": "GAN"}) == "GAN"
+
+
+def test_method_order_and_sort_rows():
+    assert tables.ordered_methods(["b", "a", "z"], ["z", "y", "z"]) == ["z", "y", "a", "b"]
+    rank = tables.method_rank(["c"], then=["b", "c"])
+    assert sorted(["a", "b", "c", "d"], key=rank) == ["c", "b", "a", "d"]
+    df = pd.DataFrame({"method": ["a", "b", "a", "b"], "condition": ["half", "all", "all", "half"],
+                       "home": [1, 0, 0, 1]})
+    out = tables.sort_rows(df, ["b"], ["condition", "home"],
+                           column_ranks={"condition": {"all": 0, "half": 1}.get})
+    assert list(zip(out["method"], out["condition"])) == [("b", "all"), ("b", "half"), ("a", "all"),
+                                                          ("a", "half")]
+    assert list(out.columns) == list(df.columns) and list(out.index) == [0, 1, 2, 3]
+
+
+def test_number_and_csv_formats():
+    assert tables.round_metric(float("nan")) is None and str(tables.round_metric(-0.00001)) == "0.0"
+    assert tables.format_mean_std(0.51234, 0.0456) == "0.512±0.05"
+    assert tables.format_mean_std(float("nan"), 0.1) == "–" and tables.format_mean_std(0.5, None) == "0.500"
+    assert tables.best_mean([0.5004, float("nan"), 0.4]) == 0.5 and tables.best_mean([float("nan")]) is None
+    assert tables.mean_std_cell(0.4996, 0.1, 0.5) == "**0.500**±0.10"
+    assert tables.mean_std_cell(0.4, 0.1, 0.5) == "0.400±0.10"
+    assert tables.count_range([3, 3]) == "3" and tables.count_range([4, 2]) == "2–4" and tables.count_range([]) == "–"
+    df = pd.DataFrame({"method": ["x"], "rate": [0.025], "noisy": [True], "n": [np.int64(3)],
+                       "acc": [-1e-9], "ari": [float("nan")]})
+    assert tables.csv_rows(df, list(df.columns)) == [["x", "0.025", "true", "3", "0.000000", "nan"]]
+    assert tables.table_lines(["a", "b"], [[1, "x"]]) == ["| a | b |", "|---|---|", "| 1 | x |"]
+    with pytest.raises(ValueError, match="missing columns"):
+        tables.check_columns("t", df, ["method", "plan"])
+    with pytest.raises(ValueError, match="fig"):
+        tables.check_image("fig", np.zeros((4, 4), np.uint8))
+
+
+def test_tables_and_figures_print_own_labels(arrays, conditions, predictors, per_plan):
+    summary = ev.summarise_table(per_plan)
+    md = ev.markdown_table(summary, "HouseExpo", labels={"nn": "Nearest"})
+    assert "| Nearest |" in md and "| NN |" not in md
+    assert "| NN (wall-aware) |" not in md and "| nn_wall |" in md
+    key = "r10_noisy_missing"
+    preds = ev.run_predictors(arrays, conditions[key], predictors)
+    default = ev.figure_examples(arrays, conditions, preds, CLASS_NAMES, [0], key)
+    own = ev.figure_examples(arrays, conditions, preds, CLASS_NAMES, [0], key, labels={"nn": "Nearest"})
+    assert default.shape == own.shape and not np.array_equal(default, own)

@@ -6,30 +6,26 @@ from conftest import shared_dataset
 from scipy import sparse
 
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.observe.observations import (
-    TEMPLATE_STOP_WORDS,
+from spcomapgan.observe.counts import aggregate, aggregate_observations, bag_of_words, to_counts
+from spcomapgan.observe.features import (
+    DEFAULT_BANK_PLACES,
     BankFeatures,
-    Observations,
     PlaceModelFeatures,
-    WordModel,
-    aggregate,
-    aggregate_observations,
-    bag_of_words,
     features_model_from_config,
-    robot_path,
-    synthesise,
-    to_counts,
-    word_model_from_config,
 )
+from spcomapgan.observe.observations import Observations, synthesise
+from spcomapgan.observe.session_files import SessionError
+from spcomapgan.observe.tour import robot_path
+from spcomapgan.observe.words import TEMPLATE_STOP_WORDS, WordModel, word_model_from_config
+from spcomapgan.plans.procedural.generator import generate_plan
+from spcomapgan.raster.rasterise import rasterise_plan
+from spcomapgan.sessions.session import read_spcomapping
 
 CLASSES = ["living_room", "kitchen", "bedroom", "bathroom", "toilet", "washroom", "closet", "balcony",
            "corridor", "entrance"]
 
 
 def _procedural_homes(n):
-    from spcomapgan.plans.procedural import generate_plan
-    from spcomapgan.raster.rasterise import rasterise_plan
-
     gen = {"min_rooms": 3, "max_rooms": 12, "outline_weights": {"rect": 0.4, "L": 0.25, "T": 0.15, "U": 0.2},
            "wall_thickness": 0.12, "door_width": 0.8}
     cmap = {c: c for c in CLASSES}
@@ -400,3 +396,43 @@ def test_bank_from_sigverse():
         bank.sample(np.array([0]), 0)
     with pytest.raises(FileNotFoundError, match="homes"):
         BankFeatures.from_sigverse(root, homes=["no_such_home"])
+
+
+def test_bank_agrees_with_read_spcomapping():
+    """The bank's rows are the session reader's rows: same features, trials, positions and words."""
+    root = shared_dataset("spcomapping_sigverse")
+    bank = BankFeatures.from_sigverse(root)
+    wanted = {p.lower() for p in DEFAULT_BANK_PLACES}
+    expected = []  # (source, place) recomputed from the Session of each home
+    for home in sorted(p.name for p in root.iterdir() if (p / "Ft.csv").is_file()):
+        s = read_spcomapping(root / home)
+        seen = set()
+        for j, word in enumerate(s.utterances):
+            if word.lower() not in wanted:
+                continue
+            rows = np.flatnonzero(s.image_trial == s.word_trial[j])
+            dist = np.hypot(*(s.image_xy[rows] - s.word_xy[j]).T)
+            i = int(rows[np.argmin(dist)])
+            if dist.min() <= 0.5 and (i, word.lower()) not in seen:
+                seen.add((i, word.lower()))
+                expected.append((f"{home}/trial{int(s.word_trial[j])}/row{i}", word.lower(), s.features[i]))
+    assert [(src, place) for src, place, _ in expected] == list(zip(bank.sources, bank.places))
+    np.testing.assert_array_equal(bank.features, np.stack([f for _, _, f in expected]))
+
+
+def test_bank_reads_with_the_session_rules(tmp_path):
+    """Trailing commas are fine (as for read_spcomapping); a malformed St.csv names file, row and field."""
+    home = tmp_path / "h"
+    home.mkdir()
+    (home / "Ft.csv").write_text("0.2,0.8,\n0.7,0.3,\n")
+    (home / "Xtx.csv").write_text("0\n1\n")
+    (home / "Xty.csv").write_text("0\n0\n")
+    (home / "St.csv").write_text("kitchen,TV,")
+    (home / "StXtx.csv").write_text("0.9\n0\n")
+    (home / "StXty.csv").write_text("0\n0\n")
+    bank = BankFeatures.from_sigverse(tmp_path)
+    assert bank.places == ["kitchen"] and bank.sources == ["h/trial0/row1"]
+    np.testing.assert_array_equal(bank.features, [[0.7, 0.3]])
+    (home / "St.csv").write_text("kitchen,,TV,")
+    with pytest.raises(SessionError, match=r"h/St.csv row 1, field 'word 2': empty word"):
+        BankFeatures.from_sigverse(tmp_path)

@@ -1,11 +1,8 @@
-"""Tests of the procedural apartment generator (spcomapgan.plans.procedural)."""
+"""Tests of the procedural apartment generator (the package spcomapgan.plans.procedural)."""
 
 from __future__ import annotations
 
 import collections
-import importlib
-import importlib.util
-import inspect
 import itertools
 import time
 from pathlib import Path
@@ -14,19 +11,14 @@ import cv2
 import numpy as np
 import pytest
 import yaml
+from scipy import ndimage
 
+from spcomapgan.core.grid import FREE
 from spcomapgan.plans.model import Plan, Room, polygon_area
-from spcomapgan.plans.procedural import (
-    DEFAULT_GENERATOR,
-    OUTLINE_KINDS,
-    ROLES,
-    SPLIT_CODES,
-    generate_plan,
-    generate_split,
-    outline_kind,
-    resolve_generator_config,
-    room_graph,
-)
+from spcomapgan.plans.procedural.config import DEFAULT_GENERATOR, OUTLINE_KINDS, ROLES, resolve_generator_config
+from spcomapgan.plans.procedural.doors import room_graph
+from spcomapgan.plans.procedural.generator import SPLIT_CODES, generate_plan, generate_split, outline_kind
+from spcomapgan.raster.rasterise import rasterise_plan
 
 CONF = yaml.safe_load((Path(__file__).resolve().parents[1] / "conf/plans/procedural.yaml").read_text())
 GEN = CONF["generator"]
@@ -532,23 +524,9 @@ def test_other_door_and_wall_sizes(door, wall):
 
 # ------------------------------------------------------------- raster ----
 
-def _raster_module():
-    if importlib.util.find_spec("spcomapgan.raster.rasterise") is None:
-        return None
-    return importlib.import_module("spcomapgan.raster.rasterise")
-
-
 def test_rasterised_free_space_is_connected(plans):
-    raster = _raster_module()
-    if raster is None or not hasattr(raster, "rasterise_plan"):
-        pytest.skip("spcomapgan.raster.rasterise.rasterise_plan is not there yet")
-    from scipy import ndimage
-
-    from spcomapgan.core.grid import FREE
-
     for p in plans[:50]:
-        kwargs = {"classes": CLASSES} if "classes" in inspect.signature(raster.rasterise_plan).parameters else {}
-        r = raster.rasterise_plan(p, grid_size=64, margin_cells=2, min_wall_cells=1, **kwargs)
+        r = rasterise_plan(p, classes=CLASSES, grid_size=64, margin_cells=2, min_wall_cells=1)
         free = r.occupancy == FREE
         _, n = ndimage.label(free, structure=[[0, 1, 0], [1, 1, 1], [0, 1, 0]])
         assert n == 1, f"{p.plan_id}: free space in {n} pieces"

@@ -5,10 +5,13 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
-from conftest import shared_dataset
+import yaml
+from conftest import ROOT, shared_dataset
 
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.plans import Plan, PlanError, Room, segments
+from spcomapgan.plans.homes_r2v import list_homes_r2v, read_homes_r2v
+from spcomapgan.plans.houseexpo import list_houseexpo, read_houseexpo
 from spcomapgan.raster.rasterise import rasterise_plan
 
 CLASSES = ["living_room", "kitchen", "bedroom"]
@@ -131,12 +134,8 @@ def _check_real(raster, require_connected: bool) -> None:
 
 
 def test_homes_r2v_rasterises():
-    import yaml
-
-    from spcomapgan.plans.homes_r2v import list_homes_r2v, read_homes_r2v
-
     root = shared_dataset("homes_r2v")
-    cfg = yaml.safe_load((__import__("conftest").ROOT / "conf/plans/homes_r2v.yaml").read_text())
+    cfg = yaml.safe_load((ROOT / "conf/plans/homes_r2v.yaml").read_text())
     files = list_homes_r2v(root)[::10]
     labelled, n, bad = 0.0, 0, 0
     for f in files:
@@ -154,12 +153,8 @@ def test_homes_r2v_rasterises():
 
 
 def test_houseexpo_rasterises():
-    import yaml
-
-    from spcomapgan.plans.houseexpo import list_houseexpo, read_houseexpo
-
     root = shared_dataset("houseexpo_samples")
-    cfg = yaml.safe_load((__import__("conftest").ROOT / "conf/plans/houseexpo.yaml").read_text())
+    cfg = yaml.safe_load((ROOT / "conf/plans/houseexpo.yaml").read_text())
     for f in list_houseexpo(root):
         plan = read_houseexpo(f, root, cfg["category_map"])
         r = rasterise_plan(plan, cfg["classes"], 64)

@@ -260,7 +260,7 @@ def test_r2v_good_minimal(tmp_path):
 
 
 def test_r2v_scale_fallback_without_doors(tmp_path):
-    text = "".join(l + "\n" for l in BOX.splitlines() if "door" not in l) + "10\t10\t30\t20\tbedroom\t1\t1\n"
+    text = "".join(line + "\n" for line in BOX.splitlines() if "door" not in line) + "10\t10\t30\t20\tbedroom\t1\t1\n"
     f = _r2v_file(tmp_path, "nodoor", text)
     plan = _read_r2v(f)
     assert math.isclose(plan.metres_per_unit, 0.8 * FALLBACK_EXTENT_DOORS / math.sqrt(100 * 80))

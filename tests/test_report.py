@@ -137,9 +137,9 @@ def test_dvc_yaml_declares_the_stage_and_the_plots(cfg):
     deps = set(stage["deps"])
     for rel in report.PIPELINE_INPUTS:
         assert f"reports/{rel}" in deps, rel
-    assert cfg["train_models"] == dvc["stages"]["train"]["foreach"]
-    for model in cfg["train_models"]:
-        assert f"reports/train/{model}/metrics.csv" in deps
+    assert dvc["stages"]["train"]["foreach"] == "${train}"  # one stage per key of `train`
+    assert cfg["train_models"] == list(load_params(ROOT / "params.yaml")["train"])
+    assert "reports/train" in deps  # every model's training curve
     report.check_stage_deps(cfg, ROOT / "dvc.yaml")
     assert {"params.yaml": []} in stage["params"], "the index hashes the whole params.yaml"
     outs = {k: v for o in stage["outs"] for k, v in o.items()}

@@ -4,6 +4,7 @@ import pytest
 import torch
 from conftest import SHARED_DATA
 
+from spcomapgan.observe.features import CnnFeatures
 from spcomapgan.observe.scene_cnn import (
     IMAGENET_MEAN,
     IMAGENET_STD,
@@ -136,8 +137,6 @@ def test_classify_real_images(resnet_file, tmp_path):
 
 
 def test_cnn_features(resnet_file, tmp_path):
-    from spcomapgan.observe.observations import CnnFeatures
-
     model, path = resnet_file
     for cat, seed in (("kitchen", 0), ("bed_room", 1)):
         (tmp_path / cat).mkdir()

@@ -1,6 +1,8 @@
-"""The semantic-mapping table (spcomapgan.evaluation.semantic_mapping): scores, summary, markdown, figures, files."""
+"""The semantic-mapping table (spcomapgan.evaluation.semantic_mapping, its figures in
+spcomapgan.evaluation.semantic_figures): scores, summary, markdown, figures, files."""
 
 import json
+from pathlib import Path
 import math
 
 import numpy as np
@@ -8,7 +10,15 @@ import pandas as pd
 import pytest
 
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.evaluation import semantic_figures as sf
 from spcomapgan.evaluation import semantic_mapping as se
+from spcomapgan.evaluation.tables import label
+
+from spcomapgan.core.config import load_params
+
+# the stage's methods and printed names: the config's, the one place they are defined
+LABELS = dict(load_params(Path(__file__).resolve().parents[1] / "params.yaml")["semantic_mapping"]["methods"])
+METHODS = list(LABELS)
 
 F, O, U = FREE, OCCUPIED, UNKNOWN
 TRUE_NAMES = ["living", "kitchen"]
@@ -139,7 +149,7 @@ def records():
     out = []
     wrong = {"spcomapgan": 0, "spcomapgan_noise": 2, "spcomapgan_path": 3, "spcomapgan_mrf": 1, "spcomapping": 4,
              "spcoa": 6}
-    for m in se.METHODS:
+    for m in METHODS:
         for c in se.CONDITIONS:
             for h in (0, 1):
                 for seed in (0, 1):
@@ -160,7 +170,7 @@ def summary(per_run):
 
 def test_score_runs_rows(per_run):
     assert list(per_run.columns) == se.PER_RUN_COLUMNS
-    assert len(per_run) == len(se.METHODS) * 2 * 2 * 2
+    assert len(per_run) == len(METHODS) * 2 * 2 * 2
     row = per_run[(per_run.method == "spcomapgan") & (per_run.condition == "all") & (per_run.seed == 0)]
     assert (row[["word_acc", "class_acc", "class_f1", "ari"]].to_numpy() == 1.0).all()
     assert set(per_run["plan_id"]) == {"home_00", "home_01"}
@@ -192,8 +202,8 @@ def test_score_runs_validates_records():
 
 def test_summary(per_run, summary):
     assert list(summary.columns) == se.SUMMARY_COLUMNS
-    assert list(summary["method"]) == [m for m in se.METHODS for _ in (0, 1)]
-    assert list(summary["condition"]) == ["all", "half"] * len(se.METHODS)
+    assert list(summary["method"]) == [m for m in sorted(METHODS) for _ in (0, 1)]  # table order: write_reports
+    assert list(summary["condition"]) == ["all", "half"] * len(METHODS)
     assert (summary["n"] == 4).all() and (summary["n_homes"] == 2).all() and (summary["n_seeds"] == 2).all()
     g = per_run[(per_run.method == "spcoa") & (per_run.condition == "half")]
     r = summary[(summary.method == "spcoa") & (summary.condition == "half")].iloc[0]
@@ -208,7 +218,7 @@ def test_summary(per_run, summary):
 
 def test_flat_metrics(summary):
     flat = se.flat_metrics(summary)
-    expected = {f"{m}/{c}/{s}{x}" for m in se.METHODS for c in se.CONDITIONS for s in se.STATS
+    expected = {f"{m}/{c}/{s}{x}" for m in METHODS for c in se.CONDITIONS for s in se.STATS
                 for x in ("", "_std")}
     assert set(flat) == expected
     assert list(flat) == sorted(flat)
@@ -219,10 +229,10 @@ def test_flat_metrics(summary):
 
 
 def test_markdown_table(summary):
-    md = se.markdown_table(summary, "procedural", caption="test caption")
+    md = se.markdown_table(summary, "procedural", METHODS, caption="test caption", labels=LABELS)
     assert md.startswith("## Semantic mapping: procedural\n") and "test caption" in md
-    for label in se.METHOD_LABELS.values():
-        assert f"| {label} |" in md
+    for m in METHODS:
+        assert f"| {label(m, LABELS)} |" in md
     for group in ("all observations", "up to T/2"):
         for stat in ("word acc.", "class acc.", "class F1", "ARI"):
             assert f"{group}: {stat}" in md
@@ -233,14 +243,17 @@ def test_markdown_table(summary):
     assert row.count("**") == 2 * 8  # the best in every column
     assert "±" in row
     # methods_order: listed first, a listed method without results gets dashes
-    md2 = se.markdown_table(summary, "procedural", methods_order=["spcoa", "nothing"])
+    md2 = se.markdown_table(summary, "procedural", methods_order=["spcoa", "nothing"], labels=LABELS)
     rows = [line.split("|")[1].strip() for line in md2.splitlines() if line.startswith("| ")]
-    assert rows[1:4] == ["SpCoA", "nothing", "SpCoMapGAN"]
+    assert rows[1:4] == ["SpCoA", "nothing", "SpCoMapGAN"]  # the unlisted ones follow by id
     assert "| nothing | " + " | ".join(["–"] * 8) + " |" in md2
+    # own printed names, in the table and in the paper's block
+    md3 = se.markdown_table(summary, "procedural", labels={"spcoa": "A"})
+    assert md3.count("| A |") == 2 and "| spcomapgan |" in md3 and "SpCoA" not in md3
 
 
 def test_markdown_with_one_condition(summary):
-    md = se.markdown_table(summary[summary.condition == "half"], "x")
+    md = se.markdown_table(summary[summary.condition == "half"], "x", labels=LABELS)
     row = next(line for line in md.splitlines() if line.startswith("| SpCoA |"))
     cells = [c.strip() for c in row.split("|")[2:-1]]
     assert cells[:4] == ["–"] * 4 and all(c != "–" for c in cells[4:])
@@ -256,8 +269,8 @@ def _sheet_size(n_rows, n_cols, G, cell_px, pad=4, caption=16):
 
 def test_figure_maps_size_and_colours():
     rows = records()
-    img = se.figure_maps(rows, CLASS_NAMES, TRUE_NAMES, cell_px=4)
-    H, W = _sheet_size(4, 1 + len(se.METHODS), 8, 4)  # 2 homes x 2 conditions
+    img = sf.figure_maps(rows, CLASS_NAMES, TRUE_NAMES, methods_order=METHODS, cell_px=4)
+    H, W = _sheet_size(4, 1 + len(METHODS), 8, 4)  # 2 homes x 2 conditions
     legend_cols = max(1, W // 150)
     legend_h = -(-len(CLASS_NAMES) // legend_cols) * 18 + 6
     assert img.dtype == np.uint8 and img.shape == (H + legend_h, W, 3)
@@ -271,7 +284,7 @@ def test_figure_maps_unknown_names_white_and_missing_runs():
     r = record("spcoa", "all", 0, 0)
     names = r["pred_names"].copy()
     names[names == "kitchen"] = "pantry"
-    img = se.figure_maps([dict(r, pred_names=names), record("spcomapgan", "half", 0, 0)],
+    img = sf.figure_maps([dict(r, pred_names=names), record("spcomapgan", "half", 0, 0)],
                          CLASS_NAMES, TRUE_NAMES, cell_px=2)
     H, W = _sheet_size(2, 3, 8, 2)  # (home 0, all), (home 0, half); GT + 2 methods
     assert img.shape[:2][1] == W and img.shape[0] > H
@@ -279,16 +292,16 @@ def test_figure_maps_unknown_names_white_and_missing_runs():
     y, x = np.argwhere(r["labels"] == 1)[0]
     assert (spcoa[2 * y, 2 * x] == 255).all()  # 'pantry' is no class: white
     with pytest.raises(ValueError, match="class_names"):
-        se.figure_maps([r], ["living_room"], TRUE_NAMES)
+        sf.figure_maps([r], ["living_room"], TRUE_NAMES)
     with pytest.raises(ValueError, match="same shape"):
-        se.figure_maps([r, record("spcomapgan", "all", 0, 0, G=10)], CLASS_NAMES, TRUE_NAMES)
+        sf.figure_maps([r, record("spcomapgan", "all", 0, 0, G=10)], CLASS_NAMES, TRUE_NAMES)
     with pytest.raises(ValueError, match="cell_px"):
-        se.figure_maps([r], CLASS_NAMES, TRUE_NAMES, cell_px=0)
+        sf.figure_maps([r], CLASS_NAMES, TRUE_NAMES, cell_px=0)
 
 
 def test_figure_uncertainty_size():
     rows = records()
-    img = se.figure_uncertainty(rows, cell_px=4)
+    img = sf.figure_uncertainty(rows, cell_px=4)
     H, W = _sheet_size(4, 4, 8, 4)  # four SpCoMapGAN variants give entropy
     assert img.dtype == np.uint8 and img.shape == (H + 34, W, 3)
     tile = img[4 + 16: 4 + 16 + 32, 4: 4 + 32]
@@ -296,10 +309,10 @@ def test_figure_uncertainty_size():
     assert (tile[0, 8] == (40, 40, 40)).all()  # a wall
     assert (tile[0, 0] == (205, 205, 205)).all()  # outside
     with pytest.raises(ValueError, match="no run gives an entropy map"):
-        se.figure_uncertainty([record("spcoa", "all", 0, 0, entropy=False)])
+        sf.figure_uncertainty([record("spcoa", "all", 0, 0, entropy=False)])
     # an all-NaN map (the infer stage's "no posterior") counts as none
     nan_map = dict(record("spcoa", "all", 0, 0), entropy=np.full((8, 8), np.nan, np.float32))
-    one = se.figure_uncertainty([nan_map, record("spcomapgan", "all", 0, 0)], cell_px=4)
+    one = sf.figure_uncertainty([nan_map, record("spcomapgan", "all", 0, 0)], cell_px=4)
     assert one.shape[:2] == (_sheet_size(1, 1, 8, 4)[0] + 34, _sheet_size(1, 1, 8, 4)[1])
     assert occ[0, 2] == OCCUPIED and occ[0, 0] == UNKNOWN
 
@@ -309,12 +322,12 @@ def test_figure_uncertainty_size():
 
 def test_write_reports_byte_identical(tmp_path, per_run, summary):
     rows = records()
-    maps = se.figure_maps(rows, CLASS_NAMES, TRUE_NAMES)
-    unc = se.figure_uncertainty(rows)
+    maps = sf.figure_maps(rows, CLASS_NAMES, TRUE_NAMES, methods_order=METHODS)
+    unc = sf.figure_uncertainty(rows, methods_order=METHODS)
     files = ["metrics.json", "table.csv", "per_run.csv", "table.md", "maps.png", "uncertainty.png"]
-    se.write_reports(tmp_path / "a", per_run, summary, maps, unc, "procedural")
+    se.write_reports(tmp_path / "a", per_run, summary, maps, unc, "procedural", METHODS, labels=LABELS)
     shuffled = per_run.sample(frac=1.0, random_state=0)
-    se.write_reports(tmp_path / "b", shuffled, summary.iloc[::-1], maps, unc, "procedural")
+    se.write_reports(tmp_path / "b", shuffled, summary.iloc[::-1], maps, unc, "procedural", METHODS, labels=LABELS)
     for f in files:
         assert (tmp_path / "a" / f).read_bytes() == (tmp_path / "b" / f).read_bytes(), f
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == sorted(files)

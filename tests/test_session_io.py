@@ -9,11 +9,10 @@ import numpy as np
 import pytest
 from conftest import shared_dataset
 
+from spcomapgan.observe.session_files import SessionError, SessionWarning
 from spcomapgan.sessions.session import (
     Origin,
     Session,
-    SessionError,
-    SessionWarning,
     read_csv_session,
     read_session,
     read_spcomapping,

@@ -1,4 +1,4 @@
-"""Mapping a recorded session onto a ROS map (spcomapgan.sessions.mapping) and the real-space
+"""Mapping a recorded session onto a ROS map (spcomapgan.sessions.mapping, .semantic_map) and the real-space
 leave-one-trial-out helpers (spcomapgan.sessions.realspace).
 
 Synthetic maps use 0.05 m pixels like the SIGVerse maps. The generator checkpoint is a real,
@@ -21,20 +21,22 @@ from conftest import ROOT, shared_dataset
 from scipy import ndimage
 
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.concepts.registry import SAMPLERS
 from spcomapgan.sessions.mapping import (
-    METHODS,
-    GridFrame,
-    SemanticMap,
     build_semantic_map,
     class_place_words,
-    fit_frame,
-    full_resolution_source,
-    place_observations,
     session_counts,
     where_word,
     write_outputs,
 )
 from spcomapgan.sessions.mapserver import OccupancyMap
+from spcomapgan.sessions.semantic_map import (
+    GridFrame,
+    SemanticMap,
+    fit_frame,
+    full_resolution_source,
+    place_observations,
+)
 from spcomapgan.sessions.session import Origin, Session
 
 CONF = ROOT / "conf"
@@ -54,7 +56,8 @@ _SMOKE: dict[str, Path] = {}
 def _train_smoke_checkpoint(out_dir: Path) -> Path:
     """A real generator: 8 procedural homes rasterised at G = 32, one epoch of SNGAN with tiny channels."""
     from spcomapgan.completion.training import train_model
-    from spcomapgan.plans.procedural import DEFAULT_GENERATOR, ROLES, generate_plan
+    from spcomapgan.plans.procedural.config import DEFAULT_GENERATOR, ROLES
+    from spcomapgan.plans.procedural.generator import generate_plan
     from spcomapgan.raster.rasterise import rasterise_plan
 
     assert list(ROLES) == CLASSES
@@ -652,11 +655,11 @@ def test_leave_one_trial_out_room1ldk4(room1ldk4, smoke_generator):
     session, occ_map = room1ldk4
     gen, classes = smoke_generator
     infer, scfg = smoke_cfg()
-    specs = [MethodSpec(m, m, "smoke") for m in METHODS]
+    specs = [MethodSpec(m, m, "smoke") for m in SAMPLERS]
     df = leave_one_trial_out(session, occ_map, {"smoke": (gen, classes)}, specs, infer, scfg, [0], home="room1ldk4",
                              progress=False)
     assert session.trials == [0, 1, 2]
-    expected = {BASELINE_EUCLIDEAN, BASELINE_GEODESIC, *METHODS}
+    expected = {BASELINE_EUCLIDEAN, BASELINE_GEODESIC, *SAMPLERS}
     names = set(scfg["eval_place_names"])
     for held in session.trials:
         part = df[df["held_out"] == held]
@@ -667,7 +670,7 @@ def test_leave_one_trial_out_room1ldk4(room1ldk4, smoke_generator):
     assert ((df["correct"] >= 0) & (df["correct"] <= df["n"])).all()
     assert np.allclose(df["accuracy"], df["correct"] / df["n"])
     assert set(df.loc[df["method"].isin([BASELINE_EUCLIDEAN, BASELINE_GEODESIC]), "seed"]) == {-1}
-    assert set(df.loc[df["method"].isin(METHODS), "seed"]) == {0}
+    assert set(df.loc[df["method"].isin(list(SAMPLERS)), "seed"]) == {0}
     # baselines are deterministic: the same rows again (a run without methods)
     again = leave_one_trial_out(session, occ_map, {}, [], infer, scfg, [0], home="room1ldk4", progress=False)
     base = df[df["method"].isin([BASELINE_EUCLIDEAN, BASELINE_GEODESIC])].reset_index(drop=True)

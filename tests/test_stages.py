@@ -14,6 +14,7 @@ from spcomapgan.core.config import compose
 from spcomapgan.pipeline.plans import run_plans
 from spcomapgan.pipeline.rasterise import run_rasterise
 from spcomapgan.plans import PlanError
+from spcomapgan.plans.sources import SOURCES, assign_splits
 from spcomapgan.raster.rasterise import BadPlanWarning
 from spcomapgan.raster.shards import load_split
 
@@ -107,8 +108,6 @@ def test_outputs_are_byte_identical(bad_folder, tmp_path):
 
 
 def test_split_assignment_is_stable(bad_folder, tmp_path):
-    from spcomapgan.plans.sources import assign_splits
-
     ids = [f"plan_{i:03d}" for i in range(100)]
     a = assign_splits(ids, 0, {"train": -1, "val": 10, "test": 20})
     assert [len(a[s]) for s in ("train", "val", "test")] == [70, 10, 20]
@@ -117,3 +116,18 @@ def test_split_assignment_is_stable(bad_folder, tmp_path):
     moved = set(a["test"]) ^ set(b["test"])
     assert len(moved) <= 2, "adding a plan moves at most one plan out of test"
     assert np.array_equal(a["val"], assign_splits(ids, 0, {"train": -1, "val": 10, "test": 20})["val"])
+
+
+def test_unknown_source_is_refused_naming_the_known_ones(tmp_path):
+    plans_cfg = compose(ROOT / "conf", ["plans.source=floorplanner"])["plans"]
+    with pytest.raises(ValueError, match=r"plans\.source.*'floorplanner'") as err:
+        run_plans(plans_cfg, tmp_path / "plans")
+    assert all(name in str(err.value) for name in ("procedural", "houseexpo", "homes_r2v"))
+    assert not (tmp_path / "plans").exists(), "a refused source leaves no output"
+
+
+def test_every_plans_config_names_a_registered_source():
+    for path in sorted((ROOT / "conf" / "plans").glob("*.yaml")):
+        plans_cfg = compose(ROOT / "conf", [f"plans={path.stem}"])["plans"]
+        assert plans_cfg["source"] in SOURCES, path.name
+

@@ -1,6 +1,14 @@
 # Spatial-concept inference on the synthesised observations (SPEC §6-8).
 # SpCoMapping's reference values where they apply: chi = 1.0, beta = 0.1, gamma = 2.1, L = 120.
-methods: [spcomapgan, spcomapgan_noise, spcomapgan_path, spcomapgan_mrf, spcomapping, spcoa]
+# the methods to run, in table order, each with its printed name; each has a section below whose
+# `sampler` names a class of spcomapgan.concepts.registry (see CONTRIBUTING.md)
+methods:
+  spcomapgan: SpCoMapGAN
+  spcomapgan_noise: SpCoMapGAN (noise)
+  spcomapgan_path: SpCoMapGAN (path-trained)
+  spcomapgan_mrf: SpCoMapGAN + MRF
+  spcomapping: SpCoMapping
+  spcoa: SpCoA
 # probability vectors -> multinomial counts (x100, floored), as SpCoMapping does
 count_scale: 100
 tfidf: false

@@ -1,5 +1,14 @@
 # The inference-model table (paper Table III).
-methods: [sngan, sngan_noise, unet, unet_noise, sngan_paper, nn, nn_wall]
+# rows of the table, in order: a trained model (a key of `train`) or a rule-based baseline (nn,
+# nn_wall), each with the name printed in the tables, figures and the report
+methods:
+  sngan: SNGAN
+  sngan_noise: SNGAN (noise)
+  unet: U-net
+  unet_noise: U-net (noise)
+  sngan_paper: SNGAN (paper protocol)
+  nn: NN
+  nn_wall: NN (wall-aware)
 batch_size: 64
 # test plans shown in the Fig. 8-like figure, and the condition they are shown under
 figure_plans: [0, 1, 2, 3]

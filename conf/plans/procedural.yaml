@@ -2,7 +2,7 @@
 source: procedural
 root: null
 # What the `plans` stage hashes as its input data (the generator is its own source).
-dep: src/spcomapgan/plans/procedural.py
+dep: src/spcomapgan/plans/procedural
 seed: 0
 splits:
   train: 5000

@@ -4,9 +4,15 @@ title: SpCoMapGAN reproduction report
 # assignment rate of the inference-model bars (reports/plots/inference_models_<variant>.csv);
 # the paper's Table III figures are at 10 %. The plot titles in dvc.yaml name it: change them too.
 bar_rate: 0.1
-# models whose training curves (reports/train/<model>/metrics.csv) the index summarises:
-# the `train` foreach of dvc.yaml (each file is a dep of the report stage there)
-train_models: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path]
+# models whose training curves (reports/train/<model>/metrics.csv) the index summarises: every
+# trained model (the keys of `train`, which dvc.yaml's train foreach runs)
+train_models: ${oc.dict.keys:train}
+# printed names: the tables' rows, and trained models that are no row of the inference-model table
+labels:
+  inference_models: ${inference_models.methods}
+  semantic_mapping: ${infer.methods}
+  train:
+    sngan_path: SNGAN (path-trained)
 # By-hand sections, after the pipeline's: outputs copied into a folder below reports/ by hand.
 # folder: below reports/; it must exist and be listed in the report stage's deps in dvc.yaml.
 # embed: files of the folder in order; `.md` files are embedded as text (headings moved below

@@ -1,4 +1,7 @@
-# The four inference models (SPEC §4), one section each so that changing one retrains only it.
+# The trained inference models (docs/method.md#networks), one section each so that changing one
+# retrains only it. This defaults list is the one list of them: dvc.yaml's `train` foreach runs
+# one `train@<model>` stage per key of this section, and the report lists every one.
+# A new model: conf/train/model/<name>.yaml plus one line here (see CONTRIBUTING.md).
 defaults:
   - model@sngan: sngan
   - model@sngan_noise: sngan_noise

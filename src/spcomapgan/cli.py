@@ -1,4 +1,8 @@
-"""The ``spcomapgan`` command line: ``compose``, ``map-session``, ``query``."""
+"""The ``spcomapgan`` command line: ``compose``, ``map-session``, ``query``.
+
+The session commands import :mod:`spcomapgan.sessions.mapping` (and so torch, about 1.7 s)
+when they run, marked ``# lazy``, so that ``compose`` starts in a fraction of that.
+"""
 
 from __future__ import annotations
 
@@ -9,13 +13,16 @@ import sys
 import warnings
 from pathlib import Path
 
+import numpy as np
+import yaml
+
+from spcomapgan.core.config import compose, dump, load_params, write_params
+
 # errors a user can fix: printed as one line, exit status 2
 _USER_ERRORS = (ValueError, FileNotFoundError, KeyError)
 
 
 def _cmd_compose(args: argparse.Namespace) -> int:
-    from spcomapgan.core.config import compose, dump, load_params, write_params
-
     if args.check:
         fresh = compose(args.conf, args.overrides)
         current = load_params(args.out)
@@ -45,10 +52,6 @@ def _conf_dir(given: Path | None) -> Path:
 
 
 def _session_config(args: argparse.Namespace) -> tuple[dict, dict]:
-    import yaml
-
-    from spcomapgan.core.config import compose
-
     cfg = compose(_conf_dir(args.conf), args.override or [])
     session_cfg = dict(cfg["session"])
     if args.aliases is not None:
@@ -65,7 +68,7 @@ def _session_config(args: argparse.Namespace) -> tuple[dict, dict]:
 
 
 def _cmd_map_session(args: argparse.Namespace) -> int:
-    from spcomapgan.sessions.mapping import map_session
+    from spcomapgan.sessions.mapping import map_session  # lazy
 
     if args.seed < 0:
         raise ValueError(f"--seed: expected an integer >= 0, got {args.seed}")
@@ -84,8 +87,6 @@ def _cmd_map_session(args: argparse.Namespace) -> int:
 
 def _read_positions(path: Path):
     """``(N, 2)`` positions of a CSV with columns x, y (others ignored); errors name the file's line."""
-    import numpy as np
-
     try:
         text = Path(path).read_text(encoding="utf-8-sig")
     except FileNotFoundError:
@@ -124,7 +125,7 @@ def _read_positions(path: Path):
 
 
 def _cmd_query(args: argparse.Namespace) -> int:
-    from spcomapgan.sessions.mapping import SemanticMap, where_word
+    from spcomapgan.sessions.mapping import SemanticMap, where_word  # lazy
 
     if (args.positions is None) == (args.where is None):
         raise ValueError("query: give exactly one of --positions POSITIONS_CSV or --where WORD")
@@ -157,6 +158,15 @@ def _cmd_query(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sampler_name(value: str) -> str:
+    """``--method``: a sampler of the registry (checked only when map-session runs)."""
+    from spcomapgan.concepts.registry import SAMPLERS  # lazy
+
+    if value not in SAMPLERS:
+        raise argparse.ArgumentTypeError(f"invalid choice: {value!r} (choose from {', '.join(map(repr, SAMPLERS))})")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="spcomapgan", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -169,8 +179,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--print", action="store_true", help="print the composition instead of writing it")
     p.set_defaults(func=_cmd_compose)
 
-    from spcomapgan.sessions.mapping import METHODS
-
     p = sub.add_parser("map-session", help="map a recorded robot session with a trained generator",
                        description="Crop and resample the map to the checkpoint's grid, run the method on the "
                                    "session's observations, write the semantic map to OUT_DIR.")
@@ -179,7 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trials", type=int, nargs="+", default=None, help="trials to use (default: all)")
     p.add_argument("--checkpoint", required=True, type=Path, help="generator checkpoint (data/models/<m>/generator.pt)")
     p.add_argument("--out", required=True, type=Path, help="output folder")
-    p.add_argument("--method", default="spcomapgan", choices=METHODS, help="inference method (default: spcomapgan)")
+    p.add_argument("--method", default="spcomapgan", type=_sampler_name,
+                   help="inference method: a sampler, with the hyperparameters of infer.<method> (default: spcomapgan)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
     p.add_argument("--aliases", type=Path, default=None,
                    help="YAML class -> [words] (default: session.aliases of the config, the SIGVerse file)")

@@ -28,8 +28,10 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import nn
+from torch.nn.utils import parametrize
 from torch.nn.utils.parametrizations import spectral_norm as _spectral_norm
 
+from spcomapgan.core.geodesic import geodesic_seeds
 from spcomapgan.core.grid import NO_LABEL
 
 __all__ = [
@@ -246,7 +248,6 @@ def propagate_seeds(inputs: torch.Tensor, n_classes: int) -> torch.Tensor:
     The flood runs in numpy on the CPU (a batched frontier search, ~0.3 ms per 64x64 map),
     several times faster than the same flood as torch ops.
     """
-    from spcomapgan.core.geodesic import geodesic_seeds
 
     cls = inputs[:, :n_classes]
     seeded = cls.amax(dim=1) > 0
@@ -408,7 +409,6 @@ def count_parameters(module: nn.Module) -> int:
 
 def has_spectral_norm(module: nn.Module) -> bool:
     """Whether ``module`` has a spectral-norm parametrisation on its ``weight``."""
-    from torch.nn.utils import parametrize
 
     if not parametrize.is_parametrized(module, "weight"):
         return False

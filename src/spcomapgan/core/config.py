@@ -20,9 +20,10 @@ HEADER = "# Composed from conf/ by `spcomapgan compose` (or `dvc exp run`). Edit
 
 def compose(conf_dir: str | Path = "conf", overrides: Sequence[str] = (), config_name: str = "config") -> dict[str, Any]:
     """The resolved config as plain Python containers."""
-    from hydra import compose as hydra_compose
-    from hydra import initialize_config_dir
-    from omegaconf import OmegaConf
+    # lazy: only `compose` needs Hydra (~0.2 s to import), not every stage's start-up
+    from hydra import compose as hydra_compose  # lazy
+    from hydra import initialize_config_dir  # lazy
+    from omegaconf import OmegaConf  # lazy
 
     with initialize_config_dir(config_dir=str(Path(conf_dir).resolve()), version_base=None):
         cfg = hydra_compose(config_name=config_name, overrides=list(overrides))

@@ -20,6 +20,7 @@ import zipfile
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Mapping, Sequence
 
+import cv2
 import numpy as np
 
 # A fixed timestamp for zip members (the zip format cannot store dates before 1980).
@@ -94,7 +95,6 @@ def write_npz(path: str | os.PathLike, arrays: Mapping[str, np.ndarray]) -> None
 
 
 def write_png(path: str | os.PathLike, image_bgr: np.ndarray) -> None:
-    import cv2
 
     ok, encoded = cv2.imencode(".png", image_bgr)
     if not ok:

@@ -32,6 +32,8 @@ lives (raw HTML and fenced code are left as they are); every image link is relat
 ``reports/plots/inference_models_<variant>.csv`` (one row per method at the assignment
 rate ``report.bar_rate``) and ``reports/plots/semantic_mapping_<condition>.csv`` (one
 row per method). :func:`write_report` writes the index and these files, atomically.
+Methods and trained models are printed by :func:`spcomapgan.evaluation.tables.label`
+(the ``labels`` argument: ``report.labels`` of the configuration, see :func:`config_labels`).
 
 A missing input raises ``FileNotFoundError`` naming the file and the stage that writes
 it; a malformed one ``ValueError`` naming the file.
@@ -49,10 +51,14 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from spcomapgan.core import io
 from spcomapgan.core.config import load_params
+from spcomapgan.evaluation.tables import label, table_lines
 
 __all__ = [
+    "config_labels",
     "IMAGE_SUFFIXES",
     "INFERENCE_VARIANTS",
     "PIPELINE_INPUTS",
@@ -96,7 +102,6 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".svg", ".webp")
 _INFERENCE_STATS = ["acc", "ari"]
 _SEMANTIC_STATS = ["word_acc", "class_acc", "class_f1", "ari"]
 
-_EXTRA_LABELS = {"sngan_path": "SNGAN (path-trained)"}
 _SPLIT_ORDER = ["train", "val", "test"]
 
 
@@ -123,13 +128,6 @@ def section_hashes(params: Mapping[str, Any]) -> dict[str, str]:
 
 
 # --------------------------------------------------------------------------- config
-
-
-def _labels() -> dict[str, str]:
-    from spcomapgan.evaluation.inference_models import METHOD_LABELS as INFERENCE_LABELS
-    from spcomapgan.evaluation.semantic_mapping import METHOD_LABELS as SEMANTIC_LABELS
-
-    return {**_EXTRA_LABELS, **INFERENCE_LABELS, **SEMANTIC_LABELS}
 
 
 def validate_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
@@ -184,6 +182,27 @@ def validate_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
     return {"title": title.strip(), "bar_rate": float(rate), "train_models": list(models), "sections": sections}
 
 
+def config_labels(cfg: Mapping[str, Any]) -> dict[str, str]:
+    """One ``{method id: printed name}`` mapping from ``report.labels`` (a mapping per table:
+    ``inference_models``, ``semantic_mapping``, ``train``, each ``{id: name}``); an id in two
+    of them must have one name."""
+    groups = cfg.get("labels") or {}
+    if not isinstance(groups, Mapping):
+        raise ValueError(f"report.labels: expected a mapping of tables to {{id: name}}, got {groups!r}")
+    out: dict[str, str] = {}
+    for group, names in groups.items():
+        if not isinstance(names, Mapping):
+            raise ValueError(f"report.labels.{group}: expected a mapping {{id: printed name}}, got {names!r}")
+        for method, name in names.items():
+            if not isinstance(name, str) or not name.strip():
+                raise ValueError(f"report.labels.{group}.{method}: expected a non-empty name, got {name!r}")
+            if out.get(method, name) != name:
+                raise ValueError(f"report.labels.{group}.{method}: '{name}' but another table prints "
+                                 f"'{out[method]}'")
+            out[str(method)] = name
+    return out
+
+
 def _relative(path: Any, where: str) -> str:
     if not isinstance(path, str) or not path.strip():
         raise ValueError(f"{where}: expected a relative path, got {path!r}")
@@ -211,8 +230,6 @@ def plot_files() -> list[str]:
 def check_stage_deps(cfg: Mapping[str, Any], dvc_yaml: str | Path = "dvc.yaml",
                      reports_dir: str | Path = "reports") -> None:
     """Each by-hand folder is a dep of the ``report`` stage in ``dvc.yaml``, so editing it reruns the stage."""
-    import yaml
-
     cfg = validate_config(cfg)
     dvc_yaml = Path(dvc_yaml)
     stage = (yaml.safe_load(dvc_yaml.read_text()) or {}).get("stages", {}).get("report")
@@ -279,19 +296,19 @@ def _order(values: Sequence[str]) -> list[str]:
 # --------------------------------------------------------------------------- plots
 
 
-def plot_tables(cfg: Mapping[str, Any],
-                reports_dir: str | Path = "reports") -> dict[str, tuple[list[str], list[list[str]]]]:
+def plot_tables(cfg: Mapping[str, Any], reports_dir: str | Path = "reports",
+                labels: Mapping[str, str] | None = None) -> dict[str, tuple[list[str], list[list[str]]]]:
     """``{path below reports/: (header, rows)}`` of the bar-plot files, one row per method.
 
     Inference models (``inference_models/table.csv``): the rows at ``report.bar_rate`` of one
-    condition variant; columns ``method`` (the printed name), ``id``, ``rate``, ``acc``,
+    condition variant; columns ``method`` (the printed name,
+    :func:`spcomapgan.evaluation.tables.label` with ``labels``), ``id``, ``rate``, ``acc``,
     ``acc_std``, ``ari``, ``ari_std``, ``n``. Semantic mapping (``semantic_mapping/table.csv``):
     one condition; ``method``, ``id``, then mean and ``_std`` of word accuracy, class
     accuracy, class F1 and ARI, ``n``. Values are copied from the tables as they are.
     """
     cfg = validate_config(cfg)
     reports_dir = Path(reports_dir)
-    labels = _labels()
     out: dict[str, tuple[list[str], list[list[str]]]] = {}
 
     path = _input(reports_dir, "inference_models/table.csv")
@@ -311,7 +328,7 @@ def plot_tables(cfg: Mapping[str, Any],
             raise ValueError(f"{path}: no rows for condition {variant} at rate {rate:g}")
         _unique([r["method"] for r in sel], path, variant)
         out[f"plots/inference_models_{variant}.csv"] = (header, [
-            [labels.get(r["method"], r["method"]), r["method"], r["rate"],
+            [label(r["method"], labels), r["method"], r["rate"],
              r["acc_mean"], r["acc_std"], r["ari_mean"], r["ari_std"], r["n"]] for r in sel])
 
     path = _input(reports_dir, "semantic_mapping/table.csv")
@@ -324,7 +341,7 @@ def plot_tables(cfg: Mapping[str, Any],
             raise ValueError(f"{path}: no rows for condition {condition}")
         _unique([r["method"] for r in sel], path, condition)
         out[f"plots/semantic_mapping_{condition}.csv"] = (header, [
-            [labels.get(r["method"], r["method"]), r["method"],
+            [label(r["method"], labels), r["method"],
              *(r[f"{s}_{x}"] for s in _SEMANTIC_STATS for x in ("mean", "std")), r["n"]] for r in sel])
     return out
 
@@ -405,11 +422,6 @@ def _anchors(markdown: str) -> dict[int, str]:
     return anchors
 
 
-def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
-    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header),
-            *("| " + " | ".join(str(c) for c in row) + " |" for row in rows)]
-
-
 def _figure(caption: str, rel: str) -> str:
     return f"![{caption}]({rel})"
 
@@ -426,7 +438,8 @@ def _configuration(params: Mapping[str, Any], params_path: Path) -> list[str]:
         "section's hash is the same over `params[section]` (first 12 hex digits below), so a "
         "changed section shows which stage's configuration differs.", "",
     ]
-    lines += _table(["section", "sha256"], [[f"`{k}`", f"`{v[:12]}`"] for k, v in section_hashes(params).items()])
+    lines += table_lines(["section", "sha256"],
+                         [[f"`{k}`", f"`{v[:12]}`"] for k, v in section_hashes(params).items()])
     return lines
 
 
@@ -459,15 +472,15 @@ def _rasterisation(reports_dir: Path) -> list[str]:
         "## Rasterisation", "",
         f"Grid {grid} × {grid} cells; {skipped} plan(s) skipped (listed in "
         "[rasterise/skipped.csv](rasterise/skipped.csv)). From `rasterise/stats.json`:", "",
-        *_table(["split", "plans", "rooms per plan, mean (min–max)", "metres per cell, mean (min–max)",
-                 "labelled fraction of free cells", "dropped rooms"], rows), "",
+        *table_lines(["split", "plans", "rooms per plan, mean (min–max)", "metres per cell, mean (min–max)",
+                      "labelled fraction of free cells", "dropped rooms"], rows), "",
     ]
     fractions = {s: splits[s].get("class_cell_fraction") or {} for s in names}
     classes = _order([c for s in names for c in fractions[s]])
     if classes:
         lines += ["Fraction of the labelled cells per class:", "",
-                  *_table(["class", *names], [[c, *(_fmt(fractions[s].get(c, math.nan), 3) for s in names)]
-                                              for c in classes]), ""]
+                  *table_lines(["class", *names], [[c, *(_fmt(fractions[s].get(c, math.nan), 3) for s in names)]
+                                                   for c in classes]), ""]
     lines.append(_figure("First test plans, coloured by class", "rasterise/preview.png"))
     return lines
 
@@ -486,8 +499,7 @@ def _inference_models(reports_dir: Path, cfg: Mapping) -> list[str]:
     ]
 
 
-def _training(reports_dir: Path, cfg: Mapping) -> list[str]:
-    labels = _labels()
+def _training(reports_dir: Path, cfg: Mapping, labels: Mapping[str, str] | None) -> list[str]:
     rows = []
     for model in cfg["train_models"]:
         path = _input(reports_dir, f"train/{model}/metrics.csv")
@@ -497,14 +509,14 @@ def _training(reports_dir: Path, cfg: Mapping) -> list[str]:
         last = curve[-1]
         accs = [(_float(r["val_acc"]), r["epoch"]) for r in curve]
         best = max((a for a in accs if math.isfinite(a[0])), default=(math.nan, "–"), key=lambda a: a[0])
-        rows.append([f"`{model}`", labels.get(model, model), str(len(curve)), _fmt(_float(last["val_acc"])),
+        rows.append([f"`{model}`", label(model, labels), str(len(curve)), _fmt(_float(last["val_acc"])),
                      _fmt(_float(last["val_ari"])), f"{_fmt(best[0])} (epoch {best[1]})"])
     return [
         "## Training", "",
         "The last epoch of each model's `train/<model>/metrics.csv` (validation accuracy and ARI "
         "over the validation plans' conditions):", "",
-        *_table(["model", "printed as", "epochs", "val. acc. (last)", "val. ARI (last)",
-                 "best val. acc. (epoch)"], rows), "",
+        *table_lines(["model", "printed as", "epochs", "val. acc. (last)", "val. ARI (last)",
+                      "best val. acc. (epoch)"], rows), "",
         "`dvc plots show` draws the curves per epoch (validation accuracy and ARI, training losses; "
         "the top-level `plots:` of `dvc.yaml`), `dvc plots diff <rev>` against another revision.",
     ]
@@ -547,8 +559,11 @@ def _by_hand(reports_dir: Path, sec: Mapping) -> list[str]:
 
 
 def build_index(cfg: Mapping[str, Any], reports_dir: str | Path = "reports",
-                params_path: str | Path = "params.yaml") -> str:
-    """The text of ``reports/index.md`` (see the module docstring); links are relative to ``reports_dir``."""
+                params_path: str | Path = "params.yaml", labels: Mapping[str, str] | None = None) -> str:
+    """The text of ``reports/index.md`` (see the module docstring); links are relative to ``reports_dir``.
+
+    ``labels``: the printed method names (:func:`spcomapgan.evaluation.tables.label`).
+    """
     cfg = validate_config(cfg)
     reports_dir = Path(reports_dir)
     params_path = Path(params_path)
@@ -557,7 +572,7 @@ def build_index(cfg: Mapping[str, Any], reports_dir: str | Path = "reports",
         _configuration(params, params_path),
         _rasterisation(reports_dir),
         _inference_models(reports_dir, cfg),
-        _training(reports_dir, cfg),
+        _training(reports_dir, cfg, labels),
         _semantic_mapping(reports_dir),
         *(_by_hand(reports_dir, sec) for sec in cfg["sections"]),
     ]
@@ -578,11 +593,14 @@ def build_index(cfg: Mapping[str, Any], reports_dir: str | Path = "reports",
 
 
 def write_report(cfg: Mapping[str, Any], reports_dir: str | Path = "reports",
-                 params_path: str | Path = "params.yaml") -> list[Path]:
-    """Write ``index.md`` and the :func:`plot_files` below ``reports_dir`` (atomically); return their paths."""
+                 params_path: str | Path = "params.yaml", labels: Mapping[str, str] | None = None) -> list[Path]:
+    """Write ``index.md`` and the :func:`plot_files` below ``reports_dir`` (atomically); return their paths.
+
+    ``labels``: the printed method names (:func:`spcomapgan.evaluation.tables.label`).
+    """
     reports_dir = Path(reports_dir)
-    index = build_index(cfg, reports_dir, params_path)
-    tables = plot_tables(cfg, reports_dir)
+    index = build_index(cfg, reports_dir, params_path, labels)
+    tables = plot_tables(cfg, reports_dir, labels)
     written = []
     for rel, (header, rows) in tables.items():
         io.write_csv(reports_dir / rel, header, rows)

@@ -2,7 +2,8 @@
 
 ``data/semantic_maps/<method>.npz``: for the R runs (rows of ``runs.csv`` x conditions ``all``/``half``):
 ``pred_labels`` (R, G, G) int16, ``pred_names`` (R, G, G) str, ``entropy`` (R, G, G) float32
-(NaN for methods without a posterior), ``home``, ``seed``, ``condition`` (R,).
+(the sampler's ``entropy_``; NaN for samplers without one: ``has_entropy``), ``home``, ``seed``,
+``condition`` (R,). Each method's sampler comes from :mod:`spcomapgan.concepts.registry`.
 """
 
 from __future__ import annotations
@@ -16,35 +17,18 @@ from typing import Any, Mapping
 import numpy as np
 import pandas as pd
 import torch
-from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from spcomapgan.completion.checkpoint import load_generator
-from spcomapgan.concepts.samplers import SpCoA, SpCoMapGAN, SpCoMapGANMRF, SpCoMapping
+from spcomapgan.concepts.base import ConceptSampler
+from spcomapgan.concepts.registry import build_sampler
 from spcomapgan.core import io
-from spcomapgan.observe.observations import aggregate_observations
+from spcomapgan.core.checks import single_thread_blas
+from spcomapgan.observe.counts import aggregate_observations
 from spcomapgan.pipeline.observe import CONDITIONS, load_observations
 from spcomapgan.raster.shards import load_classes, load_split
 
 log = logging.getLogger(__name__)
-
-
-def build_sampler(method: str, cfg: Mapping[str, Any], generators: Mapping[str, Any], class_names: list[str],
-                  place_words: list[list[str]], seed: int):
-    """A fitted-to-be sampler for ``method`` from its section of ``infer``; ``generators`` maps a
-    model name to its loaded generator (see :func:`load_generators`)."""
-
-    spec = dict(cfg[method])
-    kind = spec.pop("sampler")
-    generator_name = spec.pop("generator", None)
-    if kind in ("spcomapgan", "spcomapgan_mrf"):
-        cls = SpCoMapGAN if kind == "spcomapgan" else SpCoMapGANMRF
-        return cls(generators[generator_name], place_words, class_names=class_names, random_state=seed, **spec)
-    if kind == "spcomapping":
-        return SpCoMapping(random_state=seed, **spec)
-    if kind == "spcoa":
-        return SpCoA(random_state=seed, **spec)
-    raise ValueError(f"infer.{method}.sampler: unknown sampler '{kind}'")
 
 
 def load_generators(cfg: Mapping[str, Any], models_dir: Path, class_names: list[str], grid_size: int) -> dict:
@@ -53,6 +37,17 @@ def load_generators(cfg: Mapping[str, Any], models_dir: Path, class_names: list[
     names = sorted({cfg[m]["generator"] for m in cfg["methods"] if cfg[m].get("generator")})
     return {n: load_generator(models_dir / n / "generator.pt", expected_grid_size=grid_size,
                               expected_classes=class_names)[0] for n in names}
+
+
+def method_outputs(model: ConceptSampler, place_words: list[list[str]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One fitted sampler's rows of the npz: ``labels_`` (G, G) int16, the predicted place names
+    (G, G) str and ``entropy_`` (G, G) float32 (NaN when the sampler has none)."""
+    names = np.asarray(model.predicted_place_names(place_words), dtype=str)
+    if model.has_entropy:
+        ent = model.entropy_.astype(np.float32)
+    else:
+        ent = np.full(model.labels_.shape, np.nan, np.float32)
+    return np.asarray(model.labels_, dtype=np.int16), names, ent
 
 
 def run_infer(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations", raster_dir: str | Path = "data/raster",
@@ -89,17 +84,12 @@ def run_infer(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations",
             for method in methods:
                 t0 = time.perf_counter()
                 model = build_sampler(method, cfg, generators, classes, place_words, seed)
-                with threadpool_limits(limits=1, user_api="blas"):
+                with single_thread_blas():
                     model.fit(occ, F, S, observed, vocabulary=vocab)
-                if hasattr(model, "entropy_"):
-                    pred_names = model.predicted_place_names()
-                    ent = model.entropy_.astype(np.float32)
-                else:
-                    pred_names = model.predicted_place_names(place_words)
-                    ent = np.full((G, G), np.nan, np.float32)
+                labels, names, ent = method_outputs(model, place_words)
                 seconds[method] += time.perf_counter() - t0
-                results[method]["pred"].append(np.asarray(model.labels_, dtype=np.int16))
-                results[method]["names"].append(np.asarray(pred_names, dtype=str))
+                results[method]["pred"].append(labels)
+                results[method]["names"].append(names)
                 results[method]["ent"].append(ent)
     timings = {m: seconds[m] / max(1, len(meta)) for m in methods}
     with io.atomic_dir(out_dir) as tmp:

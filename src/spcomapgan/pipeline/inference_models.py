@@ -30,9 +30,11 @@ def run_inference_models(cfg: Mapping[str, Any], raster_dir: str | Path = "data/
     arrays = load_split(raster_dir, "test")
     conds, plan_ids = load_conditions(Path(conditions_dir) / "test.npz")
     if list(plan_ids) != list(arrays["plan_ids"]):
-        raise ValueError(f"{conditions_dir}/test.npz was built for other plans than {raster_dir}/test: rerun conditions")
+        raise ValueError(f"{conditions_dir}/test.npz was built for other plans than {raster_dir}/test: "
+                         "rerun conditions")
     G = arrays["occupancy"].shape[-1]
-    methods = list(cfg["methods"])
+    methods = list(cfg["methods"])  # rows of the table, in order
+    labels = dict(cfg["methods"])  # their printed names
     predictors = {}
     baselines = baseline_predictors()
     for m in methods:
@@ -51,7 +53,7 @@ def run_inference_models(cfg: Mapping[str, Any], raster_dir: str | Path = "data/
     sub = {k: v[idx] for k, v in arrays.items()}
     sub_cond = {key: conds[key][idx]}
     preds = run_predictors(sub, sub_cond[key], predictors, batch_size=int(cfg["batch_size"]))
-    figure = figure_examples(sub, sub_cond, preds, classes, list(range(len(idx))), key)
+    figure = figure_examples(sub, sub_cond, preds, classes, list(range(len(idx))), key, labels=labels)
     dataset = str(cfg.get("dataset", "procedural"))
-    write_reports(reports_dir, per_plan, summary, figure, dataset, methods)
+    write_reports(reports_dir, per_plan, summary, figure, dataset, methods, labels=labels)
     return flat_metrics(summary)

@@ -19,12 +19,9 @@ import pandas as pd
 from tqdm import tqdm
 
 from spcomapgan.core import io
-from spcomapgan.observe.observations import (
-    Observations,
-    features_model_from_config,
-    synthesise,
-    word_model_from_config,
-)
+from spcomapgan.observe.features import features_model_from_config
+from spcomapgan.observe.observations import Observations, synthesise
+from spcomapgan.observe.words import word_model_from_config
 from spcomapgan.raster.shards import load_classes, load_split
 
 CONDITIONS = ("all", "half")

@@ -12,6 +12,8 @@ log = logging.getLogger(__name__)
 
 
 def run_plans(cfg: Mapping[str, Any], out_dir: str | Path = "data/plans") -> dict[str, int]:
+    """Write the plans store (``<split>.jsonl.gz``, ``classes.json``; see :mod:`spcomapgan.plans.store`)
+    for the ``plans`` config; returns the plan count of each split and of ``errors``."""
     counts = build_plans(cfg, out_dir)
     log.info("plans: %s", counts)
     return counts

@@ -17,6 +17,9 @@ log = logging.getLogger(__name__)
 
 def run_rasterise(cfg: Mapping[str, Any], plans_dir: str | Path = "data/plans", out_dir: str | Path = "data/raster",
                   reports_dir: str | Path = "reports/rasterise") -> dict[str, Any]:
+    """Rasterise every plan of the plans store into the raster store under ``out_dir`` and write
+    ``skipped.csv``, ``stats.json`` (per-split statistics) and ``preview.png`` under ``reports_dir``;
+    returns the statistics."""
     result = rasterise_splits(plans_dir, cfg, out_dir)
     reports_dir = Path(reports_dir)
     classes = result["classes"]
@@ -55,7 +58,7 @@ def write_preview(raster_dir: str | Path, path: str | Path, cfg: Mapping[str, An
         io.write_png(path, np.full((32, 32, 3), 255, np.uint8))
         return
     cell_px = int(cfg.get("cell_px", 4))
-    tiles = [render.caption(render.colour_map(o, l, len(classes), cell_px), str(pid))
-             for o, l, pid in zip(arrays["occupancy"], arrays["labels"], arrays["plan_ids"])]
+    tiles = [render.caption(render.colour_map(occupancy, labels, len(classes), cell_px), str(plan_id))
+             for occupancy, labels, plan_id in zip(arrays["occupancy"], arrays["labels"], arrays["plan_ids"])]
     sheet = render.contact_sheet(tiles, int(cfg.get("columns", 8)))
     io.write_png(path, render.with_legend(sheet, classes))

@@ -5,11 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Mapping
 
-from spcomapgan.evaluation.report import check_stage_deps, write_report
+from spcomapgan.evaluation.report import check_stage_deps, config_labels, write_report
 
 
 def run_report(cfg: Mapping[str, Any], reports_dir: str | Path = "reports",
                dvc_yaml: str | Path = "dvc.yaml") -> list[Path]:
     """Check that dvc.yaml lists every by-hand folder of the index, then write the index and plot data."""
     check_stage_deps(cfg, dvc_yaml, reports_dir)
-    return write_report(cfg, reports_dir)
+    return write_report(cfg, reports_dir, labels=config_labels(cfg))

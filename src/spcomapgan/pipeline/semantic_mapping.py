@@ -9,14 +9,8 @@ from typing import Any, Mapping
 import numpy as np
 import pandas as pd
 
-from spcomapgan.evaluation.semantic_mapping import (
-    figure_maps,
-    figure_uncertainty,
-    flat_metrics,
-    score_runs,
-    summarise,
-    write_reports,
-)
+from spcomapgan.evaluation.semantic_figures import figure_maps, figure_uncertainty
+from spcomapgan.evaluation.semantic_mapping import flat_metrics, score_runs, summarise, write_reports
 from spcomapgan.raster.shards import load_classes, load_split
 
 
@@ -47,9 +41,11 @@ def run_semantic_mapping(cfg: Mapping[str, Any], maps_dir: str | Path = "data/se
                     figure_rows.append(rec)
     per_run = score_runs(records)
     summary = summarise(per_run)
-    methods = list(cfg["methods"])
-    maps_png = figure_maps(figure_rows, classes, true_names, methods_order=methods) if figure_rows else None
-    unc_png = (figure_uncertainty(figure_rows, methods_order=methods)
+    methods = list(cfg["methods"])  # rows of the table, in order
+    labels = dict(cfg["methods"])  # their printed names
+    maps_png = figure_maps(figure_rows, classes, true_names, methods_order=methods, labels=labels) if figure_rows else None
+    unc_png = (figure_uncertainty(figure_rows, methods_order=methods, labels=labels)
                if any(np.isfinite(r["entropy"]).any() for r in figure_rows) else None)
-    write_reports(reports_dir, per_run, summary, maps_png, unc_png, str(cfg.get("dataset", "procedural")), methods)
+    write_reports(reports_dir, per_run, summary, maps_png, unc_png, str(cfg.get("dataset", "procedural")), methods,
+                  labels=labels)
     return flat_metrics(summary)

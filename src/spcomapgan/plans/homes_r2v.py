@@ -85,7 +85,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spcomapgan.plans.model import Plan, PlanError, Room, segments
+from spcomapgan.plans.model import Plan, PlanError, Room, plan_id_from_path, segments
 
 __all__ = ["read_homes_r2v", "list_homes_r2v", "WALL_THICKNESS_M", "FALLBACK_EXTENT_DOORS"]
 
@@ -113,18 +113,6 @@ def list_homes_r2v(root: Path) -> list[Path]:
              if p.is_file() and not p.name.startswith(".")
              and not p.name.lower().startswith(_SKIP_PREFIXES)]
     return sorted(files, key=lambda p: p.relative_to(root).as_posix())
-
-
-def _plan_id(path: Path, root: Path) -> str:
-    """``path`` below ``root`` without its suffix, with ``/`` separators."""
-    try:
-        rel = path.relative_to(root)
-    except ValueError:
-        try:
-            rel = path.resolve().relative_to(root.resolve())
-        except ValueError:
-            raise ValueError(f"plan file {str(path)!r} is not below root {str(root)!r}") from None
-    return rel.with_suffix("").as_posix()
 
 
 def _estimate_scale(src: str, walls: np.ndarray, doors: np.ndarray, door_width_m: float) -> float:
@@ -164,7 +152,7 @@ def read_homes_r2v(path: Path, root: Path, category_map: Mapping[str, str | None
         raise ValueError(f"door_width_m must be a positive number, got {door_width_m!r}")
     path, root = Path(path), Path(root)
     src = str(path)
-    plan_id = _plan_id(path, root)
+    plan_id = plan_id_from_path(path, root)
     icon_set = frozenset(icons)
     try:
         text = path.read_text(encoding="utf-8")

@@ -62,7 +62,7 @@ from typing import Any
 
 import numpy as np
 
-from spcomapgan.plans.model import Plan, PlanError, Room, polygon_area
+from spcomapgan.plans.model import Plan, PlanError, Room, plan_id_from_path, polygon_area
 
 __all__ = ["read_houseexpo", "list_houseexpo"]
 
@@ -78,18 +78,6 @@ def list_houseexpo(root: Path) -> list[Path]:
         raise FileNotFoundError(f"HouseExpo root {str(root)!r} is not a directory")
     files = [p for p in root.rglob("*.json") if p.is_file() and not p.name.startswith(".")]
     return sorted(files, key=lambda p: p.relative_to(root).as_posix())
-
-
-def _plan_id(path: Path, root: Path) -> str:
-    """``path`` below ``root`` without its suffix, with ``/`` separators."""
-    try:
-        rel = path.relative_to(root)
-    except ValueError:
-        try:
-            rel = path.resolve().relative_to(root.resolve())
-        except ValueError:
-            raise ValueError(f"plan file {str(path)!r} is not below root {str(root)!r}") from None
-    return rel.with_suffix("").as_posix()
 
 
 def _number(value: Any) -> float | None:
@@ -162,7 +150,7 @@ def read_houseexpo(path: Path, root: Path, category_map: Mapping[str, str | None
     """
     path, root = Path(path), Path(root)
     src = str(path)
-    plan_id = _plan_id(path, root)
+    plan_id = plan_id_from_path(path, root)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:

@@ -4,12 +4,15 @@ Coordinates are 2-D points ``(x, y)`` in the plan's own units: metres for the
 procedural and HouseExpo sources, image pixels for HOME'S (R2V), whose
 ``metres_per_unit`` is estimated from door widths. ``y`` grows downwards as in
 image coordinates; nothing in the pipeline depends on handedness.
+
+A file source names each plan by its path below the source root (:func:`plan_id_from_path`).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -178,3 +181,15 @@ def polygon_area(poly: np.ndarray) -> float:
     """Signed shoelace area of a ``(V, 2)`` polygon."""
     x, y = poly[:, 0], poly[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def plan_id_from_path(path: Path, root: Path) -> str:
+    """A file source's plan id: ``path`` below ``root`` without its suffix, with ``/`` separators."""
+    try:
+        rel = path.relative_to(root)
+    except ValueError:
+        try:
+            rel = path.resolve().relative_to(root.resolve())
+        except ValueError:
+            raise ValueError(f"plan file {str(path)!r} is not below root {str(root)!r}") from None
+    return rel.with_suffix("").as_posix()

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
+import cv2
 import numpy as np
 import yaml
 
@@ -264,7 +265,6 @@ def _parse(yaml_path) -> tuple[dict, dict]:
 
 def _read_grey(source, image_path: Path) -> np.ndarray:
     """The ``(H, W)`` float64 grey values (0..255) map_server sees in ``image_path``."""
-    import cv2
 
     if not image_path.is_file():
         raise MapError(source, "image", f"image file not found: {image_path}")

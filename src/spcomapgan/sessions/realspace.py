@@ -14,7 +14,7 @@ Baselines a semantic map must beat (they need no model):
   Euclidean).
 
 A method's answer at a position is the place name of its map at that position
-(:meth:`~spcomapgan.sessions.mapping.SemanticMap.place_names_at`: the position's pixel, or
+(:meth:`~spcomapgan.sessions.semantic_map.SemanticMap.place_names_at`: the position's pixel, or
 the nearest labelled one).
 """
 
@@ -27,8 +27,13 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
+from scipy import ndimage
+from scipy.spatial import cKDTree
+from tqdm import tqdm
 
+from spcomapgan.core.geodesic import geodesic_seeds
 from spcomapgan.core.grid import FREE
+from spcomapgan.sessions.mapping import build_semantic_map
 
 log = logging.getLogger(__name__)
 
@@ -53,8 +58,6 @@ def place_utterances(session, place_names: Sequence[str], trials: Sequence[int] 
 
 def nearest_utterance(train_xy: np.ndarray, train_words: np.ndarray, xy: np.ndarray) -> np.ndarray:
     """The word of the Euclidean-nearest training utterance for each position."""
-    from scipy.spatial import cKDTree
-
     if len(train_xy) == 0:
         return np.full(len(xy), "", dtype=object)
     _, idx = cKDTree(train_xy).query(np.asarray(xy, dtype=np.float64).reshape(-1, 2))
@@ -63,10 +66,6 @@ def nearest_utterance(train_xy: np.ndarray, train_words: np.ndarray, xy: np.ndar
 
 def nearest_utterance_geodesic(occ_map, train_xy: np.ndarray, train_words: np.ndarray, xy: np.ndarray) -> np.ndarray:
     """The word of the geodesically nearest training utterance (through free map pixels)."""
-    from scipy import ndimage
-
-    from spcomapgan.core.geodesic import geodesic_seeds
-
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     if len(train_xy) == 0:
         return np.full(len(xy), "", dtype=object)
@@ -95,8 +94,9 @@ def nearest_utterance_geodesic(occ_map, train_xy: np.ndarray, train_words: np.nd
 
 @dataclass(frozen=True)
 class MethodSpec:
-    """One row of the table: a ``method`` of :data:`~spcomapgan.sessions.mapping.METHODS` with
-    the generator ``checkpoint`` (its name in ``generators``)."""
+    """One row of the table, printed as ``label``: ``method`` (a sampler of
+    :data:`~spcomapgan.concepts.registry.SAMPLERS`, run as in ``map-session``) with the generator
+    ``checkpoint`` (its name in ``generators``)."""
 
     label: str
     method: str
@@ -112,10 +112,6 @@ def leave_one_trial_out(session, occ_map, generators: Mapping[str, tuple[Any, li
     ``generators``: checkpoint name -> ``(generator, class names)``. Baselines are
     deterministic and get one row per held-out trial (seed ``-1``).
     """
-    from tqdm import tqdm
-
-    from spcomapgan.sessions.mapping import build_semantic_map
-
     place_names = list(session_cfg["eval_place_names"])
     trials = session.trials
     if len(trials) < 2:

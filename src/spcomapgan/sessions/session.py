@@ -9,8 +9,8 @@ A :class:`Session` holds two sets of observations in the map frame (metres):
 
 Every row remembers the file and 1-based line its position came from, so that later checks that
 need the map (off-map positions, occupied cells) can say ``session.where("image", i)`` ->
-``"room1dk5/Xtx.csv row 12"``. Bad input raises :class:`SessionError` naming the file, the row
-(1-based line number in that file) and the field.
+``"room1dk5/Xtx.csv row 12"``. Bad input raises :class:`~spcomapgan.observe.session_files.SessionError`
+naming the file, the row (1-based line number in that file) and the field.
 
 Two on-disk formats are read; :func:`read_session` tells them apart.
 
@@ -20,7 +20,9 @@ SpCoMapping data set (``fmt="spcomapping"``; Katsumata et al.)
     each ``Ft`` row), ``St.csv`` one line of M comma-separated words (trailing comma allowed),
     ``StXtx.csv`` / ``StXty.csv`` one number per line (where each word was said). Optional
     ``pose_<k>.csv`` / ``word_<k>.csv``: their line counts split the ``Ft`` and ``St`` rows into
-    trials k (concatenated in increasing k); without them everything is trial 0.
+    trials k (concatenated in increasing k); without them everything is trial 0. The files are
+    parsed by :func:`spcomapgan.observe.session_files.read_spcomapping_files`, the reader the
+    feature bank uses too.
 
 Own format (``fmt="csv"``), for sessions recorded with other robots
     A folder with two files, one record per time step of the robot:
@@ -57,45 +59,31 @@ from __future__ import annotations
 
 import csv
 import io as _stdio
-import re
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Iterable
 
 import numpy as np
 
 from spcomapgan.core import io
+from spcomapgan.observe.session_files import (
+    SPCOMAPPING_FILES,
+    SessionError,
+    check_nonnegative,
+    display_name,
+    length_mismatch,
+    read_spcomapping_files,
+    read_text,
+    split_values,
+    to_float,
+    value_fields,
+)
 
 FORMATS = ("spcomapping", "csv")
 KINDS = ("image", "word")
 OBSERVATIONS = "observations.csv"
 FEATURES_NPY = "features.npy"
 FEATURES_CSV = "features.csv"
-SPCOMAPPING_FILES = ("Ft.csv", "Xtx.csv", "Xty.csv", "St.csv", "StXtx.csv", "StXty.csv")
-# pose files are written with ~12 significant digits, Xtx/Xty with 19: agreement to a micrometre
-# means the trial split lines up; anything worse means rows are shifted.
-_POSE_TOL_M = 1e-6
-
-
-class SessionError(ValueError):
-    """A session that cannot be read. ``source`` names the file, ``row`` its 1-based line."""
-
-    def __init__(self, source, reason, row=None, field=None):
-        self.source = str(source)
-        self.reason = str(reason)
-        self.row = None if row is None else int(row)
-        self.field = None if field is None else str(field)
-        where = self.source
-        if self.row is not None:
-            where += f" row {self.row}"
-        if self.field is not None:
-            where += f", field '{self.field}'"
-        super().__init__(f"{where}: {self.reason}")
-
-
-class SessionWarning(UserWarning):
-    """A session that can be read but whose files disagree with each other somewhere."""
 
 
 @dataclass(eq=False)
@@ -202,99 +190,7 @@ class Session:
 
 
 # ---------------------------------------------------------------------------------------------
-# small parsing helpers (each raises SessionError with file, row, field)
-
-
-def _display(root: Path, name: str) -> str:
-    # the folder name plus file name is what a user recognises ("room1dk5/Ft.csv") without the
-    # noise of an absolute path
-    return f"{root.name}/{name}" if root.name else name
-
-
-def _read_text(path: Path, display: str) -> str:
-    if not path.is_file():
-        raise SessionError(display, "required file is missing")
-    try:
-        # utf-8-sig: spreadsheet programs put a byte-order mark in front of the header
-        return path.read_bytes().decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise SessionError(display, f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-
-
-def _lines(text: str) -> list[str]:
-    """Lines of a file, without trailing blank lines (an editor's extra newline at the end)."""
-    lines = text.splitlines()
-    while lines and not lines[-1].strip():
-        lines.pop()
-    return lines
-
-
-def _split_values(line: str) -> list[str]:
-    """Comma-separated fields of one line; the SpCoMapping writer ends lines with a comma."""
-    fields = line.split(",")
-    if fields[-1].strip() == "":
-        fields.pop()
-    return fields
-
-
-def _to_float(tokens: np.ndarray, display: str, rows: np.ndarray, fields: Sequence[str]) -> np.ndarray:
-    """(n, k) strings -> (n, k) float64, finite; ``rows`` (n,) 1-based lines, ``fields`` (k,) names."""
-    try:
-        values = tokens.astype(np.float64)
-    except ValueError:
-        # slow path only to find the offending cell for the message
-        for (r, c), tok in np.ndenumerate(tokens):
-            try:
-                float(tok)
-            except ValueError:
-                raise SessionError(display, f"not a number: {str(tok).strip()!r}", row=rows[r], field=fields[c]) from None
-        raise
-    bad = ~np.isfinite(values)
-    if bad.any():
-        r, c = np.argwhere(bad)[0]
-        raise SessionError(display, f"{values[r, c]} is not a finite number", row=rows[r], field=fields[c])
-    return values
-
-
-def _value_fields(k: int) -> list[str]:
-    return [f"value {j + 1}" for j in range(k)]
-
-
-def _read_matrix(path: Path, display: str, ncols: int | None, fields: Sequence[str] | None = None) -> np.ndarray:
-    """A headerless numeric CSV with the same number of values on every line -> (n, k) float64.
-
-    ``ncols`` None: k is taken from the first line. Blank lines inside the file are errors.
-    """
-    rows = [_split_values(line) for line in _lines(_read_text(path, display))]
-    if not rows:
-        return np.zeros((0, ncols or 0), dtype=np.float64)
-    counts = np.fromiter((len(r) for r in rows), dtype=np.int64, count=len(rows))
-    k = int(counts[0]) if ncols is None else ncols
-    if k == 0:
-        raise SessionError(display, "empty line", row=1)
-    bad = np.flatnonzero(counts != k)
-    if bad.size:
-        r = int(bad[0])
-        what = "empty line" if counts[r] == 0 else f"{counts[r]} values"
-        ref = "" if ncols is not None else " (as on row 1)"
-        raise SessionError(display, f"{what}, expected {k}{ref}", row=r + 1)
-    lines = np.arange(1, len(rows) + 1)
-    return _to_float(np.array(rows, dtype=str), display, lines, fields or _value_fields(k))
-
-
-def _check_features(features: np.ndarray, display: str, rows: np.ndarray) -> None:
-    neg = features < 0
-    if neg.any():
-        r, c = np.argwhere(neg)[0]
-        raise SessionError(display, f"negative feature {features[r, c]} (features must be >= 0)",
-                           row=rows[r], field=f"value {c + 1}")
-
-
-def _length_mismatch(display: str, name: str, n: int, ref: str, n_ref: int) -> SessionError:
-    row = min(n, n_ref) + 1
-    what = "extra row" if n > n_ref else "missing"
-    return SessionError(display, f"{what} ({name} has {n} rows, {ref} has {n_ref}; they must match line by line)",
-                        row=row)
+# helpers
 
 
 def _as_trial_list(trials, source: str) -> list[int]:
@@ -319,123 +215,24 @@ def _finish(session: Session, trials, display: str, row: int | None) -> Session:
 # SpCoMapping data set
 
 
-def _trial_files(root: Path, prefix: str) -> dict[int, Path]:
-    pattern = re.compile(rf"{prefix}_(\d+)\.csv")
-    found: dict[int, Path] = {}
-    for path in sorted(root.iterdir()):
-        m = pattern.fullmatch(path.name)
-        if m and path.is_file():
-            k = int(m.group(1))
-            if k in found:
-                raise SessionError(_display(root, path.name), f"same trial {k} as {found[k].name}")
-            found[k] = path
-    return dict(sorted(found.items()))
-
-
-def _split_trials(root: Path, files: dict[int, Path], total: int, total_file: str) -> np.ndarray:
-    """(total,) int64 trial of each row: trial k owns the next ``lines(prefix_k.csv)`` rows."""
-    ks = np.array(list(files), dtype=np.int64)
-    counts = np.array([len(_lines(_read_text(p, _display(root, p.name)))) for p in files.values()], dtype=np.int64)
-    if counts.sum() != total:
-        names = " + ".join(p.name for p in files.values())
-        nums = " + ".join(str(c) for c in counts)
-        raise SessionError(_display(root, total_file),
-                           f"{total} rows, but {names} have {nums} = {counts.sum()} lines (trials must add up)")
-    return np.repeat(ks, counts)
-
-
-def _read_words(path: Path, display: str) -> list[str]:
-    lines = _lines(_read_text(path, display))
-    if not lines:
-        return []
-    if len(lines) > 1:
-        raise SessionError(display, "St.csv must be ONE line of comma-separated words", row=2)
-    words = [w.strip() for w in _split_values(lines[0])]
-    empty = [j for j, w in enumerate(words) if not w]
-    if empty:
-        raise SessionError(display, "empty word", row=1, field=f"word {empty[0] + 1}")
-    return words
-
-
-def _read_positions(root: Path, disp: dict, names: tuple[str, str], of: str, n: int) -> np.ndarray:
-    """``(n, 2)`` x, y from two one-number-per-line files, whose lengths must equal ``n`` rows of ``of``."""
-    xy = np.zeros((n, 2))
-    for c, name in enumerate(names):
-        col = _read_matrix(root / name, disp[name], 1, ["xy"[c]])[:, 0]
-        if len(col) != n:
-            raise _length_mismatch(disp[name], name, len(col), of, n)
-        xy[:, c] = col
-    return xy
-
-
 def read_spcomapping(root, trials=None) -> Session:
     """Read a SpCoMapping session folder (``Ft.csv``, ``Xtx.csv``, ..., see the module docstring).
 
     Returns image rows = ``Ft`` rows (N, K=205 for the published data) at (``Xtx``, ``Xty``) and
     word rows = ``St`` words at (``StXtx``, ``StXty``), positions in metres in the map frame.
-    ``trials`` None keeps all trials, else the listed ones. Warns (:class:`SessionWarning`) where
-    ``word_<k>.csv`` differs from its ``St`` slice or ``pose_<k>.csv`` from its ``Xt`` slice.
+    ``trials`` None keeps all trials, else the listed ones. Warns
+    (:class:`~spcomapgan.observe.session_files.SessionWarning`) where ``word_<k>.csv`` differs from
+    its ``St`` slice or ``pose_<k>.csv`` from its ``Xt`` slice.
     """
     root = Path(root)
-    if not root.is_dir():
-        raise SessionError(str(root), "session folder not found")
-    disp = {name: _display(root, name) for name in SPCOMAPPING_FILES}
-    features = _read_matrix(root / "Ft.csv", disp["Ft.csv"], None)
-    n, k = features.shape
-    lines_n = np.arange(1, n + 1)
-    _check_features(features, disp["Ft.csv"], lines_n)
-    image_xy = _read_positions(root, disp, ("Xtx.csv", "Xty.csv"), "Ft.csv", n)
-
-    words = _read_words(root / "St.csv", disp["St.csv"])
-    m = len(words)
-    word_xy = _read_positions(root, disp, ("StXtx.csv", "StXty.csv"), "St.csv (words)", m)
-
-    pose_files, word_files = _trial_files(root, "pose"), _trial_files(root, "word")
-    if bool(pose_files) != bool(word_files):
-        have, lack = ("pose", "word") if pose_files else ("word", "pose")
-        raise SessionError(str(root), f"found {have}_<k>.csv but no {lack}_<k>.csv: cannot split both kinds into trials")
-    if pose_files:
-        image_trial = _split_trials(root, pose_files, n, "Ft.csv")
-        word_trial = _split_trials(root, word_files, m, "St.csv")
-
-        def check_words(k: int, path: Path, rows: np.ndarray) -> None:
-            got = [w.strip() for w in _lines(_read_text(path, _display(root, path.name)))]
-            for j, (a, r) in enumerate(zip(got, rows)):
-                if a != words[r]:
-                    warnings.warn(f"{_display(root, path.name)} line {j + 1}: {a!r}, but St.csv word {r + 1} "
-                                  f"(the same utterance) is {words[r]!r}", SessionWarning, stacklevel=2)
-                    return
-
-        def check_poses(k: int, path: Path, rows: np.ndarray) -> None:
-            display = _display(root, path.name)
-            try:
-                pose = _read_matrix(path, display, None)
-            except SessionError as exc:
-                warnings.warn(f"cannot cross-check trial {k} positions: {exc}", SessionWarning, stacklevel=2)
-                return
-            if pose.shape[1] < 2:
-                warnings.warn(f"{display}: fewer than 2 columns, cannot cross-check positions", SessionWarning,
-                              stacklevel=2)
-                return
-            off = np.abs(pose[:, :2] - image_xy[rows]).max(axis=1) > _POSE_TOL_M
-            if off.any():
-                j = int(np.argmax(off))
-                warnings.warn(f"{display} line {j + 1}: position {pose[j, :2].tolist()} differs from Xtx/Xty row "
-                              f"{rows[j] + 1} {image_xy[rows[j]].tolist()}", SessionWarning, stacklevel=2)
-
-        for k, path in word_files.items():
-            check_words(k, path, np.flatnonzero(word_trial == k))
-        for k, path in pose_files.items():
-            check_poses(k, path, np.flatnonzero(image_trial == k))
-    else:
-        image_trial = np.zeros(n, dtype=np.int64)
-        word_trial = np.zeros(m, dtype=np.int64)
-
-    session = Session(image_xy=image_xy, features=features, image_trial=image_trial, word_xy=word_xy,
-                      utterances=words, word_trial=word_trial,
-                      image_origin=Origin(disp["Xtx.csv"], lines_n), word_origin=Origin(disp["StXtx.csv"], np.arange(1, m + 1)),
+    files = read_spcomapping_files(root)
+    n, m = len(files.features), len(files.words)
+    session = Session(image_xy=files.image_xy, features=files.features, image_trial=files.image_trial,
+                      word_xy=files.word_xy, utterances=files.words, word_trial=files.word_trial,
+                      image_origin=Origin(files.display["Xtx.csv"], np.arange(1, n + 1)),
+                      word_origin=Origin(files.display["StXtx.csv"], np.arange(1, m + 1)),
                       source=str(root), fmt="spcomapping")
-    return _finish(session, trials, f"{disp['Ft.csv']} and St.csv", 1)
+    return _finish(session, trials, f"{files.display['Ft.csv']} and St.csv", 1)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -444,8 +241,8 @@ def read_spcomapping(root, trials=None) -> Session:
 
 def _read_observations(root: Path) -> tuple[dict[str, list[str]], np.ndarray, str]:
     """observations.csv -> (column -> (R,) strings, (R,) 1-based first line of each record, display)."""
-    display = _display(root, OBSERVATIONS)
-    text = _read_text(root / OBSERVATIONS, display)
+    display = display_name(root, OBSERVATIONS)
+    text = read_text(root / OBSERVATIONS, display)
     reader = csv.reader(_stdio.StringIO(text, newline=""))
     try:
         header = next(reader, None)
@@ -485,9 +282,9 @@ def _read_feature_rows(root: Path, n: int, obs_rows: np.ndarray) -> tuple[np.nda
     if npy.exists() and fcsv.exists():
         raise SessionError(str(root), f"both {FEATURES_NPY} and {FEATURES_CSV} exist; keep exactly one")
     if not npy.exists() and not fcsv.exists():
-        raise SessionError(_display(root, FEATURES_NPY), f"required file is missing (or {FEATURES_CSV})")
+        raise SessionError(display_name(root, FEATURES_NPY), f"required file is missing (or {FEATURES_CSV})")
     if npy.exists():
-        display = _display(root, FEATURES_NPY)
+        display = display_name(root, FEATURES_NPY)
         try:
             arr = np.load(npy, allow_pickle=False)
         except (ValueError, OSError, EOFError) as exc:
@@ -495,7 +292,7 @@ def _read_feature_rows(root: Path, n: int, obs_rows: np.ndarray) -> tuple[np.nda
         if arr.ndim != 2:
             raise SessionError(display, f"shape {arr.shape}: must be 2-D (rows of {OBSERVATIONS}, K)")
         if arr.shape[0] != n:
-            raise _length_mismatch(display, FEATURES_NPY, arr.shape[0], f"{OBSERVATIONS} (records)", n)
+            raise length_mismatch(display, FEATURES_NPY, arr.shape[0], f"{OBSERVATIONS} (records)", n)
         if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
             raise SessionError(display, f"dtype {arr.dtype}: must be a float (or integer) array")
         features = arr.astype(np.float64)
@@ -507,14 +304,14 @@ def _read_feature_rows(root: Path, n: int, obs_rows: np.ndarray) -> tuple[np.nda
                                row=rows[r], field=f"value {c + 1}")
         return features, display, rows
 
-    display = _display(root, FEATURES_CSV)
+    display = display_name(root, FEATURES_CSV)
     # no trailing-blank stripping here: an empty last line is a step without an image
-    lines = _read_text(fcsv, display).splitlines()
+    lines = read_text(fcsv, display).splitlines()
     if len(lines) != n:
-        raise _length_mismatch(display, FEATURES_CSV, len(lines), f"{OBSERVATIONS} (records)", n)
+        raise length_mismatch(display, FEATURES_CSV, len(lines), f"{OBSERVATIONS} (records)", n)
     rows = np.arange(1, n + 1)
     filled = np.array([bool(line.strip()) for line in lines], dtype=bool)
-    values = [_split_values(line) for line, f in zip(lines, filled) if f]
+    values = [split_values(line) for line, f in zip(lines, filled) if f]
     k = len(values[0]) if values else 0
     counts = np.fromiter((len(v) for v in values), dtype=np.int64, count=len(values))
     bad = np.flatnonzero(counts != k)
@@ -525,7 +322,7 @@ def _read_feature_rows(root: Path, n: int, obs_rows: np.ndarray) -> tuple[np.nda
                            row=filled_rows[bad[0]])
     features = np.zeros((n, k), dtype=np.float64)
     if values:
-        features[filled] = _to_float(np.array(values, dtype=str), display, filled_rows, _value_fields(k))
+        features[filled] = to_float(np.array(values, dtype=str), display, filled_rows, value_fields(k))
     return features, display, rows
 
 
@@ -538,7 +335,7 @@ def read_csv_session(root, trials=None) -> Session:
     n = len(obs_rows)
     xy = np.zeros((n, 2))
     if n:
-        xy = _to_float(np.array([columns["x"], columns["y"]], dtype=str).T, display, obs_rows, ["x", "y"])
+        xy = to_float(np.array([columns["x"], columns["y"]], dtype=str).T, display, obs_rows, ["x", "y"])
     if "trial" in columns:
         tok = np.array(columns["trial"], dtype=str)
         try:
@@ -556,7 +353,7 @@ def read_csv_session(root, trials=None) -> Session:
     words = [w.strip() for w in columns["words"]]
 
     features, feat_display, feat_rows = _read_feature_rows(root, n, obs_rows)
-    _check_features(features, feat_display, feat_rows)
+    check_nonnegative(features, feat_display, feat_rows)
     is_image = np.flatnonzero(features.any(axis=1))
     is_word = np.flatnonzero(np.array([bool(w) for w in words], dtype=bool))
     session = Session(image_xy=xy[is_image], features=features[is_image], image_trial=trial[is_image],
@@ -581,7 +378,7 @@ def write_csv_session(root, session: Session) -> None:
         raise SessionError(str(root), "empty session: nothing to write")
     if (root / FEATURES_CSV).exists():
         # never delete a user's file; a folder with both feature files would be unreadable
-        raise SessionError(_display(root, FEATURES_CSV), f"exists; it would conflict with the {FEATURES_NPY} "
+        raise SessionError(display_name(root, FEATURES_CSV), f"exists; it would conflict with the {FEATURES_NPY} "
                                                          "written here (remove it or choose another folder)")
     xy = np.concatenate([session.image_xy, session.word_xy]).tolist()  # Python floats -> exact repr
     trial = np.concatenate([session.image_trial, session.word_trial]).tolist()

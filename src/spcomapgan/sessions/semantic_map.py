@@ -1,0 +1,453 @@
+"""A mapped session: the grid frame on the ROS map and the :class:`SemanticMap` result.
+
+The models work on a ``G x G`` grid laid over a ROS map of ``(H, W)`` pixels
+(:class:`GridFrame`, chosen by :func:`fit_frame`); observations are placed on its cells
+(:func:`place_observations`) and the grid result is mapped back to every free map pixel
+(:func:`full_resolution_source`). The rules are steps 1-3 and 5 of
+:mod:`spcomapgan.sessions.mapping`.
+
+:class:`SemanticMap` holds the result at the map's full resolution and answers queries
+(words at positions, regions); it saves to and loads from ``OUT_DIR/semantic_map.npz``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import ndimage
+
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.sessions.mapserver import OccupancyMap
+
+__all__ = [
+    "NPZ_NAME",
+    "TIMING_KEYS",
+    "GridFrame",
+    "Placement",
+    "SemanticMap",
+    "check_on_map",
+    "fit_frame",
+    "full_resolution_source",
+    "place_observations",
+]
+
+NPZ_NAME = "semantic_map.npz"
+TIMING_KEYS = ("fit_seconds", "total_seconds")
+
+
+# =========================================================================== grid frame
+
+
+@dataclass(frozen=True)
+class GridFrame:
+    """Where the ``G x G`` model grid lies on a map of ``map_shape`` pixels.
+
+    Grid cell ``(i, j)`` covers map pixels ``row0 + i*block ... + block - 1`` and
+    ``col0 + j*block ...`` (``row0``/``col0`` may be negative: the crop may reach past
+    the map's edge). ``resolution``: metres per map pixel.
+    """
+
+    row0: int
+    col0: int
+    block: int
+    grid_size: int
+    map_shape: tuple[int, int]
+    resolution: float
+
+    @property
+    def cell_m(self) -> float:
+        """Metres per grid cell."""
+        return self.block * self.resolution
+
+    @property
+    def side_px(self) -> int:
+        return self.block * self.grid_size
+
+    def crop(self, image: np.ndarray, fill) -> np.ndarray:
+        """``(G*block, G*block)`` window of a map-sized ``image``, ``fill`` beyond the map."""
+        S, (H, W) = self.side_px, self.map_shape
+        out = np.full((S, S) + image.shape[2:], fill, dtype=image.dtype)
+        r0, c0 = max(0, self.row0), max(0, self.col0)
+        r1, c1 = min(H, self.row0 + S), min(W, self.col0 + S)
+        if r1 > r0 and c1 > c0:
+            out[r0 - self.row0 : r1 - self.row0, c0 - self.col0 : c1 - self.col0] = image[r0:r1, c0:c1]
+        return out
+
+    def resample(self, occupancy: np.ndarray) -> np.ndarray:
+        """``(G, G)`` int8 grid of a map's ``(H, W)`` occupancy (rules in the module docstring)."""
+        G, b = self.grid_size, self.block
+        blocks = self.crop(np.asarray(occupancy, dtype=np.int8), UNKNOWN).reshape(G, b, G, b)
+        n_occ = (blocks == OCCUPIED).sum(axis=(1, 3))
+        n_free = (blocks == FREE).sum(axis=(1, 3))
+        n_unknown = b * b - n_occ - n_free
+        return np.where(n_occ > 0, OCCUPIED, np.where(n_free >= n_unknown, FREE, UNKNOWN)).astype(np.int8)
+
+    def cells_of_pixels(self, rows, cols) -> np.ndarray:
+        """``(N,)`` flat grid cell of each map pixel, ``-1`` outside the crop."""
+        i = np.floor_divide(np.asarray(rows, dtype=np.int64) - self.row0, self.block)
+        j = np.floor_divide(np.asarray(cols, dtype=np.int64) - self.col0, self.block)
+        G = self.grid_size
+        inside = (i >= 0) & (i < G) & (j >= 0) & (j < G)
+        return np.where(inside, i * G + j, -1)
+
+    def pixel_cells(self) -> np.ndarray:
+        """``(H, W)`` int32: the flat grid cell of every map pixel (``-1`` outside the crop)."""
+        H, W = self.map_shape
+        rr, cc = np.meshgrid(np.arange(H), np.arange(W), indexing="ij")
+        return self.cells_of_pixels(rr, cc).astype(np.int32)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"row0": self.row0, "col0": self.col0, "block": self.block, "grid_size": self.grid_size,
+                "map_shape": list(self.map_shape), "resolution": self.resolution, "cell_m": self.cell_m}
+
+
+def fit_frame(occupancy: np.ndarray, resolution: float, grid_size: int, margin_m: float = 0.3,
+              anchor_pixels: np.ndarray | None = None) -> GridFrame:
+    """The crop of the home's free space (see the module docstring).
+
+    ``occupancy``: the map's ``(H, W)`` cell states; ``anchor_pixels``: ``(N, 2)`` (row,
+    col) of the observations, which choose the free components that form the home.
+    """
+    occ = np.asarray(occupancy)
+    if occ.ndim != 2:
+        raise ValueError(f"occupancy: expected a (H, W) map, got shape {occ.shape}")
+    if int(grid_size) < 2:
+        raise ValueError(f"grid_size: expected >= 2, got {grid_size}")
+    if not (math.isfinite(margin_m) and margin_m >= 0):
+        raise ValueError(f"margin_m: expected a number >= 0, got {margin_m}")
+    free = occ == FREE
+    if not free.any():
+        raise ValueError("the map has no free cell: nothing to map")
+    comp, n = ndimage.label(free)  # 4-connected
+    keep = np.zeros(n + 1, dtype=bool)
+    if anchor_pixels is not None and len(anchor_pixels):
+        a = np.asarray(anchor_pixels, dtype=np.int64).reshape(-1, 2)
+        ok = (a[:, 0] >= 0) & (a[:, 0] < occ.shape[0]) & (a[:, 1] >= 0) & (a[:, 1] < occ.shape[1])
+        a = a[ok]
+        if a.size:
+            # an anchor on a wall pixel counts for the free components around it
+            near = ndimage.distance_transform_edt(~free, return_distances=False, return_indices=True)
+            keep[comp[near[0][a[:, 0], a[:, 1]], near[1][a[:, 0], a[:, 1]]]] = True
+    keep[0] = False
+    if not keep.any():
+        keep[1 + int(np.argmax(np.bincount(comp.ravel(), minlength=n + 1)[1:]))] = True
+    rows, cols = np.nonzero(keep[comp])
+    margin = int(math.ceil(margin_m / resolution))
+    r0, r1 = rows.min() - margin, rows.max() + margin + 1
+    c0, c1 = cols.min() - margin, cols.max() + margin + 1
+    side = max(r1 - r0, c1 - c0)
+    G = int(grid_size)
+    block = max(1, int(math.ceil(side / G)))
+    S = block * G
+    row0 = int((r0 + r1) // 2 - S // 2)
+    col0 = int((c0 + c1) // 2 - S // 2)
+    return GridFrame(row0, col0, block, G, (int(occ.shape[0]), int(occ.shape[1])), float(resolution))
+
+
+# =========================================================================== observations
+
+
+@dataclass
+class Placement:
+    """Grid cells of one kind of observation: ``cells`` ``(N,)`` (``-1`` = dropped),
+    ``snapped`` ``(N,)`` bool (moved to a nearby free cell)."""
+
+    cells: np.ndarray
+    snapped: np.ndarray
+
+    @property
+    def n_dropped(self) -> int:
+        return int((self.cells < 0).sum())
+
+
+def check_on_map(occ_map, xy: np.ndarray, where) -> None:
+    """Raise ``ValueError`` naming ``where(i)`` for the first of positions ``xy`` (N, 2) off the map."""
+    inside = occ_map.contains(xy)
+    if not inside.all():
+        bad = np.flatnonzero(~inside)
+        i = int(bad[0])
+        xmin, xmax, ymin, ymax = occ_map.bounds()
+        more = f" ({bad.size - 1} more)" if bad.size > 1 else ""
+        name = f" {occ_map.source}" if occ_map.source else ""
+        raise ValueError(
+            f"{where(i)}: position ({xy[i, 0]:.3f}, {xy[i, 1]:.3f}) m lies off the map{name} "
+            f"(x in [{xmin:.2f}, {xmax:.2f}], y in [{ymin:.2f}, {ymax:.2f}]){more}"
+        )
+
+
+def place_observations(xy: np.ndarray, occ_map, frame: GridFrame, grid_occupancy: np.ndarray,
+                       snap_radius_m: float, where) -> Placement:
+    """Grid cells of positions ``xy`` ``(N, 2)`` metres (see the module docstring).
+
+    ``where(i)`` names observation ``i`` for the error about a position off the map.
+    """
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if xy.shape[0] == 0:
+        return Placement(np.zeros(0, np.int64), np.zeros(0, bool))
+    check_on_map(occ_map, xy, where)
+    rows, cols = occ_map.world_to_pixel(xy)
+    cells = frame.cells_of_pixels(rows, cols)
+    free = grid_occupancy.reshape(-1) == FREE
+    on_grid = cells >= 0
+    need = on_grid & ~free[np.maximum(cells, 0)]
+    snapped = np.zeros(xy.shape[0], dtype=bool)
+    if need.any():
+        G = frame.grid_size
+        dist, (ni, nj) = ndimage.distance_transform_edt(~free.reshape(G, G), return_indices=True)
+        c = cells[need]
+        ok = dist.reshape(-1)[c] * frame.cell_m <= snap_radius_m
+        moved = np.where(ok, ni.reshape(-1)[c] * G + nj.reshape(-1)[c], -1)
+        cells = cells.copy()
+        cells[need] = moved
+        snapped[np.flatnonzero(need)[ok]] = True
+    return Placement(cells.astype(np.int64), snapped)
+
+
+# =========================================================================== back to the map
+
+
+def full_resolution_source(frame: GridFrame, map_occupancy: np.ndarray, grid_occupancy: np.ndarray,
+                           max_flood: int | None = None) -> np.ndarray:
+    """``(H, W)`` int32: the grid cell behind every free map pixel of the crop (``-1`` elsewhere).
+
+    See step 5 of the module docstring. ``max_flood``: flood steps before the Euclidean
+    fallback (default ``4 * block``: pixels farther than that from a free cell's pixels
+    are rare: narrow free strips beside walls).
+    """
+    free_px = np.asarray(map_occupancy) == FREE
+    cell = frame.pixel_cells()
+    grid_free = grid_occupancy.reshape(-1) == FREE
+    in_crop = cell >= 0
+    src = np.where(in_crop & free_px & grid_free[np.maximum(cell, 0)], cell, -1).astype(np.int32)
+    todo = in_crop & free_px & (src < 0)
+    steps = 4 * frame.block if max_flood is None else int(max_flood)
+    for _ in range(steps):
+        if not todo.any():
+            break
+        new = src.copy()
+        # one 4-neighbour step; the first neighbour in (up, down, left, right) order wins
+        for shifted in (np.pad(src, ((1, 0), (0, 0)), constant_values=-1)[:-1],
+                        np.pad(src, ((0, 1), (0, 0)), constant_values=-1)[1:],
+                        np.pad(src, ((0, 0), (1, 0)), constant_values=-1)[:, :-1],
+                        np.pad(src, ((0, 0), (0, 1)), constant_values=-1)[:, 1:]):
+            take = todo & (new < 0) & (shifted >= 0)
+            new[take] = shifted[take]
+        if (new == src).all():
+            break
+        todo &= new < 0
+        src = new
+    if todo.any() and (src >= 0).any():
+        _, (ni, nj) = ndimage.distance_transform_edt(src < 0, return_indices=True)
+        src[todo] = src[ni[todo], nj[todo]]
+    return src
+
+
+# =========================================================================== the result
+
+
+@dataclass
+class SemanticMap:
+    """A mapped session at the map's full resolution (see the module docstring).
+
+    Per map pixel (``(H, W)``): ``occupancy`` (int8), ``source`` (int32 grid cell, ``-1``
+    = no label). Per grid cell (``G*G`` rows): ``cell_labels`` (int16 class), ``cell_names``
+    (place name), ``cell_entropy`` (nats), ``word_probs`` (``(G*G, V)`` float32).
+    """
+
+    occupancy: np.ndarray
+    source: np.ndarray
+    resolution: float
+    origin: tuple[float, float, float]
+    class_names: list[str]
+    place_words: list[list[str]]
+    vocabulary: list[str]
+    cell_labels: np.ndarray
+    cell_names: np.ndarray
+    cell_entropy: np.ndarray
+    word_probs: np.ndarray
+    frame: GridFrame
+    grid_occupancy: np.ndarray
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    # ------------------------------------------------------------- per pixel
+    @property
+    def labels(self) -> np.ndarray:
+        """``(H, W)`` int16 class per pixel (``-1``: not free or no label)."""
+        return np.where(self.source >= 0, self.cell_labels.reshape(-1)[np.maximum(self.source, 0)], NO_LABEL)
+
+    @property
+    def entropy(self) -> np.ndarray:
+        """``(H, W)`` float32 posterior entropy (nats), NaN where no label."""
+        e = self.cell_entropy.reshape(-1)[np.maximum(self.source, 0)]
+        return np.where(self.source >= 0, e, np.nan).astype(np.float32)
+
+    @property
+    def names(self) -> np.ndarray:
+        n = self.cell_names.reshape(-1)[np.maximum(self.source, 0)]
+        return np.where(self.source >= 0, n, "")
+
+    def map_geometry(self) -> OccupancyMap:
+        """The map's geometry (pixel <-> metre conversions) as an :class:`OccupancyMap`."""
+        return OccupancyMap(self.occupancy, self.resolution, tuple(self.origin), self.meta.get("map", ""))
+
+    # ------------------------------------------------------------- queries
+    def pixels_of(self, xy: np.ndarray, where=lambda i: f"position {i + 1}") -> tuple[np.ndarray, np.ndarray, int]:
+        """``(rows, cols, n_snapped)`` of the labelled pixels answering positions ``xy`` (N, 2):
+        the position's pixel, or the nearest labelled pixel when it has no label."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        geo = self.map_geometry()
+        bad = ~np.isfinite(xy).all(axis=1)
+        if bad.any():
+            raise ValueError(f"{where(int(np.flatnonzero(bad)[0]))}: position is not a finite number")
+        check_on_map(geo, xy, where)
+        rows, cols = geo.world_to_pixel(xy)
+        miss = self.source[rows, cols] < 0
+        if miss.any():
+            if not (self.source >= 0).any():
+                raise ValueError("the semantic map has no labelled pixel")
+            _, (ni, nj) = ndimage.distance_transform_edt(self.source < 0, return_indices=True)
+            rows, cols = np.where(miss, ni[rows, cols], rows), np.where(miss, nj[rows, cols], cols)
+        return rows, cols, int(miss.sum())
+
+    def word_probs_at(self, xy, where=lambda i: f"position {i + 1}") -> np.ndarray:
+        """``(N, V)`` ``p(word | position)``."""
+        rows, cols, _ = self.pixels_of(xy, where)
+        return self.word_probs[self.source[rows, cols]].astype(np.float64)
+
+    def words_at(self, xy, top: int = 5, where=lambda i: f"position {i + 1}") -> list[list[tuple[str, float]]]:
+        """The ``top`` most probable words (and probabilities) at each position, most probable first."""
+        return self.top_words(self.word_probs_at(xy, where), top)
+
+    def top_words(self, p: np.ndarray, top: int) -> list[list[tuple[str, float]]]:
+        """The ``top`` most probable words of each row of ``p`` ``(N, V)``, most probable first."""
+        V = len(self.vocabulary)
+        if not 1 <= int(top) <= V:
+            raise ValueError(f"top: expected 1..{V} (the session vocabulary has {V} words), got {top}")
+        order = np.argsort(-p, axis=1, kind="stable")[:, : int(top)]
+        return [[(self.vocabulary[j], float(p[i, j])) for j in order[i]] for i in range(p.shape[0])]
+
+    def place_names_at(self, xy) -> np.ndarray:
+        """``(N,)`` the predicted place name at each position (the map's answer)."""
+        rows, cols, _ = self.pixels_of(xy)
+        return self.cell_names.reshape(-1)[self.source[rows, cols]]
+
+    def word_index(self, word: str) -> int:
+        low = [v.lower() for v in self.vocabulary]
+        w = str(word).strip().lower()
+        if w not in low:
+            raise KeyError(f"'{word}' is not in the session vocabulary: {', '.join(self.vocabulary)}")
+        return low.index(w)
+
+    # ------------------------------------------------------------- regions
+    def regions(self) -> tuple[np.ndarray, list[dict[str, Any]]]:
+        """``(region (H, W) int32 id or -1, rows)``: one row per region, ids from 1 by decreasing area."""
+        G = self.frame.grid_size
+        lab = self.cell_labels.reshape(G, G)
+        comp = np.full(G * G, -1, dtype=np.int64)
+        n_total = 0
+        for k in np.unique(lab[lab >= 0]):
+            c, n = ndimage.label(lab == k)
+            m = c.reshape(-1) > 0
+            comp[m] = c.reshape(-1)[m] - 1 + n_total
+            n_total += n
+        px = comp[np.maximum(self.source, 0)]
+        px = np.where(self.source >= 0, px, -1)
+        valid = px >= 0
+        if n_total == 0 or not valid.any():  # nothing was named: no region
+            return np.full(self.source.shape, -1, dtype=np.int32), []
+        area = np.bincount(px[valid], minlength=n_total).astype(np.float64) * self.resolution ** 2
+        order = np.argsort(-area, kind="stable")
+        new_id = np.empty(n_total, dtype=np.int64)
+        new_id[order] = np.arange(1, n_total + 1)
+        region = np.where(valid, new_id[np.maximum(px, 0)], -1).astype(np.int32)
+        rr, cc = np.nonzero(valid)
+        ids = region[rr, cc] - 1
+        geo = self.map_geometry()
+        xy = geo.pixel_to_world(rr, cc)
+        n_px = np.bincount(ids, minlength=n_total).astype(np.float64)
+        cx = np.bincount(ids, weights=xy[:, 0], minlength=n_total) / np.maximum(n_px, 1)
+        cy = np.bincount(ids, weights=xy[:, 1], minlength=n_total) / np.maximum(n_px, 1)
+        V = len(self.vocabulary)
+        # p(word | region): mean over the region's pixels = cell rows weighted by their pixel counts
+        cells = self.source[rr, cc]
+        pair = ids.astype(np.int64) * (G * G) + cells
+        uniq, cnt = np.unique(pair, return_counts=True)
+        reg_of, cell_of = np.divmod(uniq, G * G)
+        wp = np.zeros((n_total, V))
+        np.add.at(wp, reg_of, cnt[:, None] * self.word_probs[cell_of])
+        wp /= np.maximum(n_px, 1)[:, None]
+        first_cell = np.zeros(n_total, dtype=np.int64)
+        first_cell[reg_of[::-1]] = cell_of[::-1]
+        rows = []
+        for rid in range(n_total):
+            cell = int(first_cell[rid])
+            k = int(self.cell_labels.reshape(-1)[cell])
+            top = np.argsort(-wp[rid], kind="stable")
+            rows.append({
+                "region": rid + 1, "class": self.class_names[k] if k >= 0 else "",
+                "class_index": k, "place_name": str(self.cell_names.reshape(-1)[cell]),
+                "area_m2": float(n_px[rid] * self.resolution ** 2),
+                "centroid_x": float(cx[rid]), "centroid_y": float(cy[rid]),
+                "words": [(self.vocabulary[j], float(wp[rid, j])) for j in top],
+            })
+        rows.sort(key=lambda r: r["region"])
+        return region, rows
+
+    # ------------------------------------------------------------- save / load
+    def to_arrays(self, region: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """The npz arrays; ``region``: :meth:`regions`' id map when already computed."""
+        if region is None:
+            region, _ = self.regions()
+        return {
+            "labels": self.labels.astype(np.int16),
+            "entropy": self.entropy,
+            "region": region,
+            "occupancy": self.occupancy.astype(np.int8),
+            "source": self.source.astype(np.int32),
+            "class_names": np.asarray(self.class_names, dtype=str),
+            "vocabulary": np.asarray(self.vocabulary, dtype=str),
+            "word_probs": self.word_probs.astype(np.float32),
+            "cell_labels": self.cell_labels.astype(np.int16),
+            "cell_names": np.asarray(self.cell_names, dtype=str),
+            "cell_entropy": self.cell_entropy.astype(np.float32),
+            "grid_occupancy": self.grid_occupancy.astype(np.int8),
+            "resolution": np.float64(self.resolution),
+            "origin": np.asarray(self.origin, dtype=np.float64),
+            "frame": np.asarray([self.frame.row0, self.frame.col0, self.frame.block, self.frame.grid_size],
+                                dtype=np.int64),
+            "place_words": np.asarray(json.dumps(self.place_words)),
+            # timings vary run to run: they go to session.json only, so the npz is byte-deterministic
+            "meta": np.asarray(json.dumps({k: v for k, v in self.meta.items() if k not in TIMING_KEYS},
+                                          sort_keys=True)),
+        }
+
+    @classmethod
+    def load(cls, out_dir: str | Path) -> "SemanticMap":
+        """Read ``OUT_DIR/semantic_map.npz`` written by :func:`write_outputs`."""
+        path = Path(out_dir) / NPZ_NAME
+        if not path.is_file():
+            raise FileNotFoundError(f"{path} not found: run `spcomapgan map-session ... --out {out_dir}` first")
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                a = {k: z[k] for k in z.files}
+        except Exception as exc:  # noqa: BLE001 - named
+            raise ValueError(f"{path} is not a readable semantic map: {exc}") from exc
+        missing = [k for k in ("source", "occupancy", "word_probs", "vocabulary", "cell_labels", "frame") if k not in a]
+        if missing:
+            raise ValueError(f"{path}: not a semantic map written by map-session (missing {missing})")
+        occ = a["occupancy"]
+        row0, col0, block, G = (int(v) for v in a["frame"])
+        frame = GridFrame(row0, col0, block, G, tuple(occ.shape), float(a["resolution"]))
+        return cls(
+            occupancy=occ, source=a["source"], resolution=float(a["resolution"]),
+            origin=tuple(float(v) for v in a["origin"]), class_names=[str(c) for c in a["class_names"]],
+            place_words=json.loads(str(a["place_words"])), vocabulary=[str(v) for v in a["vocabulary"]],
+            cell_labels=a["cell_labels"], cell_names=a["cell_names"].astype(object), cell_entropy=a["cell_entropy"],
+            word_probs=a["word_probs"], frame=frame, grid_occupancy=a["grid_occupancy"],
+            meta=json.loads(str(a["meta"])),
+        )
