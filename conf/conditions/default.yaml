@@ -1,4 +1,4 @@
-# Test conditions C_tmp (SPEC §3), generated once per split and cached by DVC.
+# Test conditions C_tmp (docs/method.md#test-conditions), generated once per split and cached by DVC.
 rates: [0.025, 0.05, 0.10]
 # fraction of kept labels replaced by a wrong class in the noisy conditions
 noise: 0.10

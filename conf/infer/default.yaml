@@ -1,4 +1,4 @@
-# Spatial-concept inference on the synthesised observations (SPEC §6-8).
+# Spatial-concept inference on the synthesised observations (docs/method.md#spatial-concepts).
 # SpCoMapping's reference values where they apply: chi = 1.0, beta = 0.1, gamma = 2.1, L = 120.
 # the methods to run, in table order, each with its printed name; each has a section below whose
 # `sampler` names a class of spcomapgan.concepts.registry (see CONTRIBUTING.md)

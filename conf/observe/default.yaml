@@ -1,4 +1,4 @@
-# Pseudo-observation synthesis for the test homes (SPEC §5).
+# Pseudo-observation synthesis for the test homes (docs/method.md#pseudo-observations).
 defaults:
   - features: place_model
   - _self_

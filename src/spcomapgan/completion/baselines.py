@@ -1,4 +1,4 @@
-"""Rule-based inference models (SPEC section 4): nearest-neighbour label completion.
+"""Rule-based inference models (docs/method.md#baselines): nearest-neighbour label completion.
 
 Both models turn a condition map ``C_tmp`` (``(G, G)`` int8, a class index on seed
 cells and ``NO_LABEL`` elsewhere) into a full semantic map: every ``FREE`` cell gets

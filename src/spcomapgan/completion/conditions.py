@@ -1,4 +1,4 @@
-"""Condition maps ``C_tmp`` and the generator's input tensor ``I(m, x, C)`` (SPEC sections 2-3).
+"""Condition maps ``C_tmp`` and the generator's input tensor ``I(m, x, C)`` (docs/method.md#conditions).
 
 A *condition map* is a ``(G, G)`` int8 array like a ground-truth label grid: a class
 index on the few seed cells, ``NO_LABEL`` (-1) everywhere else.
@@ -18,7 +18,7 @@ Sampling (:func:`sample_condition_labels`), in this order, each step using ``rng
    ``n_classes - 1`` wrong ones. Noise is applied after the deletion so that the noisy
    fraction refers to the seeds the model actually sees.
 
-Path-shaped seeds (:func:`path_condition_labels`, SPEC section 3 [choice]): a robot
+Path-shaped seeds (:func:`path_condition_labels`, a choice beyond the paper, docs/method.md#path-shaped-seeds): a robot
 starts at a random cell of a random room and tours a random subset of the rooms,
 going each time to the geodesically nearest remaining room's target cell (a random
 labelled cell of that room) along a shortest 4-connected path through free cells

@@ -1,6 +1,6 @@
 """Training and validation data for the inference models: ground-truth maps -> (condition, target) pairs.
 
-Training draws **fresh conditions every epoch** (SPEC section 3 [choice]): for map
+Training draws **fresh conditions every epoch** (a choice beyond the paper, docs/method.md#training-conditions): for map
 ``i`` in epoch ``e`` every random choice (augmentation, missing rooms, path or
 uniform seeds, noise) comes from ``numpy.random.default_rng(SeedSequence([seed, 0, e, i]))``,
 so a batch depends only on ``(seed, epoch, index)`` -- not on the number of

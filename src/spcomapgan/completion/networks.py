@@ -1,4 +1,4 @@
-"""Networks of the inference models (SPEC section 4): a U-Net generator and a PatchGAN discriminator.
+"""Networks of the inference models (docs/method.md#networks): a U-Net generator and a PatchGAN discriminator.
 
 The layout follows the pix2pix family of networks (encoder-decoder with skip
 connections; 4x4 convolutions with stride 2), with spectral normalisation on
@@ -8,13 +8,13 @@ Tensors
 -------
 - condition ``I(m, x, C)``: ``(N, L + 3, G, G)`` float, channels ``0..L-1`` class
   distribution of labelled cells, ``L`` occupied, ``L + 1`` unknown, ``L + 2`` free
-  but unlabelled (SPEC section 2);
+  but unlabelled (docs/method.md#completed-map);
 - generator output: ``(N, L, G, G)`` logits over the ``L`` classes;
 - discriminator input: the condition concatenated with a class map, ``(N, 2L + 3, G, G)``;
   output: ``(N, 1, P, P)`` patch scores (unbounded, hinge loss).
 
 Helpers :func:`overwrite_known`, :func:`complete` and :func:`predict_labels` turn
-logits into the completed map of SPEC section 2: the softmax over the class
+logits into the completed map of docs/method.md#completed-map: the softmax over the class
 channels, with occupied and unknown cells taken from the input (where the input's
 class channels are all zero), and the argmax class on every free cell.
 """
@@ -355,7 +355,7 @@ def known_mask(inputs: torch.Tensor, n_classes: int | None = None) -> torch.Tens
 
 
 def overwrite_known(probs: torch.Tensor, inputs: torch.Tensor) -> torch.Tensor:
-    """Copy the input onto occupied and unknown cells of a class map (SPEC section 2).
+    """Copy the input onto occupied and unknown cells of a class map (docs/method.md#completed-map).
 
     ``probs``: ``(N, L, G, G)``; ``inputs``: the condition ``(N, L + 3, G, G)``. On
     occupied/unknown cells the result takes the input's class channels (all zero

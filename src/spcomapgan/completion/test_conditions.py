@@ -28,7 +28,7 @@ __all__ = ["RATES", "VARIANTS", "check_split_arrays", "condition_key", "load_con
 
 
 RATES = (0.025, 0.05, 0.10)
-"""Assignment rates ``rho`` of the table (SPEC section 3)."""
+"""Assignment rates ``rho`` of the table (docs/method.md#test-conditions)."""
 
 
 VARIANTS = [(False, False), (False, True), (True, False), (True, True)]

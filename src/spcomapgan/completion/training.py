@@ -1,4 +1,4 @@
-"""Training of the inference models (SPEC section 4): SNGAN (pix2pix) and U-net.
+"""Training of the inference models (docs/method.md#training): SNGAN (pix2pix) and U-net.
 
 - ``mode="sngan"``: U-Net generator ``G`` and PatchGAN discriminator ``D``, both
   spectrally normalised; hinge adversarial loss; generator objective

@@ -1,4 +1,4 @@
-"""Concepts and classes through their place names (SPEC sections 7 and 9).
+"""Concepts and classes through their place names (docs/method.md#concepts-to-classes).
 
 - :func:`align_concepts`: concepts to classes, one-to-one, by the mass of the classes'
   place-name words in each concept's word weights (Hungarian matching);
@@ -37,7 +37,7 @@ def align_concepts(
     min_mass: float = 1e-3,
     return_scores: bool = False,
 ):
-    """Map concepts to classes through their place-name words (SPEC section 7 [choice]).
+    """Map concepts to classes through their place-name words (a choice beyond the paper, docs/method.md#concepts-to-classes).
 
     The score of concept ``l`` for class ``k`` is ``sum_t w[l, t]`` over the words ``t``
     of ``class_place_words[k]`` found in ``vocabulary`` (case-insensitive). Concepts and
@@ -95,7 +95,7 @@ def _place_vocabulary(vocabulary, class_place_words) -> tuple[np.ndarray, list[s
 
 
 def concept_place_names(word_counts, vocabulary, place_words) -> list[str]:
-    """Most probable place-name word of each concept (SPEC section 9).
+    """Most probable place-name word of each concept (docs/method.md#place-names).
 
     ``word_counts``: ``(L_c, V)`` word counts per concept (the data part of ``w``'s
     posterior ``Dir(beta + counts)``, whose mean has the same argmax); ``place_words``: a

@@ -1,4 +1,4 @@
-"""The sampler interface and the parts every spatial-concept sampler shares (SPEC sections 6-8).
+"""The sampler interface and the parts every spatial-concept sampler shares (docs/method.md#spatial-concepts).
 
 The sampler interface
 ---------------------
@@ -129,7 +129,7 @@ def check_init(init) -> str:
 
 
 def set_mixture_params(model, n_concepts, alpha, chi, beta) -> None:
-    """Validate and set the hyperparameters every concept mixture shares (SPEC section 6)."""
+    """Validate and set the hyperparameters every concept mixture shares (docs/method.md#simple-concept-model)."""
     model.n_concepts = int_param("n_concepts", n_concepts, 1, MAX_LABELS)
     model.alpha = concentration("alpha", alpha, model.n_concepts)
     model.chi = float_param("chi", chi)

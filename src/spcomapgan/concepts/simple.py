@@ -1,4 +1,4 @@
-"""The alternative simple model of spatial concepts (SPEC section 6, Eqs. 6-10).
+"""The alternative simple model of spatial concepts (docs/method.md#simple-concept-model).
 
 A multinomial mixture over the observed cells, Gibbs-sampled; SpCoMapGAN's burn-in
 (:mod:`spcomapgan.concepts.spcomapgan`) and the building block of the other samplers.
@@ -26,7 +26,7 @@ __all__ = ["SimpleConceptModel"]
 
 
 class SimpleConceptModel:
-    """The alternative simple model of spatial concepts (SPEC section 6, Eqs. 6-10).
+    """The alternative simple model of spatial concepts (docs/method.md#simple-concept-model).
 
     Concepts ``l = 1..L``; ``pi ~ Dir(alpha)``, ``theta_l ~ Dir(chi)``, ``w_l ~ Dir(beta)``;
     each observed cell ``i`` has a concept ``c_i`` with ``F_i ~ Mult(theta_{c_i})`` and

@@ -1,4 +1,4 @@
-"""SpCoA (SPEC section 8): spatial concepts over position Gaussians, image features and words.
+"""SpCoA (docs/method.md#spcoa): spatial concepts over position Gaussians, image features and words.
 
 The position-Gaussian baseline: a NIW prior on each position component; the Gaussians
 ignore walls.
@@ -65,7 +65,7 @@ def _gauss_logpdf(x, mu, Sigma) -> np.ndarray:
 
 
 class SpCoA(ConceptLabelSampler):
-    """SpCoA baseline (SPEC section 8): concepts over position Gaussians, features and words.
+    """SpCoA baseline (docs/method.md#spcoa): concepts over position Gaussians, features and words.
 
     Generative model per observed cell ``t`` (position ``x_t``: the cell centre
     ``((row + 0.5) * cell_size, (col + 0.5) * cell_size)``):

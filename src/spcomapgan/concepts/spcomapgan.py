@@ -1,4 +1,4 @@
-"""SpCoMapGAN inference (SPEC section 7, Eqs. 14-17) and its MRF refinement.
+"""SpCoMapGAN inference (docs/method.md#spcomapgan) and its MRF refinement.
 
 - :class:`SpCoMapGAN`: the paper's inference loop: concepts give the generator its
   condition ``C_tmp``; the completed map ``C`` gives the concepts their cells.
@@ -47,7 +47,7 @@ def _generator_classes(generator) -> int | None:
 
 
 class SpCoMapGAN(ConceptSampler):
-    """SpCoMapGAN inference (SPEC section 7, Eqs. 14-17).
+    """SpCoMapGAN inference (docs/method.md#spcomapgan).
 
     0. **burn-in**: :class:`SimpleConceptModel` for ``burn_in`` sweeps on the observed
        cells; concepts are aligned to classes (:func:`align_concepts` on each concept's
@@ -358,7 +358,7 @@ class SpCoMapGAN(ConceptSampler):
         """``(G, G)`` object grid: each free cell's predicted place-name word (``""`` elsewhere).
 
         The word of a class is the most heard place-name word of its concept
-        (``place_word_of_class_``, SPEC section 9). ``place_words`` is ignored: the classes'
+        (``place_word_of_class_``, docs/method.md#place-names). ``place_words`` is ignored: the classes'
         place-name words were given to the constructor.
         """
         self._check_fitted()

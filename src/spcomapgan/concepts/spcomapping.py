@@ -1,4 +1,4 @@
-"""SpCoMapping (SPEC section 8): the simple concept model with every free cell a latent concept.
+"""SpCoMapping (docs/method.md#spcomapping): the simple concept model with every free cell a latent concept.
 
 A Potts MRF over the free cells (:class:`~spcomapgan.concepts.potts.PottsSampler`) smooths
 the concepts through free space; walls block it.
@@ -27,7 +27,7 @@ __all__ = ["SpCoMapping"]
 
 
 class SpCoMapping(ConceptLabelSampler):
-    """SpCoMapping (SPEC section 8): the simple model with every free cell a latent concept.
+    """SpCoMapping (docs/method.md#spcomapping): the simple model with every free cell a latent concept.
 
     ``log p(z_i = l | rest) = log pi_l + [F_i . log theta_l + S_i . log w_l] +
     gamma * #{4-neighbours j of i with z_j = l}``; the bracket only on observed cells.

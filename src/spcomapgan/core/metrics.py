@@ -1,4 +1,4 @@
-"""Evaluation metrics (SPEC section 9), built on scikit-learn.
+"""Evaluation metrics (docs/method.md#metrics), built on scikit-learn.
 
 Every grid metric is computed over the evaluation set ``E``: ``FREE`` cells with a
 ground-truth label (``labels >= 0``), observed or not. Grid arguments may be a single
@@ -101,7 +101,7 @@ def word_accuracy(pred_names, true_names) -> float:
 
 
 def class_scores(pred_names, true_names, names: Iterable[str] | None = None) -> dict:
-    """Per-place-name one-vs-rest accuracy and F1, macro-averaged (SPEC section 9 [choice]).
+    """Per-place-name one-vs-rest accuracy and F1, macro-averaged (a choice beyond the paper, docs/method.md#class-accuracy-and-f1).
 
     For each name in ``names`` that occurs in the truth or in the prediction, the cells
     predicted with that name are scored against the cells truly of that name

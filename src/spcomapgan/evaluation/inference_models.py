@@ -1,4 +1,4 @@
-"""The inference-model table (paper Table III, SPEC sections 3, 4, 9, 10).
+"""The inference-model table (paper Table III, docs/method.md#inference-model-table).
 
 Every inference model -- the learned generators and the rule-based baselines -- is
 given the same condition maps ``C_tmp`` of the test plans and scored per plan:
@@ -130,10 +130,10 @@ PAPER = {
         },
     },
 }
-"""The paper's Table III figures quoted in SPEC section 10, per data set.
+"""The paper's Table III figures (docs/method.md#paper-figures), per data set.
 
 ``rate`` is the assignment rate they were reported at (10 %). ``variant`` is the
-``(noisy, missing)`` condition; ``None`` because SPEC does not say which variant the
+``(noisy, missing)`` condition; ``None`` because the paper does not say which variant the
 figures belong to. No other figures are included.
 """
 
@@ -374,7 +374,7 @@ def markdown_table(summary: pd.DataFrame, dataset_name: str, methods_order: Sequ
     as :func:`spcomapgan.evaluation.tables.label` with ``labels``.
 
     A closing block quotes the paper's figures (:data:`PAPER`) beside ours for the
-    same method at the same rate (in all four variants, since SPEC does not name the
+    same method at the same rate (in all four variants, since the paper does not name the
     paper's); for a data set the paper did not report, all its figures are quoted
     for orientation only.
     """

@@ -1,4 +1,4 @@
-"""The semantic-mapping table (paper Table II, SPEC sections 8-10).
+"""The semantic-mapping table (paper Table II, docs/method.md#semantic-mapping-table).
 
 Each run -- one method x condition x home x seed -- gives a semantic map of one test
 home: predicted labels (class indices for the SpCoMapGAN variants, concept ids for
@@ -7,7 +7,7 @@ the runs, summarises them over homes and seeds and writes the table:
 
 1. :func:`score_run` scores one map over ``E`` (free cells with a ground-truth label,
    :func:`spcomapgan.core.metrics.evaluation_mask`): word accuracy, class accuracy and F1
-   (one-vs-rest per place name, macro average), ARI (SPEC section 9).
+   (one-vs-rest per place name, macro average), ARI (docs/method.md#metrics).
 2. :func:`score_runs` does so for every run record: one row per run
    (:data:`PER_RUN_COLUMNS`).
 3. :func:`summarise` gives mean, sample standard deviation and count per
@@ -114,7 +114,7 @@ __all__ = [
 ]
 
 CONDITIONS = {"all": "all observations", "half": "observations up to T/2"}
-"""Observation conditions (SPEC section 5), in table order."""
+"""Observation conditions (docs/method.md#missing-observation), in table order."""
 
 _GROUP_TITLES = {"all": "all observations", "half": "up to T/2"}
 
@@ -136,7 +136,7 @@ PAPER = {
         "spcoa": {"word_acc": 0.248, "ari": 0.150},
     },
 }
-"""The paper's Table II figures quoted in SPEC section 10: the missing-observation
+"""The paper's Table II figures (docs/method.md#paper-figures): the missing-observation
 condition (observations up to ``T/2``), word accuracy and ARI only. No other figures
 are included."""
 
@@ -207,7 +207,7 @@ def evaluated_names(occupancy: np.ndarray, labels: np.ndarray, pred_names: np.nd
 
 
 def score_run(occupancy, labels, pred_labels, pred_names, true_names) -> dict[str, float]:
-    """SPEC section 9 scores of one semantic map over ``E`` (free cells with a ground-truth label).
+    """The scores (docs/method.md#metrics) of one semantic map over ``E`` (free cells with a ground-truth label).
 
     ``word_acc``: fraction of cells whose predicted name equals the true name
     ``true_names[labels]``; ``class_acc`` / ``class_f1``: one-vs-rest accuracy and F1 per

@@ -1,4 +1,4 @@
-"""Per-cell counts of observations: bag of words, feature counts, aggregation (SPEC section 5).
+"""Per-cell counts of observations: bag of words, feature counts, aggregation (docs/method.md#counts-and-aggregation).
 
 **Bag of words** (:func:`bag_of_words`). Tokens follow
 :data:`spcomapgan.observe.words.TOKEN_PATTERN` (``"john's"`` is one token, distinct from

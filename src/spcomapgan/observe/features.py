@@ -1,4 +1,4 @@
-"""Image-feature models: where the robot's image features ``f_t`` come from (SPEC section 5).
+"""Image-feature models: where the robot's image features ``f_t`` come from (docs/method.md#image-features).
 
 A *features model* has ``class_names``, ``n_scene_classes`` (``K``) and
 ``sample(classes, rng) -> (T, K)``: one feature (a probability vector over ``K`` scene classes)

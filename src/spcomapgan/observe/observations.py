@@ -1,11 +1,11 @@
-"""Pseudo-observations of a robot in a test home (SPEC section 5).
+"""Pseudo-observations of a robot in a test home (docs/method.md#pseudo-observations).
 
 A simulated robot tours a rasterised home; at every step ``t = 1..T`` it stands on a free
 cell ``x_t``, records an image feature ``f_t`` (a probability vector over ``K`` scene
 classes) and sometimes hears an utterance ``s_t``. :func:`synthesise` produces these
 :class:`Observations`; :mod:`spcomapgan.observe.counts` turns them into the per-cell count
-matrices ``F`` (``G*G x K``) and ``S`` (``G*G x V``) that the spatial-concept models of SPEC
-sections 6-8 consume.
+matrices ``F`` (``G*G x K``) and ``S`` (``G*G x V``) that the spatial-concept models
+(docs/method.md#spatial-concepts) consume.
 
 The path is :func:`spcomapgan.observe.tour.robot_path`; the features come from a features
 model (:mod:`spcomapgan.observe.features`); the words from a

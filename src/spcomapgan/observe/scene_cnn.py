@@ -1,4 +1,4 @@
-"""Scene-classification CNNs (ResNet-18, AlexNet) for the image features ``f_t`` (SPEC section 5).
+"""Scene-classification CNNs (ResNet-18, AlexNet) for the image features ``f_t`` (docs/method.md#image-features).
 
 The networks are defined here, without torchvision, with torchvision's layer names, so that
 the published Places weights load directly:

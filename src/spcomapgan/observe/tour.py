@@ -1,4 +1,4 @@
-"""The robot's path through a test home: a greedy tour of every room, resampled to ``T`` steps (SPEC section 5).
+"""The robot's path through a test home: a greedy tour of every room, resampled to ``T`` steps (docs/method.md#path-and-views).
 
 **Path** (:func:`robot_path`). The tour is :func:`spcomapgan.core.geodesic.greedy_room_tour`
 asked to visit every room: start at a random labelled cell of a random room, then repeatedly

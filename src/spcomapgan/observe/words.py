@@ -1,4 +1,4 @@
-"""Utterances a person says while the robot tours a home (SPEC section 5), and their tokens.
+"""Utterances a person says while the robot tours a home (docs/method.md#utterances), and their tokens.
 
 :class:`WordModel`: with probability ``p_speak`` per step a short template sentence
 (:data:`WORD_TEMPLATES`) about the step's view class: a place name or synonym, a typical object,

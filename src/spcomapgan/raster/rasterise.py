@@ -1,6 +1,6 @@
 """Rasterisation: one :class:`~spcomapgan.plans.Plan` → a ``G x G`` occupancy grid and ground truth.
 
-Rules (SPEC §2):
+Rules (docs/method.md#rasterisation):
 
 * The plan's drawn extent is scaled uniformly to fit ``G - 2 * margin_cells`` cells and
   centred, so the aspect ratio is kept; ``metres_per_cell`` records the scale.
