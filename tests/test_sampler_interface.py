@@ -23,7 +23,8 @@ from spcomapgan.concepts.registry import SAMPLERS, build_sampler, sampler_class
 from spcomapgan.core.grid import FREE, NO_LABEL
 from spcomapgan.pipeline.infer import method_outputs
 
-# small hyperparameters per registered sampler: a new sampler adds its line here
+# small hyperparameters per registered sampler, to keep the tests fast; a sampler without a line
+# here runs with its constructor's defaults
 SMALL = {
     "spcomapgan": dict(burn_in=5, n_cycles=2, n_concepts=4),
     "spcomapgan_mrf": dict(burn_in=5, n_cycles=2, n_concepts=4, n_mrf_sweeps=4, mrf_burn_in=1),
@@ -47,8 +48,7 @@ def home():
 @pytest.fixture(scope="module", params=list(SAMPLERS))
 def fitted(request, home):
     name = request.param
-    assert name in SMALL, f"sampler '{name}' is registered: give it small hyperparameters in SMALL"
-    cfg = {name: {"sampler": name, "generator": "tiny", **SMALL[name]}}
+    cfg = {name: {"sampler": name, "generator": "tiny", **SMALL.get(name, {})}}
     model = build_sampler(name, cfg, {"tiny": small_unet()}, CLASS_NAMES, CLASS_WORDS, seed=5)
     assert isinstance(model, ConceptSampler) and type(model) is SAMPLERS[name]
     occ, F, S, observed = home

@@ -116,8 +116,9 @@ def test_model_and_method_names_come_from_the_config():
     # every row of the inference-model table is a trained model or a baseline
     rows = set(params["inference_models"]["methods"])
     assert rows <= set(params["train"]) | {"nn", "nn_wall"}
-    # the combined training-curve plot shows every trained model
+    # every model's curve is a plot of its own train@<model> stage; the combined plot may pick some
+    assert stages["train"]["do"]["plots"] == [{"reports/train/${key}/metrics.csv": {"cache": False}}]
     curves = next(p for p in dvc["plots"] if "training curves (validation accuracy and ARI per epoch)" in p)
     shown = set(next(iter(curves.values()))["y"])
-    expected = {f"reports/train/{m}/metrics.csv" for m in params["train"]}
-    assert shown == expected, f"dvc.yaml plots: the training-curve plot lists {sorted(shown)}, expected {sorted(expected)}"
+    trained = {f"reports/train/{m}/metrics.csv" for m in params["train"]}
+    assert shown <= trained, f"dvc.yaml plots: the training-curve plot shows models that are not trained: {shown - trained}"
