@@ -187,6 +187,62 @@ stages:
     outs:
       - data/observations
 
+  # the baselines' hyperparameters, chosen on the validation homes (conf/tune/default.yaml)
+  tune:
+    cmd: python stages/tune.py
+    deps:
+      - src/spcomapgan/completion/checkpoint.py
+      - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/completion/networks.py
+      - src/spcomapgan/concepts/alignment.py
+      - src/spcomapgan/concepts/base.py
+      - src/spcomapgan/concepts/potts.py
+      - src/spcomapgan/concepts/registry.py
+      - src/spcomapgan/concepts/simple.py
+      - src/spcomapgan/concepts/spcoa.py
+      - src/spcomapgan/concepts/spcomapgan.py
+      - src/spcomapgan/concepts/spcomapping.py
+      - src/spcomapgan/core/checks.py
+      - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/geodesic.py
+      - src/spcomapgan/core/grid.py
+      - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/metrics.py
+      - src/spcomapgan/core/render.py
+      - src/spcomapgan/core/vocabulary.py
+      - src/spcomapgan/evaluation/semantic_mapping.py
+      - src/spcomapgan/evaluation/tables.py
+      - src/spcomapgan/evaluation/tuning.py
+      - src/spcomapgan/observe/checks.py
+      - src/spcomapgan/observe/counts.py
+      - src/spcomapgan/observe/features.py
+      - src/spcomapgan/observe/observations.py
+      - src/spcomapgan/observe/scene_cnn.py
+      - src/spcomapgan/observe/session_files.py
+      - src/spcomapgan/observe/tour.py
+      - src/spcomapgan/observe/words.py
+      - src/spcomapgan/pipeline/infer.py
+      - src/spcomapgan/pipeline/observe.py
+      - src/spcomapgan/pipeline/tune.py
+      - src/spcomapgan/raster/shards.py
+      - stages/_common.py
+      - stages/tune.py
+      - data/observations
+      - data/raster
+    params:
+      - tune
+    outs:
+      - data/tuned
+      - reports/tune/grid.csv:
+          cache: false
+      - reports/tune/table.md:
+          cache: false
+      - reports/tune/sensitivity.png:
+          cache: false
+    metrics:
+      - reports/tune/metrics.json:
+          cache: false
+
   infer:
     cmd: python stages/infer.py
     deps:
@@ -222,6 +278,7 @@ stages:
       - stages/infer.py
       - data/observations
       - data/raster
+      - data/tuned
       - data/models/sngan
       - data/models/sngan_noise
       - data/models/sngan_path
@@ -270,9 +327,14 @@ stages:
   report:
     cmd: python stages/report.py
     deps:
+      - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/metrics.py
+      - src/spcomapgan/evaluation/comparison.py
       - src/spcomapgan/evaluation/report.py
+      - src/spcomapgan/evaluation/semantic_mapping.py
       - src/spcomapgan/evaluation/tables.py
       - src/spcomapgan/pipeline/report.py
       - stages/_common.py
@@ -288,6 +350,8 @@ stages:
       - reports/semantic_mapping/table.csv
       - reports/semantic_mapping/maps.png
       - reports/semantic_mapping/uncertainty.png
+      - reports/tune/table.md
+      - reports/tune/sensitivity.png
       # by-hand sections (report.sections), one folder each
       - reports/homes_r2v
       - reports/sigverse
@@ -308,6 +372,10 @@ stages:
       - reports/plots/semantic_mapping_all.csv:
           cache: false
       - reports/plots/semantic_mapping_half.csv:
+          cache: false
+      - reports/plots/semantic_mapping_detour_all.csv:
+          cache: false
+      - reports/plots/semantic_mapping_detour_half.csv:
           cache: false
 
 plots:
@@ -412,4 +480,32 @@ plots:
       y:
         reports/plots/semantic_mapping_half.csv: method
       x_label: ARI (mean over runs)
+      y_label: method
+  - "semantic mapping, detour tour, up to T/2: word accuracy":
+      template: bar_horizontal
+      x: word_acc
+      y:
+        reports/plots/semantic_mapping_detour_half.csv: method
+      x_label: word accuracy (mean over runs)
+      y_label: method
+  - "semantic mapping, observations up to T/2: word accuracy on cells far from every observation":
+      template: bar_horizontal
+      x: word_acc_far
+      y:
+        reports/plots/semantic_mapping_half.csv: method
+      x_label: word accuracy, far cells (mean over runs)
+      y_label: method
+  - "semantic mapping, observations up to T/2: ARI on cells far from every observation":
+      template: bar_horizontal
+      x: ari_far
+      y:
+        reports/plots/semantic_mapping_half.csv: method
+      x_label: ARI, far cells (mean over runs)
+      y_label: method
+  - "semantic mapping, detour tour, all observations: word accuracy":
+      template: bar_horizontal
+      x: word_acc
+      y:
+        reports/plots/semantic_mapping_detour_all.csv: method
+      x_label: word accuracy (mean over runs)
       y_label: method

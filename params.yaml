@@ -252,31 +252,74 @@ inference_models:
   dataset: procedural
 observe:
   features: {name: place_model, n_scene_classes: 205, concentration: 20.0, confusion: 0.1, seed: 0}
-  n_homes: 10
+  splits: {val: 10, test: 10}
   seeds: [0, 1, 2]
   n_steps: 200
+  tours:
+    greedy: {policy: greedy}
+    detour: {policy: detour, p_detour: 0.3, p_revisit: 0.3}
   missing_fraction: 0.5
   words: {p_speak: 0.3, word_noise: 0.0}
 infer:
-  methods: {spcomapgan: SpCoMapGAN, spcomapgan_noise: SpCoMapGAN (noise), spcomapgan_path: SpCoMapGAN
-      (path-trained), spcomapgan_mrf: SpCoMapGAN + MRF, spcomapping: SpCoMapping, spcoa: SpCoA}
+  methods: {spcomapgan: SpCoMapGAN (uniform-seed generator), spcomapgan_noise: SpCoMapGAN (noisy uniform-seed
+      generator), spcomapgan_path: SpCoMapGAN (generator trained on tour seeds), spcomapgan_mrf: SpCoMapGAN
+      + MRF (uniform-seed generator), spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation),
+    spcomapping: SpCoMapping (authors' hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation
+      homes), spcoa: SpCoA (default hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
   count_scale: 100
   tfidf: false
   torch_threads: 1
-  spcomapgan: {sampler: spcomapgan, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100, n_cycles: 10}
+  spcomapgan: {sampler: spcomapgan, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100, n_cycles: 10,
+    name_fallback: false}
   spcomapgan_noise: {sampler: spcomapgan, generator: sngan_noise, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
-    n_cycles: 10}
+    n_cycles: 10, name_fallback: false}
   spcomapgan_path: {sampler: spcomapgan, generator: sngan_path, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
-    n_cycles: 10}
+    n_cycles: 10, name_fallback: false}
   spcomapgan_mrf: {sampler: spcomapgan_mrf, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
-    n_cycles: 10, gamma: 2.1, n_mrf_sweeps: 50, mrf_burn_in: 15}
+    n_cycles: 10, gamma: 2.1, n_mrf_sweeps: 50, mrf_burn_in: 15, name_fallback: false}
+  spcomapgan_fallback: {sampler: spcomapgan, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
+    n_cycles: 10, name_fallback: true}
   spcomapping: {sampler: spcomapping, n_concepts: 120, alpha: 100000.0, chi: 1.0, beta: 0.1, gamma: 2.1,
     n_sweeps: 100, init_unobserved: nearest}
+  spcomapping_tuned: {tuned: true}
   spcoa: {sampler: spcoa, n_concepts: 10, n_positions: 10, alpha: 1.0, chi: 1.0, beta: 0.1, n_sweeps: 100}
+  spcoa_tuned: {tuned: true}
+tune:
+  infer:
+    methods: {spcomapgan: SpCoMapGAN (uniform-seed generator), spcomapgan_noise: SpCoMapGAN (noisy uniform-seed
+        generator), spcomapgan_path: SpCoMapGAN (generator trained on tour seeds), spcomapgan_mrf: SpCoMapGAN
+        + MRF (uniform-seed generator), spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation),
+      spcomapping: SpCoMapping (authors' hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation
+        homes), spcoa: SpCoA (default hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
+    count_scale: 100
+    tfidf: false
+    spcomapping: {sampler: spcomapping, n_concepts: 120, alpha: 100000.0, chi: 1.0, beta: 0.1, gamma: 2.1,
+      n_sweeps: 100, init_unobserved: nearest}
+    spcoa: {sampler: spcoa, n_concepts: 10, n_positions: 10, alpha: 1.0, chi: 1.0, beta: 0.1, n_sweeps: 100}
+  criterion: [word_acc, ari]
+  tour: greedy
+  far_radius_m: 1.0
+  methods:
+    spcomapping_tuned:
+      base: spcomapping
+      grid:
+        n_concepts: [10, 30, 120]
+        gamma: [1.5, 2.1, 2.6, 3.0]
+    spcoa_tuned:
+      base: spcoa
+      grid:
+        n_concepts: [5, 10, 20]
+        n_positions: [5, 10, 20]
+  sensitivity: {method: spcomapping_tuned, x: gamma, lines: n_concepts}
 semantic_mapping:
-  methods: {spcomapgan: SpCoMapGAN, spcomapgan_noise: SpCoMapGAN (noise), spcomapgan_path: SpCoMapGAN
-      (path-trained), spcomapgan_mrf: SpCoMapGAN + MRF, spcomapping: SpCoMapping, spcoa: SpCoA}
+  methods: {spcomapgan: SpCoMapGAN (uniform-seed generator), spcomapgan_noise: SpCoMapGAN (noisy uniform-seed
+      generator), spcomapgan_path: SpCoMapGAN (generator trained on tour seeds), spcomapgan_mrf: SpCoMapGAN
+      + MRF (uniform-seed generator), spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation),
+    spcomapping: SpCoMapping (authors' hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation
+      homes), spcoa: SpCoA (default hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
   figure_homes: [0, 1, 2]
+  figure_conditions: [all, half]
+  far_radius_m: 1.0
   dataset: procedural
 session:
   aliases:
@@ -304,9 +347,19 @@ report:
   labels:
     inference_models: {sngan: SNGAN, sngan_noise: SNGAN (noise), unet: U-net, unet_noise: U-net (noise),
       sngan_paper: SNGAN (paper protocol), nn: NN, nn_wall: NN (wall-aware)}
-    semantic_mapping: {spcomapgan: SpCoMapGAN, spcomapgan_noise: SpCoMapGAN (noise), spcomapgan_path: SpCoMapGAN
-        (path-trained), spcomapgan_mrf: SpCoMapGAN + MRF, spcomapping: SpCoMapping, spcoa: SpCoA}
+    semantic_mapping: {spcomapgan: SpCoMapGAN (uniform-seed generator), spcomapgan_noise: SpCoMapGAN (noisy
+        uniform-seed generator), spcomapgan_path: SpCoMapGAN (generator trained on tour seeds), spcomapgan_mrf: SpCoMapGAN
+        + MRF (uniform-seed generator), spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation),
+      spcomapping: SpCoMapping (authors' hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation
+        homes), spcoa: SpCoA (default hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
     train: {sngan_path: SNGAN (path-trained)}
+  comparison:
+    ours: [spcomapgan, spcomapgan_path]
+    baselines:
+      SpCoMapping: {reference: spcomapping, tuned: spcomapping_tuned}
+      SpCoA: {reference: spcoa, tuned: spcoa_tuned}
+    stats: [word_acc, ari, word_acc_far, ari_far]
+    target: {condition: half, baseline: SpCoMapping, word_acc: 1.5, ari: 3.0}
   sections:
   - title: HOME'S data set (by hand)
     folder: homes_r2v

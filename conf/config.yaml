@@ -8,6 +8,7 @@ defaults:
   - inference_models: default
   - observe: default
   - infer: default
+  - tune: default
   - semantic_mapping: default
   - session: default
   - report: default

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -11,7 +12,15 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
+from spcomapgan.core import io
 from spcomapgan.core.config import load_params
+from spcomapgan.pipeline.infer import run_infer
+
+# the smoke pipeline's metrics, pinned: any change to a number of any table is a deliberate edit
+# of this file (rewrite it with SPCOMAPGAN_UPDATE_PINNED=1 python -m pytest tests/test_e2e.py)
+PINNED = ROOT / "tests" / "pinned" / "smoke_metrics.json"
+PINNED_TABLES = ("inference_models", "semantic_mapping", "tune")
+PINNED_TOLERANCE = 1e-4  # the metrics files round to 4 decimals
 
 pytestmark = pytest.mark.skipif(shutil.which("dvc") is None, reason="dvc is not installed")
 
@@ -55,6 +64,42 @@ def test_smoke_repro_builds_outputs(smoke_repo):
     assert "Configuration hash" in index or "configuration hash" in index.lower()
 
 
+def test_smoke_metrics_equal_the_pinned_values(smoke_repo):
+    got = {t: json.loads((smoke_repo / f"reports/{t}/metrics.json").read_text()) for t in PINNED_TABLES}
+    if os.environ.get("SPCOMAPGAN_UPDATE_PINNED") == "1":
+        io.write_text(PINNED, json.dumps(got, indent=1, sort_keys=True) + "\n")
+    pinned = json.loads(PINNED.read_text())
+    assert sorted(pinned) == sorted(got)
+    for table, values in pinned.items():
+        assert sorted(got[table]) == sorted(values), f"{table}: other metric keys than pinned"
+        off = {k: (got[table][k], v) for k, v in values.items()
+               if (v is None) != (got[table][k] is None)
+               or (v is not None and abs(got[table][k] - v) > PINNED_TOLERANCE)}
+        assert not off, f"{table}: metrics moved from their pinned values (got, pinned): {off}"
+
+
+def test_no_method_sees_the_ground_truth(smoke_repo, tmp_path):
+    """Inference with the test homes' labels and rooms scrambled writes the same maps, byte for byte."""
+    shutil.copytree(smoke_repo / "data/raster", tmp_path / "raster")
+    rng = np.random.default_rng(0)
+    for shard in sorted((tmp_path / "raster" / "test").glob("shard_*.npz")):
+        with np.load(shard, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        n_classes = int(arrays["labels"].max()) + 1
+        random_labels = rng.integers(0, n_classes, arrays["labels"].shape)
+        arrays["labels"] = np.where(arrays["labels"] >= 0, random_labels, -1).astype(np.int8)
+        arrays["rooms"] = np.where(arrays["rooms"] >= 0, rng.integers(0, 3, arrays["rooms"].shape), -1).astype(np.int16)
+        io.write_npz(shard, arrays)
+    cfg = load_params(smoke_repo / "params.yaml")["infer"]
+    run_infer(cfg, obs_dir=smoke_repo / "data/observations", raster_dir=tmp_path / "raster",
+              models_dir=smoke_repo / "data/models", out_dir=tmp_path / "maps",
+              tuned_path=smoke_repo / "data/tuned/best.json")
+    written = sorted(p.name for p in (smoke_repo / "data/semantic_maps").glob("*.npz"))
+    assert written and written == sorted(p.name for p in (tmp_path / "maps").glob("*.npz"))
+    for name in written:
+        assert (tmp_path / "maps" / name).read_bytes() == (smoke_repo / "data/semantic_maps" / name).read_bytes(), name
+
+
 def test_second_repro_does_nothing_and_a_param_reruns_only_its_stages(smoke_repo):
     out = run(["dvc", "status"], smoke_repo)
     assert "up to date" in out, out
@@ -94,7 +139,7 @@ def test_semantic_mapping_table_written(smoke_repo):
 
 def test_changing_infer_reruns_only_inference_and_table(smoke_repo):
     run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "train.unet.max_epochs=1",
-         "infer.spcoa.n_sweeps=5"], smoke_repo)
+         "infer.spcomapgan_mrf.n_mrf_sweeps=4"], smoke_repo)
     out = run(["dvc", "repro"], smoke_repo)
     ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
     assert ran == {"infer", "semantic_mapping", "report"}, out

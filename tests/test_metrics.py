@@ -10,6 +10,7 @@ from spcomapgan.core.metrics import (
     cell_accuracy,
     class_scores,
     evaluation_mask,
+    far_cells,
     names_of,
     summarise,
     word_accuracy,
@@ -127,3 +128,43 @@ def test_summarise():
     assert summarise(iter([4.0])) == {"mean": 4.0, "std": 0.0, "n": 1}
     e = summarise([float("nan")])
     assert e["n"] == 0 and math.isnan(e["mean"]) and math.isnan(e["std"])
+
+
+
+def test_far_cells_by_hand():
+    # 5 x 5: a wall column at x = 2 (rows 0..3), outside at (4, 4); observed: (0, 0) and (1, 0)
+    occ = np.full((5, 5), FREE, np.int8)
+    occ[0:4, 2] = OCCUPIED
+    occ[4, 4] = UNKNOWN
+    observed = np.zeros((5, 5), bool)
+    observed[0:2, 0] = True
+    # 0.5 m cells, radius 1 m: far = free cells more than 2 cells (Euclidean) from both observed cells
+    far = far_cells(observed, occ, 0.5, 1.0)
+    expect = np.array([[0, 0, 0, 1, 1],
+                       [0, 0, 0, 1, 1],
+                       [0, 0, 0, 1, 1],   # (2, 1): 1.41 cells from (1, 0)
+                       [0, 1, 0, 1, 1],   # (3, 0): exactly 2 cells = 1 m, not far; (3, 1): 2.24 cells
+                       [1, 1, 1, 1, 0]], bool)  # walls and the outside cell (4, 4) are never far
+    np.testing.assert_array_equal(far, expect)
+    assert far.dtype == bool
+    assert far_cells(observed, occ, 0.5, 0.99)[3, 0]  # just inside the radius's boundary
+    # Euclidean, walls not in the way: (0, 3) is 3 cells from (0, 0) straight through the wall
+    assert not far_cells(observed, occ, 0.5, 1.5)[0, 3] and far_cells(observed, occ, 0.5, 1.49)[0, 3]
+    # the cell size scales the distances: 1 m cells, radius 2 m is the same as 0.5 m cells, radius 1 m
+    np.testing.assert_array_equal(far_cells(observed, occ, 1.0, 2.0), far)
+    # nothing observed: every free cell is far; every cell observed: none
+    np.testing.assert_array_equal(far_cells(np.zeros((5, 5), bool), occ, 0.5, 1.0), occ == FREE)
+    assert not far_cells(np.ones((5, 5), bool), occ, 0.5, 0.0).any()
+
+
+def test_far_cells_validates():
+    occ = np.zeros((3, 3), np.int8)
+    seen = np.zeros((3, 3), bool)
+    with pytest.raises(ValueError, match="observed.*boolean"):
+        far_cells(seen.astype(int), occ, 0.5, 1.0)
+    with pytest.raises(ValueError, match="observed.*shape"):
+        far_cells(seen[:2], occ, 0.5, 1.0)
+    with pytest.raises(ValueError, match="metres_per_cell"):
+        far_cells(seen, occ, 0.0, 1.0)
+    with pytest.raises(ValueError, match="radius_m"):
+        far_cells(seen, occ, 0.5, float("nan"))

@@ -5,6 +5,7 @@ import pytest
 from conftest import shared_dataset
 from scipy import sparse
 
+from spcomapgan.core.geodesic import geodesic_distance, greedy_room_tour, shortest_leg
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.observe.counts import aggregate, aggregate_observations, bag_of_words, to_counts
 from spcomapgan.observe.features import (
@@ -15,7 +16,7 @@ from spcomapgan.observe.features import (
 )
 from spcomapgan.observe.observations import Observations, synthesise
 from spcomapgan.observe.session_files import SessionError
-from spcomapgan.observe.tour import robot_path
+from spcomapgan.observe.tour import detour_room_tour, robot_path, tour_policy
 from spcomapgan.observe.words import TEMPLATE_STOP_WORDS, WordModel, word_model_from_config
 from spcomapgan.plans.procedural.generator import generate_plan
 from spcomapgan.raster.rasterise import rasterise_plan
@@ -102,6 +103,123 @@ def test_robot_path_needs_labels():
         robot_path(occ, labels[:5], rooms, 0, 10)
 
 
+# --------------------------------------------------------------------------- detour tour
+
+DETOUR = {"policy": "detour", "p_detour": 0.3, "p_revisit": 0.3}
+
+
+def _tour_inputs(r):
+    free = r.occupancy == FREE
+    cells = np.flatnonzero(free & (r.labels >= 0))
+    return free, cells, r.rooms.reshape(-1)[cells]
+
+
+def _room_visits(r, path):
+    """The rooms along ``path`` (unlabelled cells skipped), consecutive repeats collapsed."""
+    rooms = r.rooms.reshape(-1)[np.asarray(path)]
+    rooms = rooms[(r.labels.reshape(-1)[np.asarray(path)] >= 0) & (rooms >= 0)]
+    return [int(x) for i, x in enumerate(rooms) if i == 0 or x != rooms[i - 1]]
+
+
+def test_shortest_leg_is_a_shortest_free_path():
+    occ, _, _ = corridor_home()
+    free = occ == FREE
+    start, goal = 4 * 16 + 2, 6 * 16 + 13
+    leg = shortest_leg(free, start, goal, np.random.default_rng(0))
+    src = np.zeros_like(free)
+    src.flat[start] = True
+    assert len(leg) == geodesic_distance(free, src).reshape(-1)[goal] and leg[-1] == goal
+    rc = np.stack(np.divmod(np.array([start, *leg]), 16), 1)
+    assert (np.abs(np.diff(rc, axis=0)).sum(1) == 1).all() and free.reshape(-1)[leg].all()
+    assert shortest_leg(free, start, start, np.random.default_rng(0)) == []
+    closed = free.copy()
+    closed[5, 6] = False
+    with pytest.raises(ValueError, match="goal"):
+        shortest_leg(closed, start, goal, np.random.default_rng(0))
+
+
+@pytest.mark.parametrize("n_steps", [40, 400])
+def test_detour_tour_visits_every_room(homes, n_steps):
+    for r in homes:
+        cells = robot_path(r.occupancy, r.labels, r.rooms, np.random.default_rng(1), n_steps, DETOUR)
+        assert cells.shape == (n_steps,)
+        assert (r.occupancy.reshape(-1)[cells] == FREE).all()
+        assert set(np.unique(r.rooms.reshape(-1)[cells])) - {-1} == _rooms(r)
+
+
+@pytest.mark.parametrize("p", [0.0, 0.5, 1.0])
+def test_detour_legs_are_4_neighbour_moves_on_free_cells(homes, p):
+    for r in homes:
+        free, cells, cell_room = _tour_inputs(r)
+        path = detour_room_tour(free, cells, cell_room, np.random.default_rng(2), p_detour=p, p_revisit=p)
+        assert path[0] in set(cells.tolist())
+        assert free.reshape(-1)[path].all()
+        rc = np.stack(np.divmod(np.asarray(path), free.shape[1]), 1)
+        assert (np.abs(np.diff(rc, axis=0)).sum(1) == 1).all()
+        assert set(_room_visits(r, path)) == _rooms(r)
+
+
+def test_detour_tour_is_deterministic_and_unlike_greedy(homes):
+    for r in homes:
+        a = robot_path(r.occupancy, r.labels, r.rooms, np.random.default_rng(5), 200, DETOUR)
+        np.testing.assert_array_equal(a, robot_path(r.occupancy, r.labels, r.rooms, np.random.default_rng(5), 200,
+                                                    dict(DETOUR)))
+        others = [robot_path(r.occupancy, r.labels, r.rooms, np.random.default_rng(s), 200, DETOUR) for s in (6, 7)]
+        assert any(not np.array_equal(a, o) for o in others)
+        greedy = [robot_path(r.occupancy, r.labels, r.rooms, np.random.default_rng(s), 200) for s in (5, 6, 7)]
+        assert any(not np.array_equal(g, d) for g, d in zip(greedy, [a, *others]))
+    # the greedy tour is the default and stays nearest-first: a random room order walks further
+    r = max(homes, key=lambda h: len(_rooms(h)))
+    free, cells, cell_room = _tour_inputs(r)
+    np.testing.assert_array_equal(robot_path(r.occupancy, r.labels, r.rooms, 3, 50),
+                                  robot_path(r.occupancy, r.labels, r.rooms, 3, 50, {"policy": "greedy"}))
+    greedy_len = np.mean([len(greedy_room_tour(free, cells, cell_room, np.random.default_rng(s), n_rooms=free.size,
+                                               n_steps=None)) for s in range(8)])
+    random_len = np.mean([len(detour_room_tour(free, cells, cell_room, np.random.default_rng(s), 0.0, 0.0))
+                          for s in range(8)])
+    detour_len = np.mean([len(detour_room_tour(free, cells, cell_room, np.random.default_rng(s), 1.0, 0.0))
+                          for s in range(8)])
+    assert greedy_len < random_len < detour_len
+
+
+def test_detour_revisits_earlier_rooms(homes):
+    for r in homes:
+        if len(_rooms(r)) < 2:
+            continue
+        free, cells, cell_room = _tour_inputs(r)
+        for seed in range(3):
+            path = detour_room_tour(free, cells, cell_room, np.random.default_rng(seed), p_detour=0.0, p_revisit=1.0)
+            visits = _room_visits(r, path)
+            # every room after the start is followed by a return to an earlier one
+            assert len(visits) >= 2 * len(_rooms(r)) - 1 > len(set(visits))
+
+
+def test_tour_policy_checks():
+    assert tour_policy(None) == {"policy": "greedy"}
+    assert tour_policy({"policy": "detour"}) == {"policy": "detour", "p_detour": 0.3, "p_revisit": 0.3}
+    assert tour_policy({"policy": "detour", "p_revisit": 1}) == {"policy": "detour", "p_detour": 0.3, "p_revisit": 1.0}
+    with pytest.raises(ValueError, match=r"observe\.tours\.x\.policy: unknown tour policy 'spiral'"):
+        tour_policy({"policy": "spiral"}, "observe.tours.x")
+    with pytest.raises(ValueError, match="unknown parameters"):
+        tour_policy({"policy": "greedy", "p_detour": 0.5})
+    with pytest.raises(ValueError, match="p_detour"):
+        tour_policy({"policy": "detour", "p_detour": 1.5})
+    with pytest.raises(ValueError, match="policy"):
+        tour_policy({"p_detour": 0.5})
+
+
+def test_synthesise_with_the_detour_tour(big_home):
+    r = big_home
+    pm = PlaceModelFeatures(CLASSES)
+    a = synthesise(r.occupancy, r.labels, r.rooms, CLASSES, 4, 150, pm, WordModel(CLASSES), tour=DETOUR)
+    a.check_cells(r.occupancy)
+    b = synthesise(r.occupancy, r.labels, r.rooms, CLASSES, 4, 150, pm, WordModel(CLASSES))
+    assert not np.array_equal(a.cells, b.cells)
+    c = synthesise(r.occupancy, r.labels, r.rooms, CLASSES, 4, 150, pm, WordModel(CLASSES), tour={"policy": "greedy"})
+    np.testing.assert_array_equal(b.cells, c.cells)
+    np.testing.assert_array_equal(b.features, c.features)
+
+
 # --------------------------------------------------------------------------- synthesis
 
 
@@ -155,6 +273,7 @@ def test_home_without_words_still_gets_features(big_home):
     F, S, observed, vocab = aggregate_observations(obs)
     assert vocab == [] and S.shape == (64 * 64, 0)
     assert F.sum() > 0 and observed.sum() == len(np.unique(obs.cells))
+    np.testing.assert_array_equal(obs.observed_mask.reshape(-1), observed)
     silent = synthesise(r.occupancy, r.labels, r.rooms, CLASSES, 0, 80, PlaceModelFeatures(CLASSES),
                         WordModel(CLASSES, p_speak=0.0))
     X, v = bag_of_words(silent)

@@ -1,4 +1,9 @@
-"""The report stage: reports/index.md and the bar-plot data, built from the committed reports in a temp copy."""
+"""The report stage: reports/index.md and the bar-plot data, built from the committed reports in a temp copy.
+
+The copy's semantic-mapping table (table.csv, table.md, per_run.csv, metrics.json) is rewritten by the current
+spcomapgan.evaluation.semantic_mapping from synthetic runs of every condition, so the report is tested against
+the table that code writes, whether or not the committed one has been regenerated since.
+"""
 
 from __future__ import annotations
 
@@ -7,22 +12,39 @@ import re
 import shutil
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 import yaml
 from conftest import ROOT
 
 from spcomapgan.core.config import dump, load_params
 from spcomapgan.evaluation import report
+from spcomapgan.evaluation import semantic_mapping as se
 
 IMAGE = re.compile(r"!\[[^\]]*\]\(([^)\s]+)\)")
 LINK = re.compile(r"(?<!!)\[[^\]]*\]\(([^)\s]+)\)")
 
 
+def write_semantic_table(out_dir, conditions=tuple(se.CONDITIONS)):
+    """The semantic-mapping table files of synthetic runs (the stage's methods, 2 homes x 2 seeds per condition)."""
+    methods = dict(load_params(ROOT / "params.yaml")["semantic_mapping"]["methods"])
+    rng = np.random.default_rng(0)
+    rows = [{"method": m, "condition": c, "home": h, "plan_id": f"home_{h:02d}", "seed": seed,
+             **{s: float(rng.uniform()) for s in se.STATS}, "far_frac": float(rng.uniform())}
+            for m in methods for c in conditions for h in (0, 1) for seed in (0, 1)]
+    per_run = pd.DataFrame(rows, columns=se.PER_RUN_COLUMNS)
+    se.write_reports(out_dir, per_run, se.summarise(per_run), None, None, "procedural", list(methods),
+                     labels=methods)
+
+
 @pytest.fixture
 def site(tmp_path):
-    """A copy of the committed reports/ (without the report stage's own outputs) and params.yaml."""
+    """A copy of the committed reports/ (without the report stage's own outputs, the semantic-mapping table
+    rewritten by :func:`write_semantic_table`) and params.yaml."""
     reports = tmp_path / "reports"
     shutil.copytree(ROOT / "reports", reports, ignore=shutil.ignore_patterns("index.md", "plots", "per_*.csv"))
+    write_semantic_table(reports / "semantic_mapping")
     shutil.copy2(ROOT / "params.yaml", tmp_path / "params.yaml")
     return reports, tmp_path / "params.yaml"
 
@@ -65,7 +87,7 @@ def test_table_of_contents_links_resolve(site, cfg):
     index = report.build_index(cfg, *site)
     anchors = set(report._anchors(index).values())
     toc = re.findall(r"^- \[[^\]]+\]\(#([^)]+)\)$", index, flags=re.M)
-    assert len(toc) == 5 + len(cfg["sections"])
+    assert len(toc) == 7 + len(cfg["sections"])  # the pipeline's 7 sections, then the by-hand ones
     assert set(toc) <= anchors
     # GitHub de-duplicates repeated headings: the by-hand HOME'S tables repeat the procedural ones
     assert "the-papers-figures-table-iii" in anchors and "the-papers-figures-table-iii-1" in anchors
@@ -126,9 +148,39 @@ def test_plot_csvs_have_one_row_per_method(site, cfg):
         else:
             condition = name.removeprefix("semantic_mapping_")
             expected = [r for r in semantic if r["condition"] == condition]
-            assert [r["word_acc"] for r in rows] == [r["word_acc_mean"] for r in expected]
+            for stat in se.STATS:
+                assert [r[stat] for r in rows] == [r[f"{stat}_mean"] for r in expected]
+                assert [r[f"{stat}_std"] for r in rows] == [r[f"{stat}_std"] for r in expected]
+            assert [r["n_far"] for r in rows] == [r["n_far"] for r in expected]
         assert [r["id"] for r in rows] == [r["method"] for r in expected]
         assert len({r["method"] for r in rows}) == len(rows) > 0
+
+
+def test_semantic_plot_files_cover_every_condition(site, cfg):
+    reports, params = site
+    assert report.SEMANTIC_CONDITIONS == ["all", "half", "detour_all", "detour_half"]
+    semantic = [p for p in report.plot_files() if p.startswith("plots/semantic_mapping_")]
+    assert semantic == [f"plots/semantic_mapping_{c}.csv" for c in ("all", "half", "detour_all", "detour_half")]
+    header = ["method", "id", *(c for s in se.STATS for c in (s, f"{s}_std")), "n", "n_far"]
+    # a table without the detour tour: its files hold the header only, the others their rows
+    write_semantic_table(reports / "semantic_mapping", conditions=("all", "half"))
+    tables = report.plot_tables(cfg, reports)
+    for c in report.SEMANTIC_CONDITIONS:
+        head, rows = tables[f"plots/semantic_mapping_{c}.csv"]
+        assert head == header
+        assert (len(rows) > 0) == (c in ("all", "half")), c
+    index = report.build_index(cfg, reports, params)
+    assert "Detour tour" not in index and "(`half`)" in index
+
+
+def test_semantic_plot_rejects_an_unknown_condition(site, cfg):
+    reports, _ = site
+    path = reports / "semantic_mapping/table.csv"
+    lines = path.read_text().splitlines()
+    lines[1] = lines[1].replace(",all,", ",quarter,", 1)
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=r"unknown condition.*quarter"):
+        report.plot_tables(cfg, reports)
 
 
 def test_dvc_yaml_declares_the_stage_and_the_plots(cfg):

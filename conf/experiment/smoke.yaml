@@ -29,7 +29,7 @@ train:
 inference_models:
   figure_plans: [0, 1]
 observe:
-  n_homes: 2
+  splits: {val: 2, test: 2}
   seeds: [0]
   n_steps: 60
 infer:
@@ -37,7 +37,12 @@ infer:
   spcomapgan_noise: *smoke_gan
   spcomapgan_path: *smoke_gan
   spcomapgan_mrf: {burn_in: 10, n_cycles: 2, n_mrf_sweeps: 6, mrf_burn_in: 2}
+  spcomapgan_fallback: *smoke_gan
   spcomapping: {n_concepts: 20, n_sweeps: 10}
   spcoa: {n_sweeps: 10}
+tune:
+  methods:
+    spcomapping_tuned: {grid: {n_concepts: [5, 20], gamma: [2.1, 3.0]}}
+    spcoa_tuned: {grid: {n_concepts: [3, 10], n_positions: [3, 10]}}
 semantic_mapping:
   figure_homes: [0]

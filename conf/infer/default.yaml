@@ -1,18 +1,26 @@
 # Spatial-concept inference on the synthesised observations (docs/method.md#spatial-concepts).
-# SpCoMapping's reference values where they apply: chi = 1.0, beta = 0.1, gamma = 2.1, L = 120.
-# the methods to run, in table order, each with its printed name; each has a section below whose
-# `sampler` names a class of spcomapgan.concepts.registry (see CONTRIBUTING.md)
+# The methods to run, in table order, each with its printed name (which says what its generator
+# was trained on, or where its hyperparameters come from); each has a section below whose
+# `sampler` names a class of spcomapgan.concepts.registry (see CONTRIBUTING.md). A section with
+# `tuned: true` is the section the `tune` stage chose on the validation homes (its base section
+# with the best grid point: data/tuned/best.json, conf/tune/default.yaml).
 methods:
-  spcomapgan: SpCoMapGAN
-  spcomapgan_noise: SpCoMapGAN (noise)
-  spcomapgan_path: SpCoMapGAN (path-trained)
-  spcomapgan_mrf: SpCoMapGAN + MRF
-  spcomapping: SpCoMapping
-  spcoa: SpCoA
+  spcomapgan: SpCoMapGAN (uniform-seed generator)
+  spcomapgan_noise: SpCoMapGAN (noisy uniform-seed generator)
+  spcomapgan_path: SpCoMapGAN (generator trained on tour seeds)
+  spcomapgan_mrf: SpCoMapGAN + MRF (uniform-seed generator)
+  spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation)
+  spcomapping: SpCoMapping (authors' hyperparameters)
+  spcomapping_tuned: SpCoMapping (tuned on validation homes)
+  spcoa: SpCoA (default hyperparameters)
+  spcoa_tuned: SpCoA (tuned on validation homes)
 # probability vectors -> multinomial counts (x100, floored), as SpCoMapping does
 count_scale: 100
 tfidf: false
 torch_threads: 1
+# SpCoMapGAN's hyperparameters are not tuned: the values below are fixed defaults. Every method
+# names a class only from words heard in the home (name_fallback: false); the data set's class
+# words would be the ground truth the table scores against.
 spcomapgan:
   sampler: spcomapgan
   generator: sngan
@@ -21,6 +29,7 @@ spcomapgan:
   beta: 0.1
   burn_in: 100
   n_cycles: 10
+  name_fallback: false
 spcomapgan_noise:
   sampler: spcomapgan
   generator: sngan_noise
@@ -29,7 +38,9 @@ spcomapgan_noise:
   beta: 0.1
   burn_in: 100
   n_cycles: 10
-# ablation: the generator trained with path-shaped seeds in half of its maps
+  name_fallback: false
+# the generator trained with path-shaped seeds (the greedy tour's) in half of its maps: in
+# distribution for the greedy-tour observations, not for the detour tour
 spcomapgan_path:
   sampler: spcomapgan
   generator: sngan_path
@@ -38,6 +49,7 @@ spcomapgan_path:
   beta: 0.1
   burn_in: 100
   n_cycles: 10
+  name_fallback: false
 spcomapgan_mrf:
   sampler: spcomapgan_mrf
   generator: sngan
@@ -49,6 +61,22 @@ spcomapgan_mrf:
   gamma: 2.1
   n_mrf_sweeps: 50
   mrf_burn_in: 15
+  name_fallback: false
+# ablation: a class whose concept heard no place name is named with the data set's class word
+# (the ground-truth vocabulary); the baselines cannot do this, so it is not a fair row
+spcomapgan_fallback:
+  sampler: spcomapgan
+  generator: sngan
+  alpha: 1.0
+  chi: 1.0
+  beta: 0.1
+  burn_in: 100
+  n_cycles: 10
+  name_fallback: true
+# SpCoMapping's reference values (the authors'): chi = 1.0, beta = 0.1, gamma = 2.1, L = 120,
+# alpha = 1e5. Above q = 120 labels a 4-neighbour Potts model needs a coupling of about
+# ln(1 + sqrt(q)) = 2.48 to hold regions together, so at gamma = 2.1 unobserved cells dissolve
+# into random labels (docs/method.md#spcomapping).
 spcomapping:
   sampler: spcomapping
   n_concepts: 120
@@ -58,6 +86,10 @@ spcomapping:
   gamma: 2.1
   n_sweeps: 100
   init_unobserved: nearest
+# the spcomapping section with the grid point of tune.methods.spcomapping_tuned chosen on the
+# validation homes (the whole section comes from data/tuned/best.json)
+spcomapping_tuned:
+  tuned: true
 spcoa:
   sampler: spcoa
   n_concepts: 10
@@ -66,3 +98,6 @@ spcoa:
   chi: 1.0
   beta: 0.1
   n_sweeps: 100
+# the spcoa section with the grid point of tune.methods.spcoa_tuned chosen on the validation homes
+spcoa_tuned:
+  tuned: true

@@ -13,6 +13,16 @@ labels:
   semantic_mapping: ${infer.methods}
   train:
     sngan_path: SNGAN (path-trained)
+# "Where SpCoMapGAN wins and where it does not": our methods against the best baseline row of each
+# kind (reference hyperparameters / tuned on the validation homes), per condition and score, and the
+# paper's target ratios (missing observation: >= 1.5x the best SpCoMapping's word accuracy, >= 3x its ARI)
+comparison:
+  ours: [spcomapgan, spcomapgan_path]
+  baselines:
+    SpCoMapping: {reference: spcomapping, tuned: spcomapping_tuned}
+    SpCoA: {reference: spcoa, tuned: spcoa_tuned}
+  stats: [word_acc, ari, word_acc_far, ari_far]
+  target: {condition: half, baseline: SpCoMapping, word_acc: 1.5, ari: 3.0}
 # By-hand sections, after the pipeline's: outputs copied into a folder below reports/ by hand.
 # folder: below reports/; it must exist and be listed in the report stage's deps in dvc.yaml.
 # embed: files of the folder in order; `.md` files are embedded as text (headings moved below

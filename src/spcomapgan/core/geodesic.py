@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["UNSET", "bfs", "geodesic_distance", "geodesic_seeds", "greedy_room_tour"]
+__all__ = ["UNSET", "bfs", "geodesic_distance", "geodesic_seeds", "greedy_room_tour", "shortest_leg", "walk_back"]
 
 UNSET = np.iinfo(np.int16).max  # label of a cell no seed has reached yet
 
@@ -131,7 +131,6 @@ def greedy_room_tour(free: np.ndarray, cells: np.ndarray, cell_room: np.ndarray,
     between equally short paths drawn at random). Unreachable rooms are skipped. The tour is cut
     after ``n_steps`` cells (``None``: no limit).
     """
-    G0, G1 = free.shape
     ids = np.unique(cell_room)
     R = ids.size
     if n_rooms is None:
@@ -162,18 +161,49 @@ def greedy_room_tour(free: np.ndarray, cells: np.ndarray, cell_room: np.ndarray,
         best = int(np.argmin(np.where(reach, d_t, np.iinfo(np.int32).max)))
         goal = remaining[best]
         remaining = [t for i, t in enumerate(remaining) if reach[i] and i != best]
-        # walk back from the goal along strictly decreasing distance
-        leg = [goal]
-        r, c = divmod(goal, G1)
-        d = int(dist[r, c])
-        while d > 1:
-            nbrs = [(r + dr, c + dc) for dr, dc in ((0, -1), (0, 1), (-1, 0), (1, 0))]
-            ok = [(a, b) for a, b in nbrs if 0 <= a < G0 and 0 <= b < G1 and dist[a, b] == d - 1]
-            r, c = ok[int(rng.integers(len(ok)))] if len(ok) > 1 else ok[0]
-            leg.append(r * G1 + c)
-            d -= 1
-        path.extend(reversed(leg))
+        path.extend(walk_back(dist, goal, rng))
         cur = goal
     if n_steps is not None:
         path = path[: int(n_steps)]
     return path
+
+
+def walk_back(dist: np.ndarray, goal: int, rng: np.random.Generator) -> list[int]:
+    """The leg of a shortest 4-connected path to ``goal``, traced back along ``dist`` (docs/method.md#the-robots-tour).
+
+    ``dist``: ``(H, W)`` int steps from a single source cell (:func:`geodesic_distance`, at
+    least up to the goal's distance); ``goal``: a flat cell index it reached. Returns the flat
+    cells after the source up to and including ``goal`` (``dist[goal]`` cells; ``[]`` when the
+    goal is the source), in walking order. From the goal back, each step goes to a 4-neighbour
+    at distance ``d - 1``, drawn uniformly by ``rng.integers`` when there are several (one draw
+    per such step, none otherwise), so ties between equally short paths are random.
+    """
+    G0, G1 = dist.shape
+    r, c = divmod(int(goal), G1)
+    d = int(dist[r, c])
+    if d < 0:
+        raise ValueError(f"goal: cell ({r}, {c}) is not reached by the search")
+    if d == 0:
+        return []
+    leg = [int(goal)]
+    while d > 1:
+        nbrs = [(r + dr, c + dc) for dr, dc in ((0, -1), (0, 1), (-1, 0), (1, 0))]
+        ok = [(a, b) for a, b in nbrs if 0 <= a < G0 and 0 <= b < G1 and dist[a, b] == d - 1]
+        r, c = ok[int(rng.integers(len(ok)))] if len(ok) > 1 else ok[0]
+        leg.append(r * G1 + c)
+        d -= 1
+    return leg[::-1]
+
+
+def shortest_leg(free: np.ndarray, start: int, goal: int, rng: np.random.Generator) -> list[int]:
+    """A shortest 4-connected path from flat cell ``start`` to ``goal`` through ``(H, W)`` ``free`` cells.
+
+    One single-source search from ``start`` (stopped once ``goal`` is reached), then
+    :func:`walk_back` (random tie-breaks): the cells after ``start`` up to ``goal``, ``[]`` when
+    they are the same cell. ``ValueError`` when ``goal`` cannot be reached.
+    """
+    src = np.zeros(free.shape, dtype=bool)
+    src.flat[int(start)] = True
+    tmask = np.zeros(free.shape, dtype=bool)
+    tmask.flat[int(goal)] = True
+    return walk_back(geodesic_distance(free, src, targets=tmask), goal, rng)

@@ -9,6 +9,9 @@ as one more cluster for the ARI. Empty ``E`` gives ``NaN``.
 
 Name-based metrics (semantic-mapping table) take 1-D sequences of place names, one
 per cell of ``E`` (see :func:`names_of` to turn class indices into names).
+
+:func:`far_cells` gives the cells of a map far from every observed cell, so a score can be
+restricted to ``E`` ∩ far (docs/method.md#unobserved-cells).
 """
 
 from __future__ import annotations
@@ -17,8 +20,10 @@ import math
 from collections.abc import Iterable, Sequence
 
 import numpy as np
+from scipy import ndimage
 from sklearn.metrics import accuracy_score, adjusted_rand_score, f1_score
 
+from spcomapgan.core.checks import float_param
 from spcomapgan.core.grid import FREE
 
 __all__ = [
@@ -26,6 +31,7 @@ __all__ = [
     "cell_accuracy",
     "class_scores",
     "evaluation_mask",
+    "far_cells",
     "names_of",
     "summarise",
     "word_accuracy",
@@ -45,6 +51,28 @@ def evaluation_mask(occupancy, labels) -> np.ndarray:
     """Boolean mask of ``E``: ``FREE`` cells with a ground-truth label ``>= 0``."""
     occupancy, labels = _same_shape(occupancy=occupancy, labels=labels)
     return (occupancy == FREE) & (labels >= 0)
+
+
+def far_cells(observed, occupancy, metres_per_cell: float, radius_m: float) -> np.ndarray:
+    """``(G, G)`` bool: the ``FREE`` cells farther than ``radius_m`` from every observed cell (docs/method.md#unobserved-cells).
+
+    ``observed``: ``(G, G)`` bool, the cells with at least one observation; distances are
+    Euclidean between cell centres in metres (cells x ``metres_per_cell``,
+    ``scipy.ndimage.distance_transform_edt``), walls not in the way. A cell at exactly
+    ``radius_m`` is not far. With no observed cell every free cell is far.
+    """
+    obs = np.asarray(observed)
+    occ = np.asarray(occupancy)
+    if obs.ndim != 2 or obs.dtype != bool:
+        raise ValueError(f"observed: expected a 2-D boolean array, got {obs.dtype} {obs.shape}")
+    if obs.shape != occ.shape:
+        raise ValueError(f"observed: shape {obs.shape} does not match occupancy shape {occ.shape}")
+    step = float_param("metres_per_cell", metres_per_cell)
+    radius = float_param("radius_m", radius_m, strict=False)
+    free = occ == FREE
+    if not obs.any():
+        return free
+    return free & (ndimage.distance_transform_edt(~obs, sampling=step) > radius)
 
 
 def _masked(pred, labels, occupancy) -> tuple[np.ndarray, np.ndarray]:

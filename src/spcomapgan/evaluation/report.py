@@ -31,7 +31,10 @@ lives (raw HTML and fenced code are left as they are); every image link is relat
 ``dvc.yaml`` (template ``bar_horizontal``) from the two ``table.csv`` files:
 ``reports/plots/inference_models_<variant>.csv`` (one row per method at the assignment
 rate ``report.bar_rate``) and ``reports/plots/semantic_mapping_<condition>.csv`` (one
-row per method). :func:`write_report` writes the index and these files, atomically.
+row per method, one file per observation condition of
+:data:`spcomapgan.evaluation.semantic_mapping.CONDITIONS`: ``all``, ``half``,
+``detour_all``, ``detour_half``; a condition the table has no rows for gets a file with the
+header only). :func:`write_report` writes the index and these files, atomically.
 Methods and trained models are printed by :func:`spcomapgan.evaluation.tables.label`
 (the ``labels`` argument: ``report.labels`` of the configuration, see :func:`config_labels`).
 
@@ -55,6 +58,8 @@ import yaml
 
 from spcomapgan.core import io
 from spcomapgan.core.config import load_params
+from spcomapgan.evaluation.comparison import check_comparison, comparison_lines
+from spcomapgan.evaluation.semantic_mapping import CONDITIONS, STATS
 from spcomapgan.evaluation.tables import label, table_lines
 
 __all__ = [
@@ -86,6 +91,8 @@ PIPELINE_INPUTS = {
     "semantic_mapping/table.csv": "semantic_mapping",
     "semantic_mapping/maps.png": "semantic_mapping",
     "semantic_mapping/uncertainty.png": "semantic_mapping",
+    "tune/table.md": "tune",
+    "tune/sensitivity.png": "tune",
 }
 """The pipeline outputs the index reads (paths below ``reports/``) and the stage writing each;
 the training curves ``train/<model>/metrics.csv`` (stage ``train@<model>``) come on top."""
@@ -93,14 +100,13 @@ the training curves ``train/<model>/metrics.csv`` (stage ``train@<model>``) come
 INFERENCE_VARIANTS = ["clean_complete", "clean_missing", "noisy_complete", "noisy_missing"]
 """Condition variants of the inference-model table, one bar-plot file each."""
 
-SEMANTIC_CONDITIONS = ["all", "half"]
+SEMANTIC_CONDITIONS = list(CONDITIONS)
 """Observation conditions of the semantic-mapping table, one bar-plot file each."""
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".svg", ".webp")
 """Files of a by-hand section embedded as figures; ``.md`` files are embedded as text."""
 
 _INFERENCE_STATS = ["acc", "ari"]
-_SEMANTIC_STATS = ["word_acc", "class_acc", "class_f1", "ari"]
 
 _SPLIT_ORDER = ["train", "val", "test"]
 
@@ -179,7 +185,8 @@ def validate_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
     folders = [s["folder"] for s in sections]
     if len(set(folders)) != len(folders):
         raise ValueError(f"report.sections: a folder is listed twice ({folders})")
-    return {"title": title.strip(), "bar_rate": float(rate), "train_models": list(models), "sections": sections}
+    return {"title": title.strip(), "bar_rate": float(rate), "train_models": list(models), "sections": sections,
+            "comparison": check_comparison(cfg.get("comparison"))}
 
 
 def config_labels(cfg: Mapping[str, Any]) -> dict[str, str]:
@@ -304,8 +311,11 @@ def plot_tables(cfg: Mapping[str, Any], reports_dir: str | Path = "reports",
     condition variant; columns ``method`` (the printed name,
     :func:`spcomapgan.evaluation.tables.label` with ``labels``), ``id``, ``rate``, ``acc``,
     ``acc_std``, ``ari``, ``ari_std``, ``n``. Semantic mapping (``semantic_mapping/table.csv``):
-    one condition; ``method``, ``id``, then mean and ``_std`` of word accuracy, class
-    accuracy, class F1 and ARI, ``n``. Values are copied from the tables as they are.
+    one condition of :data:`SEMANTIC_CONDITIONS` per file; ``method``, ``id``, then mean and
+    ``_std`` of each score of :data:`spcomapgan.evaluation.semantic_mapping.STATS`
+    (``word_acc``, ``class_f1``, ``ari``, ``word_acc_far``, ``ari_far``, ``class_acc``), ``n``,
+    ``n_far``; a condition without rows: the header only. Values are copied from the tables
+    as they are.
     """
     cfg = validate_config(cfg)
     reports_dir = Path(reports_dir)
@@ -332,17 +342,18 @@ def plot_tables(cfg: Mapping[str, Any], reports_dir: str | Path = "reports",
              r["acc_mean"], r["acc_std"], r["ari_mean"], r["ari_std"], r["n"]] for r in sel])
 
     path = _input(reports_dir, "semantic_mapping/table.csv")
-    rows = _read_csv(path, ["method", "condition", "n",
-                            *(f"{s}_{x}" for s in _SEMANTIC_STATS for x in ("mean", "std"))])
-    header = ["method", "id", *(c for s in _SEMANTIC_STATS for c in (s, f"{s}_std")), "n"]
+    rows = _read_csv(path, ["method", "condition", "n", "n_far",
+                            *(f"{s}_{x}" for s in STATS for x in ("mean", "std"))])
+    unknown = sorted({r["condition"] for r in rows} - set(SEMANTIC_CONDITIONS))
+    if unknown:
+        raise ValueError(f"{path}: unknown condition(s) {unknown}; expected {SEMANTIC_CONDITIONS}")
+    header = ["method", "id", *(c for s in STATS for c in (s, f"{s}_std")), "n", "n_far"]
     for condition in SEMANTIC_CONDITIONS:
         sel = [r for r in rows if r["condition"] == condition]
-        if not sel:
-            raise ValueError(f"{path}: no rows for condition {condition}")
         _unique([r["method"] for r in sel], path, condition)
         out[f"plots/semantic_mapping_{condition}.csv"] = (header, [
             [label(r["method"], labels), r["method"],
-             *(r[f"{s}_{x}"] for s in _SEMANTIC_STATS for x in ("mean", "std")), r["n"]] for r in sel])
+             *(r[f"{s}_{x}"] for s in STATS for x in ("mean", "std")), r["n"], r["n_far"]] for r in sel])
     return out
 
 
@@ -538,6 +549,25 @@ def _semantic_mapping(reports_dir: Path) -> list[str]:
     ]
 
 
+def _where_we_win(reports_dir: Path, cfg: Mapping, labels: Mapping[str, str] | None) -> list[str]:
+    table = _input(reports_dir, "semantic_mapping/table.csv")
+    return ["## Where SpCoMapGAN wins and where it does not", "",
+            *comparison_lines(table, cfg["comparison"], labels)]
+
+
+def _tuning(reports_dir: Path) -> list[str]:
+    table = _input(reports_dir, "tune/table.md").read_text(encoding="utf-8")
+    _input(reports_dir, "tune/sensitivity.png")
+    return [
+        "## Tuning the baselines (validation homes)", "",
+        "The `tune` stage's grid search (`tune/table.md`, every point in [tune/grid.csv](tune/grid.csv)); "
+        "the chosen sections are the `*_tuned` rows of the semantic-mapping table.", "",
+        _embed_markdown(table, "tune", 3), "",
+        _figure("SpCoMapping on the validation homes: scores against the Potts coupling gamma, one line per "
+                "number of concepts L", "tune/sensitivity.png"),
+    ]
+
+
 def _by_hand(reports_dir: Path, sec: Mapping) -> list[str]:
     folder = reports_dir / sec["folder"]
     if not folder.is_dir():
@@ -574,6 +604,8 @@ def build_index(cfg: Mapping[str, Any], reports_dir: str | Path = "reports",
         _inference_models(reports_dir, cfg),
         _training(reports_dir, cfg, labels),
         _semantic_mapping(reports_dir),
+        _where_we_win(reports_dir, cfg, labels),
+        _tuning(reports_dir),
         *(_by_hand(reports_dir, sec) for sec in cfg["sections"]),
     ]
     head = [f"# {cfg['title']}", "",

@@ -2,10 +2,13 @@
 
 Both draw run records (:mod:`spcomapgan.evaluation.semantic_mapping`, checked by its
 :func:`~spcomapgan.evaluation.semantic_mapping.check_record`) as one BGR uint8 contact sheet:
-one row per (home, condition), one column per method; tiles are ``G * cell_px`` pixels
-square with a caption strip, laid out by :func:`spcomapgan.core.render.contact_sheet`
-(pad 4). Methods are captioned with :func:`spcomapgan.evaluation.tables.label` of the
-``labels`` argument.
+one row per (home, condition) of the records given, one column per method; tiles are
+``G * cell_px`` pixels square with a caption strip, laid out by
+:func:`spcomapgan.core.render.contact_sheet` (pad 4). Methods are captioned with
+:func:`spcomapgan.evaluation.tables.label` of the ``labels`` argument. Any of the
+observation conditions (:data:`~spcomapgan.evaluation.semantic_mapping.CONDITIONS`) may be
+drawn; the caller chooses which (the stage: ``semantic_mapping.figure_conditions``), since
+each one adds a row per home.
 """
 
 from __future__ import annotations
@@ -70,8 +73,9 @@ def figure_maps(rows: Sequence[Mapping], class_names: Sequence[str], true_names:
                 labels: Mapping[str, str] | None = None) -> np.ndarray:
     """Semantic maps like the paper's Fig. 5, as a BGR uint8 image.
 
-    One row per (home, condition) of the run records ``rows`` (sorted by home, then
-    ``all`` before ``half``): the ground truth coloured by class (captioned
+    One row per (home, condition) of the run records ``rows`` (sorted by home, then by
+    condition in :data:`~spcomapgan.evaluation.semantic_mapping.CONDITIONS` order:
+    ``all``, ``half``, ``detour_all``, ``detour_half``): the ground truth coloured by class (captioned
     ``h<home> <condition> GT``), then each method's map coloured by the class of its
     predicted place name (``pred_names`` -> the first class of ``true_names`` with that
     name; ``""`` or an unknown name: white), captioned with the word accuracy and the

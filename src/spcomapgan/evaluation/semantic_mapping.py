@@ -1,18 +1,20 @@
 """The semantic-mapping table (paper Table II, docs/method.md#semantic-mapping-table).
 
-Each run -- one method x condition x home x seed -- gives a semantic map of one test
-home: predicted labels (class indices for the SpCoMapGAN variants, concept ids for
+Each run -- one method x observation condition x home x seed -- gives a semantic map of one
+test home: predicted labels (class indices for the SpCoMapGAN variants, concept ids for
 SpCoMapping / SpCoA) and the predicted place name of every cell. This module scores
 the runs, summarises them over homes and seeds and writes the table:
 
 1. :func:`score_run` scores one map over ``E`` (free cells with a ground-truth label,
-   :func:`spcomapgan.core.metrics.evaluation_mask`): word accuracy, class accuracy and F1
-   (one-vs-rest per place name, macro average), ARI (docs/method.md#metrics).
+   :func:`spcomapgan.core.metrics.evaluation_mask`): word accuracy, class F1 and class
+   accuracy (one-vs-rest per place name, macro average), ARI, and word accuracy and ARI over
+   the cells of ``E`` far from every observed cell (docs/method.md#metrics,
+   docs/method.md#unobserved-cells).
 2. :func:`score_runs` does so for every run record: one row per run
    (:data:`PER_RUN_COLUMNS`).
 3. :func:`summarise` gives mean, sample standard deviation and count per
    (method, condition), :func:`flat_metrics` the flat numbers for ``dvc metrics diff``,
-   :func:`markdown_table` the table laid out like the paper's Table II, and
+   :func:`markdown_table` the table (one sub-table per observation condition), and
    :func:`write_reports` writes them with a picture like the paper's Fig. 5 and the
    entropy maps (:func:`spcomapgan.evaluation.semantic_figures.figure_maps`,
    :func:`~spcomapgan.evaluation.semantic_figures.figure_uncertainty`).
@@ -24,7 +26,8 @@ A run is a mapping with
 - ``method``: a method id (non-empty string without ``/``; the stage's are the keys of
   ``semantic_mapping.methods``), printed through :func:`spcomapgan.evaluation.tables.label`
   with the ``labels`` argument (``semantic_mapping.methods``; others as they are);
-- ``condition``: a key of :data:`CONDITIONS` (``"all"`` or ``"half"``);
+- ``condition``: a key of :data:`CONDITIONS` (``all``, ``half``: the greedy tour;
+  ``detour_all``, ``detour_half``: the detour tour);
 - ``home`` and ``seed``: integers >= 0; ``plan_id`` (optional, default ``""``): a string;
 - ``occupancy``: ``(G, G)`` int cell states; ``labels``: ``(G, G)`` int ground-truth
   class indices (``-1``: none);
@@ -34,19 +37,28 @@ A run is a mapping with
 - ``true_names``: the place-name word of each class (length ``L``), so a cell's true
   name is ``true_names[labels]``;
 - ``entropy`` (optional): ``(G, G)`` float per-cell posterior entropy in nats; ``None``
-  or an all-NaN map (methods without a posterior) means none.
+  or an all-NaN map (methods without a posterior) means none;
+- ``observed`` (optional): ``(G, G)`` bool, the cells with at least one observation in the
+  run's condition, with ``metres_per_cell`` (a float > 0, the home's cell size); without
+  ``observed`` (or ``None``) the far-cell scores are NaN.
 
 Scores
 ------
 - **word accuracy**: fraction of cells of ``E`` whose predicted name equals the true
   name (:func:`spcomapgan.core.metrics.word_accuracy`); a cell without a name is wrong.
-- **class accuracy / class F1**: :func:`spcomapgan.core.metrics.class_scores` over the
+- **class F1 / class accuracy**: :func:`spcomapgan.core.metrics.class_scores` over the
   place names of the data set's classes (``true_names``, duplicates merged) that occur
   in the truth or in the prediction of the home: a name predicted but absent from the
   home scores F1 0; cells with no name or a name outside ``true_names`` are misses of
-  their true name, not a name of their own.
+  their true name, not a name of their own. Class accuracy, one-vs-rest, is dominated by
+  true negatives; the table prints it last.
 - **ARI**: :func:`spcomapgan.core.metrics.ari` of ``pred_labels`` (independent of the
   numbering; ``-1`` on a cell of ``E`` is one more cluster).
+- **far word accuracy / far ARI** (``word_acc_far``, ``ari_far``): the same over the cells
+  of ``E`` farther than ``far_radius_m`` metres from every observed cell
+  (:func:`spcomapgan.core.metrics.far_cells`): what the map says where the robot never
+  looked. NaN when no cell of ``E`` is far. ``far_frac`` (per run, not a score): the
+  fraction of ``E`` that is far.
 
 Every score is NaN for a home with an empty ``E``.
 
@@ -65,9 +77,9 @@ Files written by :func:`write_reports` (all atomic, byte-deterministic)
     the :func:`~spcomapgan.evaluation.semantic_figures.figure_maps` and
     :func:`~spcomapgan.evaluation.semantic_figures.figure_uncertainty` images (each only when given).
 
-In both CSV files rows are sorted by method (``methods_order`` first, then the rest by name), condition (``all``, ``half``),
-home and seed; floats are written with ``%.6f``, ``nan`` for NaN
-(:func:`spcomapgan.evaluation.tables.csv_rows`).
+In both CSV files rows are sorted by method (``methods_order`` first, then the rest by
+name), condition (:data:`CONDITIONS` order), home and seed; floats are written with
+``%.6f``, ``nan`` for NaN (:func:`spcomapgan.evaluation.tables.csv_rows`).
 """
 
 from __future__ import annotations
@@ -79,7 +91,7 @@ import numpy as np
 import pandas as pd
 
 from spcomapgan.core import metrics
-from spcomapgan.core.checks import int_array, int_param
+from spcomapgan.core.checks import float_param, int_array, int_param
 from spcomapgan.evaluation.tables import (
     best_mean,
     check_columns,
@@ -97,6 +109,7 @@ from spcomapgan.evaluation.tables import (
 
 __all__ = [
     "CONDITIONS",
+    "FAR_RADIUS_M",
     "PAPER",
     "PER_RUN_COLUMNS",
     "STATS",
@@ -113,20 +126,30 @@ __all__ = [
     "write_reports",
 ]
 
-CONDITIONS = {"all": "all observations", "half": "observations up to T/2"}
-"""Observation conditions (docs/method.md#missing-observation), in table order."""
+CONDITIONS = {
+    "all": "all observations",
+    "half": "observations up to T/2",
+    "detour_all": "detour tour: all observations",
+    "detour_half": "detour tour: up to T/2",
+}
+"""Observation conditions (docs/method.md#missing-observation), in table order: the greedy
+tour's (``all``, ``half``), then the detour tour's."""
 
-_GROUP_TITLES = {"all": "all observations", "half": "up to T/2"}
+STATS = ["word_acc", "class_f1", "ari", "word_acc_far", "ari_far", "class_acc"]
+"""The scores of a run, in table order (class accuracy last: dominated by true negatives)."""
 
-STATS = ["word_acc", "class_acc", "class_f1", "ari"]
-"""The scores of a run, in table order."""
+_STAT_TITLES = {"word_acc": "word acc.", "class_f1": "class F1", "ari": "ARI", "word_acc_far": "far word acc.",
+                "ari_far": "far ARI", "class_acc": "class acc."}
 
-_STAT_TITLES = {"word_acc": "word acc.", "class_acc": "class acc.", "class_f1": "class F1", "ari": "ARI"}
+FAR_RADIUS_M = 1.0
+"""Default radius (metres) beyond which a cell is far from the observations
+(``semantic_mapping.far_radius_m``)."""
 
-PER_RUN_COLUMNS = ["method", "condition", "home", "plan_id", "seed", *STATS]
+PER_RUN_COLUMNS = ["method", "condition", "home", "plan_id", "seed", *STATS, "far_frac"]
 SUMMARY_COLUMNS = ["method", "condition",
-                   *(f"{s}_{x}" for s in STATS for x in ("mean", "std")),
-                   "n", "n_homes", "n_seeds"]
+                   *(f"{s}_{x}" for s in STATS for x in ("mean", "std")), "far_frac_mean",
+                   "n", "n_far", "n_homes", "n_seeds"]
+_COUNTS = ["n", "n_far", "n_homes", "n_seeds"]
 
 PAPER = {
     "condition": "half",
@@ -206,34 +229,57 @@ def evaluated_names(occupancy: np.ndarray, labels: np.ndarray, pred_names: np.nd
 # --------------------------------------------------------------------------- scores
 
 
-def score_run(occupancy, labels, pred_labels, pred_names, true_names) -> dict[str, float]:
+def score_run(occupancy, labels, pred_labels, pred_names, true_names, *, observed=None,
+              metres_per_cell: float | None = None, far_radius_m: float = FAR_RADIUS_M) -> dict[str, float]:
     """The scores (docs/method.md#metrics) of one semantic map over ``E`` (free cells with a ground-truth label).
 
     ``word_acc``: fraction of cells whose predicted name equals the true name
-    ``true_names[labels]``; ``class_acc`` / ``class_f1``: one-vs-rest accuracy and F1 per
+    ``true_names[labels]``; ``class_f1`` / ``class_acc``: one-vs-rest F1 and accuracy per
     place name of ``true_names`` that occurs in the truth or the prediction, macro average
     (:func:`spcomapgan.core.metrics.class_scores`); ``ari``: adjusted Rand index of
     ``pred_labels`` (:func:`spcomapgan.core.metrics.ari`). All NaN for an empty ``E``.
-    ``ValueError`` for mismatched shapes, non-integer label grids, non-string names or a
-    class index without a name.
+
+    ``word_acc_far`` / ``ari_far``: the same over ``E`` ∩ far, the far cells being
+    :func:`spcomapgan.core.metrics.far_cells` of ``observed`` (``(G, G)`` bool) with
+    ``metres_per_cell`` and ``far_radius_m`` (docs/method.md#unobserved-cells); NaN when
+    that set is empty or ``observed`` is ``None``. ``far_frac``: the fraction of ``E``
+    that is far (NaN likewise). Keys in :data:`STATS` order, then ``far_frac``.
+
+    ``ValueError`` for mismatched shapes, non-integer label grids, non-string names, a
+    class index without a name, or ``observed`` without a valid ``metres_per_cell``.
     """
     occ, lab, pl, pn, names = _checked(occupancy, labels, pred_labels, pred_names, true_names)
     p, t = evaluated_names(occ, lab, pn, names)
     cs = metrics.class_scores(p, t, names=names)
-    return {
+    out = {
         "word_acc": metrics.word_accuracy(p, t),
-        "class_acc": cs["accuracy"],
         "class_f1": cs["f1"],
         "ari": metrics.ari(pl, lab, occ),
+        "word_acc_far": np.nan,
+        "ari_far": np.nan,
+        "class_acc": cs["accuracy"],
+        "far_frac": np.nan,
     }
+    if observed is None:
+        return out
+    if metres_per_cell is None:
+        raise ValueError("metres_per_cell: needed with observed (the home's cell size in metres)")
+    far = metrics.far_cells(observed, occ, metres_per_cell, far_radius_m)
+    n_e = int(metrics.evaluation_mask(occ, lab).sum())
+    pf, tf = evaluated_names(occ[far], lab[far], pn[far], names)
+    out["word_acc_far"] = metrics.word_accuracy(pf, tf)
+    out["ari_far"] = metrics.ari(pl[far], lab[far], occ[far])
+    out["far_frac"] = tf.size / n_e if n_e else np.nan
+    return out
 
 
 def check_record(rec, i: int) -> dict[str, Any]:
     """The validated fields of run record ``i`` (see the module docstring).
 
     Grids checked against the ``(G, G)`` occupancy, ``plan_id`` a string, ``pred_names`` an
-    object array of strings, ``entropy`` ``None`` or a float64 map in nats. ``ValueError``
-    naming ``records[i]``.
+    object array of strings, ``entropy`` ``None`` or a float64 map in nats, ``observed``
+    ``None`` or a bool map with ``metres_per_cell`` a float > 0. ``ValueError`` naming
+    ``records[i]``.
     """
     where = f"records[{i}]"
     if not isinstance(rec, Mapping):
@@ -261,19 +307,27 @@ def check_record(rec, i: int) -> dict[str, Any]:
             ent = _same_shape("entropy", np.asarray(ent), occ.shape).astype(np.float64)
             if np.isnan(ent).all():
                 ent = None  # the infer stage's "no posterior"
+        observed, step = rec.get("observed"), None
+        if observed is not None:
+            observed = _same_shape("observed", np.asarray(observed), occ.shape)
+            if observed.dtype != bool:
+                raise ValueError(f"observed: expected a boolean map, got dtype {observed.dtype}")
+            step = float_param("metres_per_cell", rec.get("metres_per_cell"))
     except ValueError as e:
         raise ValueError(f"{where} ({method}, {cond}): {e}") from None
     return {"method": method, "condition": cond, "home": home, "plan_id": plan_id, "seed": seed,
             "occupancy": occ, "labels": lab, "pred_labels": pl, "pred_names": pn, "true_names": names,
-            "entropy": ent}
+            "entropy": ent, "observed": observed, "metres_per_cell": step}
 
 
-def score_runs(records: Iterable[Mapping]) -> pd.DataFrame:
+def score_runs(records: Iterable[Mapping], *, far_radius_m: float = FAR_RADIUS_M) -> pd.DataFrame:
     """Scores of every run record (see the module docstring), one row per run.
 
-    Returns :data:`PER_RUN_COLUMNS` in input order. ``ValueError`` for an invalid record
-    (naming it) or two records of the same (method, condition, home, seed).
+    Returns :data:`PER_RUN_COLUMNS` in input order; ``far_radius_m`` as in :func:`score_run`.
+    ``ValueError`` for an invalid record (naming it), two records of the same (method,
+    condition, home, seed) or a negative radius.
     """
+    far_radius_m = float_param("far_radius_m", far_radius_m, strict=False)
     rows = []
     seen: set = set()
     for i, rec in enumerate(records):
@@ -282,11 +336,12 @@ def score_runs(records: Iterable[Mapping]) -> pd.DataFrame:
         if key in seen:
             raise ValueError(f"records[{i}]: duplicate run (method, condition, home, seed) = {key}")
         seen.add(key)
-        s = score_run(r["occupancy"], r["labels"], r["pred_labels"], r["pred_names"], r["true_names"])
+        s = score_run(r["occupancy"], r["labels"], r["pred_labels"], r["pred_names"], r["true_names"],
+                      observed=r["observed"], metres_per_cell=r["metres_per_cell"], far_radius_m=far_radius_m)
         rows.append({k: r[k] for k in PER_RUN_COLUMNS[:5]} | s)
     df = pd.DataFrame(rows, columns=PER_RUN_COLUMNS)
     return df.astype({"method": object, "condition": object, "home": np.int64, "plan_id": object,
-                      "seed": np.int64, **{s: float for s in STATS}})
+                      "seed": np.int64, **{s: float for s in [*STATS, "far_frac"]}})
 
 
 # --------------------------------------------------------------------------- summary
@@ -307,9 +362,11 @@ def summarise(per_run: pd.DataFrame) -> pd.DataFrame:
 
     :func:`spcomapgan.core.metrics.summarise` per group and score (NaN runs ignored; ``std``
     is the sample standard deviation, 0 for one run). Returns :data:`SUMMARY_COLUMNS`:
-    ``<stat>_mean``, ``<stat>_std`` for each of :data:`STATS`, ``n`` (runs with a score),
-    ``n_homes`` and ``n_seeds`` (distinct homes and seeds among them); rows sorted by
-    method (by name; :func:`write_reports` puts them in table order) and condition.
+    ``<stat>_mean``, ``<stat>_std`` for each of :data:`STATS`, ``far_frac_mean`` (mean
+    fraction of ``E`` that is far), ``n`` (runs with a score), ``n_far`` (runs with a far
+    cell, over which the far scores are averaged), ``n_homes`` and ``n_seeds`` (distinct
+    homes and seeds of the ``n`` runs); rows sorted by method (by name; :func:`write_reports`
+    puts them in table order) and condition (:data:`CONDITIONS` order).
     """
     check_columns("per_run", per_run, PER_RUN_COLUMNS)
     unknown = sorted(set(per_run["condition"]) - set(CONDITIONS))
@@ -321,23 +378,26 @@ def summarise(per_run: pd.DataFrame) -> pd.DataFrame:
         for s in STATS:
             v = metrics.summarise(g[s])
             row[f"{s}_mean"], row[f"{s}_std"] = v["mean"], v["std"]
+        row["far_frac_mean"] = metrics.summarise(g["far_frac"])["mean"]
         scored = g[g["word_acc"].astype(float).notna()]
         row["n"] = len(scored)
+        row["n_far"] = int(g["word_acc_far"].astype(float).notna().sum())
         row["n_homes"] = scored["home"].nunique()
         row["n_seeds"] = scored["seed"].nunique()
         rows.append(row)
     df = pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
-    df = df.astype({"method": object, "condition": object, "n": np.int64, "n_homes": np.int64,
-                    "n_seeds": np.int64, **{c: float for c in SUMMARY_COLUMNS[2:-3]}})
+    df = df.astype({"method": object, "condition": object, **{c: np.int64 for c in _COUNTS},
+                    **{c: float for c in SUMMARY_COLUMNS[2:-len(_COUNTS)]}})
     return _sort_runs(df, None)
 
 
 def flat_metrics(summary: pd.DataFrame) -> dict[str, float | None]:
     """Flat numbers for ``dvc metrics diff``, rounded to 4 decimals (``None`` for NaN).
 
-    Keys ``<method>/<condition>/<stat>``, ``stat`` one of ``word_acc``, ``class_acc``,
-    ``class_f1``, ``ari`` (means over runs) and the same with ``_std``; e.g.
-    ``"spcomapgan/half/word_acc"``. Sorted by key.
+    Keys ``<method>/<condition>/<stat>`` for each ``stat`` of :data:`STATS` (means over runs)
+    and the same with ``_std``, plus ``<method>/<condition>/far_frac`` (mean fraction of
+    ``E`` that is far); e.g. ``"spcomapgan/half/word_acc"``, ``"spcoa/detour_all/ari_far"``.
+    Sorted by key.
     """
     check_columns("summary", summary, SUMMARY_COLUMNS)
     out: dict[str, float | None] = {}
@@ -345,58 +405,80 @@ def flat_metrics(summary: pd.DataFrame) -> dict[str, float | None]:
         for s in STATS:
             out[f"{row.method}/{row.condition}/{s}"] = round_metric(getattr(row, f"{s}_mean"))
             out[f"{row.method}/{row.condition}/{s}_std"] = round_metric(getattr(row, f"{s}_std"))
+        out[f"{row.method}/{row.condition}/far_frac"] = round_metric(row.far_frac_mean)
     return dict(sorted(out.items()))
 
 
 # --------------------------------------------------------------------------- markdown
 
 
-def markdown_table(summary: pd.DataFrame, dataset_name: str, methods_order: Sequence[str] | None = None,
-                   caption: str | None = None, labels: Mapping[str, str] | None = None) -> str:
-    """The semantic-mapping table as GitHub markdown, laid out like the paper's Table II.
+def _percent_range(values) -> str:
+    """Fractions as ``x.x %`` or ``lo–hi %`` (NaN ignored; ``–`` for none)."""
+    vs = sorted({round(100.0 * float(v), 1) for v in values if not np.isnan(float(v))})
+    return "–" if not vs else (f"{vs[0]:.1f} %" if len(vs) == 1 else f"{vs[0]:.1f}–{vs[-1]:.1f} %")
 
-    Methods as rows; two column groups, ``all observations`` and ``up to T/2``
-    (:data:`CONDITIONS`; a group without results gets ``–`` cells), each with word acc.,
-    class acc., class F1 and ARI as ``mean±std`` over runs (mean to 3 decimals, std to
-    2); the best mean of each column in bold. Methods in ``methods_order`` come first (a
-    listed method with no results gets ``–`` cells), the others follow by name;
-    ``methods_order=None``: the methods of ``summary`` by name. Each is printed as :func:`spcomapgan.evaluation.tables.label` with ``labels``.
+
+def markdown_table(summary: pd.DataFrame, dataset_name: str, methods_order: Sequence[str] | None = None,
+                   caption: str | None = None, labels: Mapping[str, str] | None = None, *,
+                   far_radius_m: float = FAR_RADIUS_M) -> str:
+    """The semantic-mapping table as GitHub markdown, one sub-table per observation condition.
+
+    A sub-table for each condition of :data:`CONDITIONS` with results (in that order; a
+    condition without results is left out), methods as rows and :data:`STATS` as columns
+    (word acc., class F1, ARI, far word acc., far ARI, class acc.), each cell ``mean±std``
+    over runs (mean to 3 decimals, std to 2); the best mean of each column in bold. Each
+    sub-table says how much of ``E`` is far (farther than ``far_radius_m`` from every
+    observed cell) and over how many runs the far scores are averaged. Methods in
+    ``methods_order`` come first (a listed method with no results gets ``–`` cells), the
+    others follow by name; ``methods_order=None``: the methods of ``summary`` by name. Each
+    is printed as :func:`spcomapgan.evaluation.tables.label` with ``labels``.
 
     A closing block quotes the paper's figures (:data:`PAPER`: word acc. and ARI,
     observations up to ``T/2``) beside ours, with a note that the paper's homes and
     observations differ.
     """
     check_columns("summary", summary, SUMMARY_COLUMNS)
+    radius = float_param("far_radius_m", far_radius_m, strict=False)
     if methods_order is None:
         methods_order = sorted(set(summary["method"]))
     methods = ordered_methods(summary["method"], methods_order)
     look = {(r.method, r.condition): r for r in summary.itertuples(index=False)}
-    cols = [(c, s) for c in CONDITIONS for s in STATS]
-    best = {(c, s): best_mean(getattr(look[(m, c)], f"{s}_mean") for m in methods if (m, c) in look)
-            for c, s in cols}
-    rows = []
-    for m in methods:
-        cells = []
-        for c, s in cols:
-            r = look.get((m, c))
-            cells.append("–" if r is None else mean_std_cell(getattr(r, f"{s}_mean"), getattr(r, f"{s}_std"),
-                                                             best[(c, s)]))
-        rows.append([label(m, labels), *cells])
 
     lines = [f"## Semantic mapping: {dataset_name}", ""]
     if caption:
         lines += [str(caption), ""]
     lines += [
-        "Word accuracy, class accuracy and class F1 (one-vs-rest per place name, macro average) "
-        "and ARI over the free labelled cells of each test home (SPEC §9); mean±std over "
-        f"{count_range(summary['n'])} runs ({count_range(summary['n_homes'])} homes × "
-        f"{count_range(summary['n_seeds'])} seeds); best mean per column in bold. "
-        "*all observations*: the whole tour; *up to T/2*: only the observations with "
-        "t ≤ T/2 (missing observation, SPEC §5).",
-        "",
-        *table_lines(["method", *(f"{_GROUP_TITLES[c]}: {_STAT_TITLES[s]}" for c, s in cols)], rows),
+        "Scores over the free labelled cells *E* of each test home (docs/method.md#metrics): word "
+        "accuracy, class F1 (one-vs-rest per place name, macro average) and ARI; *far* word accuracy "
+        f"and ARI: the same over the cells of *E* farther than {radius:g} m from every observed cell, "
+        "where the map is inferred rather than observed (docs/method.md#unobserved-cells); class "
+        "accuracy (the paper's metric) last: one-vs-rest, it is dominated by true negatives and high "
+        f"for every method. Mean±std over {count_range(summary['n'])} runs "
+        f"({count_range(summary['n_homes'])} homes × {count_range(summary['n_seeds'])} seeds); far scores "
+        "over the runs with a far cell; best mean per column in bold. *all observations*: the whole "
+        "tour; *up to T/2*: only the observations with t ≤ T/2 (missing observation); *detour tour*: "
+        "the same homes toured by the detour policy (revisits and detours), a path unlike the "
+        "greedy room tour the other conditions use.",
         "",
     ]
+    for c, title in CONDITIONS.items():
+        group = summary[summary["condition"] == c]
+        if group.empty:
+            continue
+        best = {s: best_mean(getattr(look[(m, c)], f"{s}_mean") for m in methods if (m, c) in look)
+                for s in STATS}
+        rows = []
+        for m in methods:
+            r = look.get((m, c))
+            rows.append([label(m, labels), *("–" if r is None else
+                                             mean_std_cell(getattr(r, f"{s}_mean"), getattr(r, f"{s}_std"), best[s])
+                                             for s in STATS)])
+        lines += [
+            f"### {title[0].upper()}{title[1:]} (`{c}`)", "",
+            f"Far cells: {_percent_range(group['far_frac_mean'])} of *E* on average; far scores over "
+            f"{count_range(group['n_far'])} runs.", "",
+            *table_lines(["method", *(_STAT_TITLES[s] for s in STATS)], rows), "",
+        ]
     lines += _paper_block(look, labels)
     return "\n".join(lines).rstrip() + "\n"
 
@@ -418,7 +500,8 @@ def _paper_block(look: dict, labels: Mapping[str, str] | None) -> list[str]:
         "",
         "The paper's test homes and observations differ from ours (its own simulated homes, "
         "observation data and trained models), so these figures are for orientation, not a "
-        "reproduction check. SPEC quotes no class accuracy / F1 and no all-observation figures.",
+        "reproduction check. The paper quotes no class accuracy / F1, no far-cell scores and no "
+        "all-observation or detour-tour figures.",
         "",
     ]
 
@@ -429,13 +512,15 @@ def _paper_block(look: dict, labels: Mapping[str, str] | None) -> list[str]:
 def write_reports(out_dir, per_run: pd.DataFrame, summary: pd.DataFrame, maps_figure: np.ndarray | None,
                   uncertainty_figure: np.ndarray | None, dataset_name: str,
                   methods_order: Sequence[str] | None = None, caption: str | None = None,
-                  labels: Mapping[str, str] | None = None) -> None:
+                  labels: Mapping[str, str] | None = None, *, far_radius_m: float = FAR_RADIUS_M) -> None:
     """Write ``metrics.json``, ``table.csv``, ``per_run.csv``, ``table.md``, ``maps.png`` and ``uncertainty.png``.
 
     Through :func:`spcomapgan.evaluation.tables.write_table_files`; the same inputs give the
-    same bytes (see the module docstring for the formats). A figure that is ``None`` is not
-    written. ``caption`` goes under the markdown table's heading; ``labels``: the printed
-    method names (:func:`spcomapgan.evaluation.tables.label`).
+    same bytes, whatever the order of the rows of ``per_run`` and ``summary`` (see the module
+    docstring for the formats). A figure that is ``None`` is not written. ``caption`` goes
+    under the markdown table's heading; ``labels``: the printed method names
+    (:func:`spcomapgan.evaluation.tables.label`); ``far_radius_m``: the radius the far scores
+    were computed with, printed in the table's text.
     """
     check_columns("per_run", per_run, PER_RUN_COLUMNS)
     check_columns("summary", summary, SUMMARY_COLUMNS)
@@ -448,4 +533,5 @@ def write_reports(out_dir, per_run: pd.DataFrame, summary: pd.DataFrame, maps_fi
     summary = _sort_runs(summary, methods_order)
     write_table_files(out_dir, flat_metrics(summary),
                       {"table.csv": (SUMMARY_COLUMNS, summary), "per_run.csv": (PER_RUN_COLUMNS, per_run)},
-                      markdown_table(summary, dataset_name, methods_order, caption, labels), figures)
+                      markdown_table(summary, dataset_name, methods_order, caption, labels,
+                                     far_radius_m=far_radius_m), figures)

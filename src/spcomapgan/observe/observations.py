@@ -7,8 +7,8 @@ classes) and sometimes hears an utterance ``s_t``. :func:`synthesise` produces t
 matrices ``F`` (``G*G x K``) and ``S`` (``G*G x V``) that the spatial-concept models
 (docs/method.md#spatial-concepts) consume.
 
-The path is :func:`spcomapgan.observe.tour.robot_path`; the features come from a features
-model (:mod:`spcomapgan.observe.features`); the words from a
+The path is :func:`spcomapgan.observe.tour.robot_path` (the tour policy: ``tour``); the
+features come from a features model (:mod:`spcomapgan.observe.features`); the words from a
 :class:`~spcomapgan.observe.words.WordModel`.
 
 **What a step sees.** The *view class* of a step is the label of its cell; a free cell
@@ -25,7 +25,9 @@ features of a seed unchanged. Everything is deterministic given the seed.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -101,6 +103,13 @@ class Observations:
         """``(T, 2)`` ``(row, col)`` of every step."""
         return np.stack([self.cells // self.grid_size, self.cells % self.grid_size], axis=1)
 
+    @property
+    def observed_mask(self) -> np.ndarray:
+        """``(G, G)`` bool: the cells with at least one step (the ``observed`` of the counts)."""
+        mask = np.zeros(self.grid_size * self.grid_size, dtype=bool)
+        mask[self.cells] = True
+        return mask.reshape(self.grid_size, self.grid_size)
+
     def select(self, index) -> "Observations":
         """The observations at ``index`` (a slice, integer array or boolean mask), in that order."""
         idx = np.arange(len(self))[index]
@@ -151,13 +160,14 @@ def _check_model_classes(name: str, model, class_names: list[str]) -> None:
 
 
 def synthesise(occupancy, labels, rooms, class_names, rng, n_steps: int, features_model,
-               word_model: WordModel | None = None) -> Observations:
+               word_model: WordModel | None = None, tour: Mapping[str, Any] | None = None) -> Observations:
     """Pseudo-observations of one home: path, image features, words (module docstring).
 
     ``features_model``: any object with ``sample(classes, rng) -> (T, K)`` (and, if it has
     ``class_names``, the same class list); ``word_model``: a :class:`WordModel` or ``None``
     (nobody speaks; the home still gets its features). ``occupancy``, ``labels``, ``rooms``:
-    ``(G, G)`` integer grids; ``n_steps``: ``T``.
+    ``(G, G)`` integer grids; ``n_steps``: ``T``; ``tour``: the tour policy of
+    :func:`spcomapgan.observe.tour.robot_path` (``None``: greedy).
     """
     class_names = class_list(class_names)
     L = len(class_names)
@@ -174,7 +184,7 @@ def synthesise(occupancy, labels, rooms, class_names, rng, n_steps: int, feature
     rng = as_rng(rng, "rng")
     path_rng, feat_rng, word_rng = rng.spawn(3)
 
-    cells = robot_path(occupancy, labels, rooms, path_rng, n_steps)
+    cells = robot_path(occupancy, labels, rooms, path_rng, n_steps, tour)
     G = occupancy.shape[0]
     free = occupancy == FREE
     lab_flat = labels.reshape(-1)

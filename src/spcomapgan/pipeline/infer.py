@@ -1,9 +1,18 @@
-"""Stage `infer`: every semantic-mapping method on every observation run.
+"""Stage `infer`: every semantic-mapping method on every test observation run (docs/method.md#semantic-mapping-table).
 
-``data/semantic_maps/<method>.npz``: for the R runs (rows of ``runs.csv`` x conditions ``all``/``half``):
-``pred_labels`` (R, G, G) int16, ``pred_names`` (R, G, G) str, ``entropy`` (R, G, G) float32
-(the sampler's ``entropy_``; NaN for samplers without one: ``has_entropy``), ``home``, ``seed``,
-``condition`` (R,). Each method's sampler comes from :mod:`spcomapgan.concepts.registry`.
+``data/semantic_maps/<method>.npz``: for the R runs (the ``split == test`` rows of ``runs.csv``
+x parts ``all``/``half``, in that order): ``pred_labels`` (R, G, G) int16, ``pred_names``
+(R, G, G) str, ``entropy`` (R, G, G) float32 (the sampler's ``entropy_``; NaN for samplers
+without one: ``has_entropy``), ``observed`` (R, G, G) bool (the cells with at least one
+observation in that run and part), ``home`` (R,) int (test-split index), ``seed`` (R,) int,
+``tour`` (R,) str and ``condition`` (R,) str, the observation condition key
+(:func:`spcomapgan.pipeline.observe.observation_condition`: ``all``, ``half``, ``detour_all``, ...).
+
+Each method's sampler comes from :mod:`spcomapgan.concepts.registry`, built from its
+``infer.<method>`` section; a section with ``tuned: true`` first gets the hyperparameters the
+``tune`` stage chose on the validation homes (``data/tuned/best.json``, ``{method: {param:
+value}}``) merged over it (:func:`resolve_tuned`). :func:`fit_run` (one method on one run and
+part) and :func:`run_seed` (its sampler seed) are shared with the ``tune`` stage.
 """
 
 from __future__ import annotations
@@ -25,7 +34,8 @@ from spcomapgan.concepts.registry import build_sampler
 from spcomapgan.core import io
 from spcomapgan.core.checks import single_thread_blas
 from spcomapgan.observe.counts import aggregate_observations
-from spcomapgan.pipeline.observe import CONDITIONS, load_observations
+from spcomapgan.observe.observations import Observations
+from spcomapgan.pipeline.observe import PARTS, load_observations, observation_condition
 from spcomapgan.raster.shards import load_classes, load_split
 
 log = logging.getLogger(__name__)
@@ -35,7 +45,7 @@ def load_generators(cfg: Mapping[str, Any], models_dir: Path, class_names: list[
     """Every generator the configured methods name, loaded (and checked) once."""
 
     names = sorted({cfg[m]["generator"] for m in cfg["methods"] if cfg[m].get("generator")})
-    return {n: load_generator(models_dir / n / "generator.pt", expected_grid_size=grid_size,
+    return {n: load_generator(Path(models_dir) / n / "generator.pt", expected_grid_size=grid_size,
                               expected_classes=class_names)[0] for n in names}
 
 
@@ -50,15 +60,70 @@ def method_outputs(model: ConceptSampler, place_words: list[list[str]]) -> tuple
     return np.asarray(model.labels_, dtype=np.int16), names, ent
 
 
-def run_infer(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations", raster_dir: str | Path = "data/raster",
-              models_dir: str | Path = "data/models", out_dir: str | Path = "data/semantic_maps") -> dict[str, float]:
-    """Every method on every (home, seed) x condition; returns seconds per run per method."""
+def resolve_tuned(cfg: Mapping[str, Any], tuned_path: str | Path = "data/tuned/best.json") -> dict[str, Any]:
+    """``cfg`` (the ``infer`` section) with every ``tuned: true`` method section's hyperparameters
+    replaced by the tune stage's choice in ``tuned_path`` (``{method: {param: value}}``) and the
+    ``tuned`` key dropped from every method section. ``tuned_path`` is read only when a method is
+    tuned; a missing file or entry is a ``ValueError`` naming the method and the file."""
+    out = dict(cfg)
+    tuned = [m for m in cfg["methods"] if bool(cfg[m].get("tuned", False))]
+    best: dict[str, Any] = {}
+    if tuned:
+        path = Path(tuned_path)
+        if not path.is_file():
+            raise ValueError(f"infer.{tuned[0]}: tuned: true, but {path} does not exist (run the tune stage)")
+        best = json.loads(path.read_text())
+    for m in cfg["methods"]:
+        section = dict(cfg[m])
+        if section.pop("tuned", False):
+            if not isinstance(best.get(m), Mapping):
+                raise ValueError(f"infer.{m}: tuned: true, but {tuned_path} has no entry '{m}' "
+                                 f"(it has {sorted(best)}): rerun the tune stage with '{m}' in tune.methods")
+            section.update(best[m])
+        out[m] = section
+    return out
 
+
+def run_seed(seed: int, home: int, condition_index: int) -> int:
+    """The sampler seed of a run: ``SeedSequence([seed, home, condition_index]).generate_state(1)[0]``
+    with ``condition_index`` the part's index in :data:`~spcomapgan.pipeline.observe.PARTS`
+    (0 ``all``, 1 ``half``), the same for every tour and split (docs/method.md#seeds)."""
+    return int(np.random.SeedSequence([int(seed), int(home), int(condition_index)]).generate_state(1)[0])
+
+
+def fit_run(method: str, infer_cfg: Mapping[str, Any], generators: Mapping[str, Any], classes: list[str],
+            place_words: list[list[str]], occupancy: np.ndarray, obs: Observations, seed: int) -> ConceptSampler:
+    """The sampler of ``method`` built from its section ``infer_cfg[method]`` and fitted on one run.
+
+    ``infer_cfg``: the ``infer`` section (``count_scale``, ``tfidf`` and the method's section,
+    already through :func:`resolve_tuned`: a section still saying ``tuned: true`` is a
+    ``ValueError``); ``generators``: :func:`load_generators`; ``place_words``: one word list per
+    class; ``occupancy``: the home's ``(G, G)`` grid; ``obs``: the run's observations (one
+    part, :func:`~spcomapgan.pipeline.observe.load_observations`), aggregated here into per-cell
+    counts; ``seed``: the sampler's ``random_state`` (:func:`run_seed`).
+    """
+    section = dict(infer_cfg[method])
+    if section.pop("tuned", False):
+        raise ValueError(f"infer.{method}: tuned: true; merge the tune stage's choice first (resolve_tuned)")
+    F, S, observed, vocab = aggregate_observations(obs, scale=float(infer_cfg["count_scale"]),
+                                                   tfidf=bool(infer_cfg["tfidf"]))
+    model = build_sampler(method, {method: section}, generators, classes, place_words, seed)
+    with single_thread_blas():
+        model.fit(occupancy, F, S, observed, vocabulary=vocab)
+    return model
+
+
+def run_infer(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations", raster_dir: str | Path = "data/raster",
+              models_dir: str | Path = "data/models", out_dir: str | Path = "data/semantic_maps",
+              tuned_path: str | Path = "data/tuned/best.json") -> dict[str, float]:
+    """Every method on every test run x part; returns seconds per run per method."""
 
     obs_dir, models_dir = Path(obs_dir), Path(models_dir)
+    cfg = resolve_tuned(cfg, tuned_path)
     classes = load_classes(raster_dir)
     homes = load_split(raster_dir, "test")
     runs = pd.read_csv(obs_dir / "runs.csv")
+    runs = runs[runs["split"] == "test"]
     words_meta = json.loads((obs_dir / "place_words.json").read_text())
     if words_meta["classes"] != classes:
         raise ValueError(f"{obs_dir}/place_words.json was written for classes {words_meta['classes']}, "
@@ -70,35 +135,34 @@ def run_infer(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations",
     methods = list(cfg["methods"])
     results: dict[str, dict[str, list]] = {m: {"pred": [], "names": [], "ent": []} for m in methods}
     seconds = dict.fromkeys(methods, 0.0)
-    meta = []
-    for _, row in tqdm(list(runs.iterrows()), desc="infer", unit="home"):
-        for condition in CONDITIONS:
-            # observations are aggregated once per run and condition, then shared by every method
-            obs = load_observations(obs_dir, row, G, condition)
-            F, S, observed, vocab = aggregate_observations(
-                obs, scale=float(cfg["count_scale"]), tfidf=bool(cfg["tfidf"]))
-            occ = homes["occupancy"][int(row["home"])]
-            seed = int(np.random.SeedSequence([int(row["seed"]), int(row["home"]),
-                                                CONDITIONS.index(condition)]).generate_state(1)[0])
-            meta.append((int(row["home"]), int(row["seed"]), condition))
+    meta, observed_maps = [], []
+    for _, row in tqdm(list(runs.iterrows()), desc="infer", unit="run"):
+        home, seed, tour = int(row["home"]), int(row["seed"]), str(row["tour"])
+        occ = homes["occupancy"][home]
+        for k, part in enumerate(PARTS):
+            obs = load_observations(obs_dir, row, G, part)
+            observed_maps.append(obs.observed_mask)
+            meta.append((home, seed, tour, observation_condition(tour, part)))
+            sampler_seed = run_seed(seed, home, k)
             for method in methods:
                 t0 = time.perf_counter()
-                model = build_sampler(method, cfg, generators, classes, place_words, seed)
-                with single_thread_blas():
-                    model.fit(occ, F, S, observed, vocabulary=vocab)
+                model = fit_run(method, cfg, generators, classes, place_words, occ, obs, sampler_seed)
                 labels, names, ent = method_outputs(model, place_words)
                 seconds[method] += time.perf_counter() - t0
                 results[method]["pred"].append(labels)
                 results[method]["names"].append(names)
                 results[method]["ent"].append(ent)
-    timings = {m: seconds[m] / max(1, len(meta)) for m in methods}
+    if not meta:
+        raise ValueError(f"{obs_dir}/runs.csv has no test-split run: rerun the observe stage with observe.splits.test > 0")
+    timings = {m: seconds[m] / len(meta) for m in methods}
     with io.atomic_dir(out_dir) as tmp:
         for method in methods:
             r = results[method]
             io.write_npz(tmp / f"{method}.npz", {
                 "pred_labels": np.stack(r["pred"]), "pred_names": np.stack(r["names"]), "entropy": np.stack(r["ent"]),
+                "observed": np.stack(observed_maps),
                 "home": np.array([m[0] for m in meta]), "seed": np.array([m[1] for m in meta]),
-                "condition": np.array([m[2] for m in meta]),
+                "tour": np.array([m[2] for m in meta], dtype=str), "condition": np.array([m[3] for m in meta], dtype=str),
             })
             log.info("infer %s: %.2f s per run", method, timings[method])
     return timings

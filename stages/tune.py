@@ -1,0 +1,8 @@
+"""Stage `tune`: the baselines' hyperparameters chosen on the validation homes (SpCoMapping, SpCoA)."""
+
+from _common import main_section
+
+from spcomapgan.pipeline.tune import run_tune
+
+if __name__ == "__main__":
+    run_tune(main_section("tune"))
