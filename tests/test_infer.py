@@ -24,7 +24,7 @@ from spcomapgan.observe.counts import aggregate_observations
 from spcomapgan.observe.features import PlaceModelFeatures
 from spcomapgan.observe.observations import synthesise
 from spcomapgan.observe.words import WordModel
-from spcomapgan.pipeline.infer import fit_run, resolve_tuned, run_infer, run_seed
+from spcomapgan.pipeline.infer import fit_run, resolve_tuned, run_counts, run_infer, run_seed
 from spcomapgan.pipeline.observe import (
     PARTS,
     RUN_COLUMNS,
@@ -104,8 +104,8 @@ def test_fit_run_uses_the_merged_hyperparameters(home, tmp_path):
     best.write_text(json.dumps({"spcomapping_tuned": {"n_concepts": 4, "gamma": 3.0}}))
     cfg = infer_cfg(["spcomapping_tuned"])
     with pytest.raises(ValueError, match="resolve_tuned"):  # the tuned key never reaches the sampler
-        fit_run("spcomapping_tuned", cfg, {}, CLASS_NAMES, PLACE_WORDS, occ, obs, 1)
-    model = fit_run("spcomapping_tuned", resolve_tuned(cfg, best), {}, CLASS_NAMES, PLACE_WORDS, occ, obs, 1)
+        fit_run("spcomapping_tuned", cfg, {}, CLASS_NAMES, PLACE_WORDS, occ, run_counts(obs, cfg), 1)
+    model = fit_run("spcomapping_tuned", resolve_tuned(cfg, best), {}, CLASS_NAMES, PLACE_WORDS, occ, run_counts(obs, cfg), 1)
     assert model.n_concepts == 4 and model.gamma == 3.0
     assert model.labels_.shape == occ.shape
 
@@ -116,7 +116,7 @@ def test_fit_run_is_build_sampler_then_fit(home, method):
     cfg = infer_cfg([method])
     generators = {"tiny": small_unet()}
     seed = run_seed(0, 0, 1)
-    a = fit_run(method, cfg, generators, CLASS_NAMES, PLACE_WORDS, occ, obs, seed)
+    a = fit_run(method, cfg, generators, CLASS_NAMES, PLACE_WORDS, occ, run_counts(obs, cfg), seed)
     F, S, observed, vocab = aggregate_observations(obs, scale=100, tfidf=False)
     b = build_sampler(method, cfg, generators, CLASS_NAMES, PLACE_WORDS, seed).fit(occ, F, S, observed, vocabulary=vocab)
     np.testing.assert_array_equal(a.labels_, b.labels_)

@@ -43,7 +43,6 @@ log = logging.getLogger(__name__)
 
 def load_generators(cfg: Mapping[str, Any], models_dir: Path, class_names: list[str], grid_size: int) -> dict:
     """Every generator the configured methods name, loaded (and checked) once."""
-
     names = sorted({cfg[m]["generator"] for m in cfg["methods"] if cfg[m].get("generator")})
     return {n: load_generator(Path(models_dir) / n / "generator.pt", expected_grid_size=grid_size,
                               expected_classes=class_names)[0] for n in names}
@@ -91,22 +90,26 @@ def run_seed(seed: int, home: int, condition_index: int) -> int:
     return int(np.random.SeedSequence([int(seed), int(home), int(condition_index)]).generate_state(1)[0])
 
 
+def run_counts(obs: Observations, infer_cfg: Mapping[str, Any]) -> tuple:
+    """``(F, S, observed, vocabulary)`` of one run part (``count_scale``, ``tfidf`` of ``infer_cfg``):
+    aggregated once and shared by every method (and grid point) fitted on it."""
+    return aggregate_observations(obs, scale=float(infer_cfg["count_scale"]), tfidf=bool(infer_cfg["tfidf"]))
+
+
 def fit_run(method: str, infer_cfg: Mapping[str, Any], generators: Mapping[str, Any], classes: list[str],
-            place_words: list[list[str]], occupancy: np.ndarray, obs: Observations, seed: int) -> ConceptSampler:
+            place_words: list[list[str]], occupancy: np.ndarray, counts: tuple, seed: int) -> ConceptSampler:
     """The sampler of ``method`` built from its section ``infer_cfg[method]`` and fitted on one run.
 
     ``infer_cfg``: the ``infer`` section (``count_scale``, ``tfidf`` and the method's section,
     already through :func:`resolve_tuned`: a section still saying ``tuned: true`` is a
     ``ValueError``); ``generators``: :func:`load_generators`; ``place_words``: one word list per
-    class; ``occupancy``: the home's ``(G, G)`` grid; ``obs``: the run's observations (one
-    part, :func:`~spcomapgan.pipeline.observe.load_observations`), aggregated here into per-cell
-    counts; ``seed``: the sampler's ``random_state`` (:func:`run_seed`).
+    class; ``occupancy``: the home's ``(G, G)`` grid; ``counts``: :func:`run_counts` of the
+    run's observations (one part, :func:`~spcomapgan.pipeline.observe.load_observations`); ``seed``: the sampler's ``random_state`` (:func:`run_seed`).
     """
     section = dict(infer_cfg[method])
     if section.pop("tuned", False):
         raise ValueError(f"infer.{method}: tuned: true; merge the tune stage's choice first (resolve_tuned)")
-    F, S, observed, vocab = aggregate_observations(obs, scale=float(infer_cfg["count_scale"]),
-                                                   tfidf=bool(infer_cfg["tfidf"]))
+    F, S, observed, vocab = counts
     model = build_sampler(method, {method: section}, generators, classes, place_words, seed)
     with single_thread_blas():
         model.fit(occupancy, F, S, observed, vocabulary=vocab)
@@ -117,7 +120,6 @@ def run_infer(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations",
               models_dir: str | Path = "data/models", out_dir: str | Path = "data/semantic_maps",
               tuned_path: str | Path = "data/tuned/best.json") -> dict[str, float]:
     """Every method on every test run x part; returns seconds per run per method."""
-
     obs_dir, models_dir = Path(obs_dir), Path(models_dir)
     cfg = resolve_tuned(cfg, tuned_path)
     classes = load_classes(raster_dir)
@@ -142,11 +144,12 @@ def run_infer(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations",
         for k, part in enumerate(PARTS):
             obs = load_observations(obs_dir, row, G, part)
             observed_maps.append(obs.observed_mask)
+            counts = run_counts(obs, cfg)
             meta.append((home, seed, tour, observation_condition(tour, part)))
             sampler_seed = run_seed(seed, home, k)
             for method in methods:
                 t0 = time.perf_counter()
-                model = fit_run(method, cfg, generators, classes, place_words, occ, obs, sampler_seed)
+                model = fit_run(method, cfg, generators, classes, place_words, occ, counts, sampler_seed)
                 labels, names, ent = method_outputs(model, place_words)
                 seconds[method] += time.perf_counter() - t0
                 results[method]["pred"].append(labels)

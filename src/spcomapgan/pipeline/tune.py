@@ -21,7 +21,6 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
@@ -38,7 +37,7 @@ from spcomapgan.evaluation.tuning import (
     tuned_section,
     write_outputs,
 )
-from spcomapgan.pipeline.infer import fit_run, load_generators, method_outputs, run_seed
+from spcomapgan.pipeline.infer import fit_run, load_generators, method_outputs, run_counts, run_seed
 from spcomapgan.pipeline.observe import PARTS, load_observations, observation_condition
 from spcomapgan.raster.shards import load_classes, load_split
 
@@ -95,13 +94,12 @@ def run_tune(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations", 
         occ, truth, step = homes["occupancy"][h], homes["labels"][h], float(homes["metres_per_cell"][h])
         for k, part in enumerate(PARTS):
             obs = load_observations(obs_dir, run, G, part)
-            observed = np.zeros(G * G, dtype=bool)
-            observed[obs.cells] = True  # the cells with at least one observation in this part
-            observed = observed.reshape(G, G)
+            observed = obs.observed_mask
+            counts = run_counts(obs, infer)
             condition = observation_condition(spec["tour"], part)
             seed = run_seed(int(run["seed"]), h, k)  # the same sampler seed for every grid point
             for name, i, section in points:
-                model = fit_run(name, {**infer, name: section}, generators, classes, place_words, occ, obs, seed)
+                model = fit_run(name, {**infer, name: section}, generators, classes, place_words, occ, counts, seed)
                 pred_labels, pred_names, _ = method_outputs(model, place_words)
                 scores = score_run(occ, truth, pred_labels, pred_names, true_names, observed=observed,
                                    metres_per_cell=step, far_radius_m=spec["far_radius_m"])
