@@ -101,6 +101,7 @@ stages:
         - src/spcomapgan/completion/conditions.py
         - src/spcomapgan/completion/datamodule.py
         - src/spcomapgan/completion/networks.py
+        - src/spcomapgan/completion/open_plan.py
         - src/spcomapgan/completion/training.py
         - src/spcomapgan/core/checks.py
         - src/spcomapgan/core/config.py
@@ -195,6 +196,7 @@ stages:
       - src/spcomapgan/completion/conditions.py
       - src/spcomapgan/completion/networks.py
       - src/spcomapgan/concepts/alignment.py
+      - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py
@@ -250,6 +252,7 @@ stages:
       - src/spcomapgan/completion/conditions.py
       - src/spcomapgan/completion/networks.py
       - src/spcomapgan/concepts/alignment.py
+      - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py
@@ -389,6 +392,7 @@ plots:
         reports/train/unet_noise/metrics.csv: [val_acc, val_ari]
         reports/train/sngan_paper/metrics.csv: [val_acc, val_ari]
         reports/train/sngan_path/metrics.csv: [val_acc, val_ari]
+        reports/train/sngan_open/metrics.csv: [val_acc, val_ari]
   - training losses:
       template: linear
       x: epoch

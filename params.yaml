@@ -58,6 +58,9 @@ train:
     path_steps: null
     path_radius: 0
     augment: true
+    p_open: 0.0
+    p_open_all: 0.0
+    open_zones: null
     val_rho: null
     val_noise: null
     val_missing: false
@@ -94,6 +97,9 @@ train:
     path_steps: null
     path_radius: 0
     augment: true
+    p_open: 0.0
+    p_open_all: 0.0
+    open_zones: null
     val_rho: null
     val_noise: null
     val_missing: false
@@ -130,6 +136,9 @@ train:
     path_steps: null
     path_radius: 0
     augment: true
+    p_open: 0.0
+    p_open_all: 0.0
+    open_zones: null
     val_rho: null
     val_noise: null
     val_missing: false
@@ -166,6 +175,9 @@ train:
     path_steps: null
     path_radius: 0
     augment: true
+    p_open: 0.0
+    p_open_all: 0.0
+    open_zones: null
     val_rho: null
     val_noise: null
     val_missing: false
@@ -202,6 +214,9 @@ train:
     path_steps: null
     path_radius: 0
     augment: true
+    p_open: 0.0
+    p_open_all: 0.0
+    open_zones: null
     val_rho: null
     val_noise: null
     val_missing: false
@@ -238,6 +253,50 @@ train:
     path_steps: null
     path_radius: 0
     augment: true
+    p_open: 0.0
+    p_open_all: 0.0
+    open_zones: null
+    val_rho: null
+    val_noise: null
+    val_missing: false
+    val_plans: 100
+    mode: sngan
+  sngan_open:
+    seed: 0
+    max_epochs: 4
+    max_steps: null
+    accelerator: auto
+    devices: auto
+    num_threads: null
+    lr: 0.0002
+    lr_d: null
+    betas: [0.5, 0.999]
+    lambda_rec: 10.0
+    lambda_adv: 1.0
+    base_channels: 24
+    max_channels: 128
+    bottleneck_size: 2
+    norm: batch
+    dropout: 0.0
+    spectral_norm: true
+    seed_propagation: true
+    d_base_channels: 16
+    d_max_channels: 128
+    d_n_layers: 3
+    batch_size: 32
+    rho: 0.1
+    rho_min: 0.025
+    noise: 0.0
+    p_missing: 0.5
+    p_path: 0.5
+    path_steps: null
+    path_radius: 0
+    augment: true
+    p_open: 0.3
+    p_open_all: 0.3
+    open_zones:
+    - [living_room, kitchen, dining_room]
+    - [entrance, corridor]
     val_rho: null
     val_noise: null
     val_missing: false
@@ -264,8 +323,9 @@ infer:
   methods: {spcomapgan: SpCoMapGAN (uniform-seed generator), spcomapgan_noise: SpCoMapGAN (noisy uniform-seed
       generator), spcomapgan_path: SpCoMapGAN (generator trained on tour seeds), spcomapgan_mrf: SpCoMapGAN
       + MRF (uniform-seed generator), spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation),
-    spcomapping: SpCoMapping (authors' hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation
-      homes), spcoa: SpCoA (default hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
+    spcomapgan_words: SpCoMapGAN word-anchored (session settings), spcomapping: SpCoMapping (authors'
+      hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation homes), spcoa: SpCoA (default
+      hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
   count_scale: 100
   tfidf: false
   torch_threads: 1
@@ -279,6 +339,9 @@ infer:
     n_cycles: 10, gamma: 2.1, n_mrf_sweeps: 50, mrf_burn_in: 15, name_fallback: false}
   spcomapgan_fallback: {sampler: spcomapgan, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
     n_cycles: 10, name_fallback: true}
+  spcomapgan_words: {sampler: spcomapgan, generator: sngan_path, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
+    n_cycles: 10, name_fallback: false, condition: words, naming: region, word_weight: 1.0, image_weight: 0.0,
+    local_rho: 0.9, local_scale: 4.0, alignment: one_to_one, completion: argmax, output: final}
   spcomapping: {sampler: spcomapping, n_concepts: 120, alpha: 100000.0, chi: 1.0, beta: 0.1, gamma: 2.1,
     n_sweeps: 100, init_unobserved: nearest}
   spcomapping_tuned: {tuned: true}
@@ -289,8 +352,9 @@ tune:
     methods: {spcomapgan: SpCoMapGAN (uniform-seed generator), spcomapgan_noise: SpCoMapGAN (noisy uniform-seed
         generator), spcomapgan_path: SpCoMapGAN (generator trained on tour seeds), spcomapgan_mrf: SpCoMapGAN
         + MRF (uniform-seed generator), spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation),
-      spcomapping: SpCoMapping (authors' hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation
-        homes), spcoa: SpCoA (default hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
+      spcomapgan_words: SpCoMapGAN word-anchored (session settings), spcomapping: SpCoMapping (authors'
+        hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation homes), spcoa: SpCoA (default
+        hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
     count_scale: 100
     tfidf: false
     spcomapping: {sampler: spcomapping, n_concepts: 120, alpha: 100000.0, chi: 1.0, beta: 0.1, gamma: 2.1,
@@ -315,8 +379,9 @@ semantic_mapping:
   methods: {spcomapgan: SpCoMapGAN (uniform-seed generator), spcomapgan_noise: SpCoMapGAN (noisy uniform-seed
       generator), spcomapgan_path: SpCoMapGAN (generator trained on tour seeds), spcomapgan_mrf: SpCoMapGAN
       + MRF (uniform-seed generator), spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation),
-    spcomapping: SpCoMapping (authors' hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation
-      homes), spcoa: SpCoA (default hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
+    spcomapgan_words: SpCoMapGAN word-anchored (session settings), spcomapping: SpCoMapping (authors'
+      hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation homes), spcoa: SpCoA (default
+      hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
   figure_homes: [0, 1, 2]
   figure_conditions: [all, half]
   far_radius_m: 1.0
@@ -340,19 +405,126 @@ session:
   min_region_m2: 0.25
   top_words: 5
   eval_place_names: [kitchen, living, bedroom, entrance, toilet, washroom, shower]
+  method_overrides:
+    spcoa: {n_concepts: 10, n_positions: 10, word_weight: 10.0}
+    spcomapgan: {alignment: one_to_one, completion: argmax, condition: words, image_weight: 0.0, local_rho: 0.9,
+      local_scale: 4.0, naming: region, output: final, word_weight: 1.0}
+    spcomapgan_mrf: {condition: words, gamma: 3.0, local_rho: 0.9, naming: region, word_weight: 10.0}
+    spcomapping: {gamma: 3.0, n_concepts: 120, word_weight: 1.0}
+  generator: sngan_path
+  validation:
+    homes: 10
+    trials: [0, 1, 2]
+    n_steps: 65
+    tour: {policy: detour, p_detour: 0.3, p_revisit: 0.3}
+    p_open: 0.3
+    p_open_all: 0.3
+    open_zones: null
+    far_m: 0.5
+    features:
+      name: bank
+      root: ../shared/data/spcomapping_sigverse
+      max_distance: 0.5
+      class_to_place: {living_room: living, kitchen: kitchen, bedroom: bedroom, bathroom: shower, toilet: toilet,
+        washroom: washroom, entrance: entrance, corridor: corridor, closet: closet, balcony: null}
+    words:
+      p_speak: 0.3
+      p_primary: 1.0
+      templates:
+        place: ['{place}']
+        object: ['{object}']
+        wall: [wall]
+      template_weights: {place: 0.7, object: 0.25, wall: 0.05}
+      vocab:
+        living_room:
+          names: [living]
+          objects: [tv, sofa, table]
+          local: []
+        kitchen:
+          names: [kitchen]
+          objects: [refrigerator, chair, table]
+          local: []
+        bedroom:
+          names: [bedroom]
+          objects: [bed, shelf]
+          local: []
+        bathroom:
+          names: [shower]
+          objects: [bathtub]
+          local: []
+        toilet:
+          names: [toilet]
+          objects: [paper]
+          local: []
+        washroom:
+          names: [washroom]
+          objects: [mirror, towel]
+          local: []
+        closet:
+          names: [closet]
+          objects: [shelf, clothes]
+          local: []
+        balcony:
+          names: [balcony]
+          objects: [tree]
+          local: []
+        corridor:
+          names: [corridor]
+          objects: [shelf]
+          local: []
+        entrance:
+          names: [entrance]
+          objects: [shoes]
+          local: []
+    passes: 2
+    search:
+      spcomapgan:
+        base: {condition: concepts, naming: region}
+        grid:
+          condition: [concepts, words]
+          word_weight: [1.0, 10.0, 50.0]
+          image_weight: [0.0, 1.0]
+          local_rho: [0.0, 0.5, 0.9]
+          local_scale: [2.0, 4.0, 8.0]
+          naming: [concept, region]
+          alignment: [one_to_one, best]
+          posterior:
+          - {completion: sample, output: mean}
+          - {completion: argmax, output: final}
+      spcomapgan_mrf:
+        base: {naming: region}
+        grid:
+          condition: [concepts, words]
+          word_weight: [1.0, 10.0, 50.0]
+          local_rho: [0.0, 0.5, 0.9]
+          gamma: [1.0, 2.1, 3.0]
+          naming: [concept, region]
+      spcomapping:
+        base: {}
+        grid:
+          word_weight: [1.0, 10.0, 50.0]
+          gamma: [1.5, 2.1, 2.6, 3.0]
+          n_concepts: [10, 30, 120]
+      spcoa:
+        base: {}
+        grid:
+          word_weight: [1.0, 10.0, 50.0]
+          n_concepts: [5, 10, 20]
+          n_positions: [5, 10, 20]
 report:
   title: SpCoMapGAN reproduction report
   bar_rate: 0.1
-  train_models: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path]
+  train_models: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path, sngan_open]
   labels:
     inference_models: {sngan: SNGAN, sngan_noise: SNGAN (noise), unet: U-net, unet_noise: U-net (noise),
       sngan_paper: SNGAN (paper protocol), nn: NN, nn_wall: NN (wall-aware)}
     semantic_mapping: {spcomapgan: SpCoMapGAN (uniform-seed generator), spcomapgan_noise: SpCoMapGAN (noisy
         uniform-seed generator), spcomapgan_path: SpCoMapGAN (generator trained on tour seeds), spcomapgan_mrf: SpCoMapGAN
         + MRF (uniform-seed generator), spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation),
-      spcomapping: SpCoMapping (authors' hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation
-        homes), spcoa: SpCoA (default hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
-    train: {sngan_path: SNGAN (path-trained)}
+      spcomapgan_words: SpCoMapGAN word-anchored (session settings), spcomapping: SpCoMapping (authors'
+        hyperparameters), spcomapping_tuned: SpCoMapping (tuned on validation homes), spcoa: SpCoA (default
+        hyperparameters), spcoa_tuned: SpCoA (tuned on validation homes)}
+    train: {sngan_path: SNGAN (path-trained), sngan_open: 'SNGAN (path-trained, open-plan prior)'}
   comparison:
     ours: [spcomapgan, spcomapgan_path]
     baselines:

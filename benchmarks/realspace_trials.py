@@ -8,10 +8,15 @@
 For every home and every held-out trial: learn from the other two trials, predict the place
 name at the positions where the held-out trial's person said one of
 ``session.eval_place_names``, and score the fraction right (see :mod:`spcomapgan.sessions.realspace`).
-Methods: SpCoMapGAN and SpCoMapGAN + MRF with every ``--checkpoint``, SpCoMapping and
-SpCoA (on the grid of the first checkpoint), and the nearest-utterance baselines. The
-hyperparameters are the committed ``infer.<method>`` sections (chosen on the procedural
-homes; nothing here is tuned on these sessions).
+Methods: SpCoMapGAN and SpCoMapGAN + MRF with every ``--checkpoint``, SpCoMapGAN with the
+idealised generator (:class:`~spcomapgan.completion.baselines.NearestSeedCompletion`: keeps
+``C_tmp``, fills every other cell with its nearest seed's class; it separates concept
+formation from completion), SpCoMapping and SpCoA (on the grid of the first checkpoint), and
+the nearest-utterance baselines. Every method runs as ``map-session`` does: its
+``infer.<method>`` section with ``session.method_overrides.<method>`` merged over it (chosen
+on procedural validation homes by ``benchmarks/session_validation.py``; nothing here is tuned
+on these sessions). Accuracy over all scored utterances and over those at least 0.5 m from
+every training utterance.
 
 Writes ``<out>/realspace.md`` (the table), ``realspace.csv`` (summary),
 ``realspace_per_run.csv``, and with ``--figures-home`` the ``map-session`` outputs of that
@@ -22,6 +27,7 @@ Skips with a message when the data set is absent.
 from __future__ import annotations
 
 import argparse
+import json
 import platform
 import shutil
 import sys
@@ -32,6 +38,7 @@ from pathlib import Path
 import pandas as pd
 import torch
 
+from spcomapgan.completion.baselines import NearestSeedCompletion
 from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.core import io
 from spcomapgan.core.config import compose
@@ -76,11 +83,15 @@ def main(argv=None) -> int:
         ckpts[name] = (gen, list(meta["class_names"]), Path(path))
     generators = {n: (g, c) for n, (g, c, _) in ckpts.items()}
     first = next(iter(ckpts))
+    classes = generators[first][1]
+    generators["idealised"] = (NearestSeedCompletion(len(classes), generators[first][0].grid_size), classes)
     specs = []
     for name in ckpts:
         specs += [MethodSpec(f"SpCoMapGAN [{name}]", "spcomapgan", name),
                   MethodSpec(f"SpCoMapGAN + MRF [{name}]", "spcomapgan_mrf", name)]
-    specs += [MethodSpec("SpCoMapping", "spcomapping", first), MethodSpec("SpCoA", "spcoa", first)]
+    specs += [MethodSpec("SpCoMapGAN [idealised generator]", "spcomapgan", "idealised"),
+              MethodSpec("SpCoMapping", "spcomapping", first), MethodSpec("SpCoA", "spcoa", first)]
+    overrides = dict(session_cfg.get("method_overrides") or {})
 
     frames, t0 = [], time.perf_counter()
     for home in args.homes:
@@ -91,15 +102,21 @@ def main(argv=None) -> int:
     per_run = pd.concat(frames, ignore_index=True)
     summary = summarise(per_run)
     seconds = time.perf_counter() - t0
-    table = markdown_table(summary)
-    counts = per_run[per_run["method"] == BASELINE_EUCLIDEAN].groupby("home")["n"].sum().to_dict()
+    table = markdown_table(summary, far_m=0.5)
+    base_rows = per_run[per_run["method"] == BASELINE_EUCLIDEAN]
+    counts = base_rows.groupby("home")["n"].sum().to_dict()
+    far_counts = base_rows.groupby("home")["n_far"].sum().to_dict()
     header = (
         "# Leave-one-trial-out place-name accuracy (SIGVerse sessions)\n\n"
         "Learn from two trials, predict the place name where the third trial's person said one of "
         f"{', '.join(session_cfg['eval_place_names'])}; accuracy over those utterances "
         "(utterance-weighted over homes and held-out trials; mean and sd over seeds "
         f"{' '.join(map(str, args.seeds))}). Scored utterances per home: "
-        + ", ".join(f"{h} {n}" for h, n in counts.items())
+        + ", ".join(f"{h} {n} ({far_counts[h]} far)" for h, n in counts.items())
+        + ". Far: at least 0.5 m from every utterance of the training trials (where the answer has to come "
+        "from the map's completion). Session settings merged over `infer.<method>` (`session.method_overrides`, "
+        "chosen on procedural validation homes, `validation.md`): "
+        + ("; ".join(f"{m} `{json.dumps(dict(o), sort_keys=True)}`" for m, o in overrides.items()) or "none")
         + ". Generator checkpoints (sngan_path unless named otherwise): "
         + ", ".join(f"{n} (sha256 {file_sha256(c[2])[:12]})" for n, c in ckpts.items())
         + f". Grid {next(iter(ckpts.values()))[0].grid_size}x{next(iter(ckpts.values()))[0].grid_size}.\n\n"

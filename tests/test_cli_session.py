@@ -157,7 +157,8 @@ def test_map_session_outputs(outputs, sigverse, checkpoint, method):
     assert meta["images"]["total"] == len(s.image_xy) and meta["utterances"]["total"] == len(s.word_xy)
     assert meta["vocabulary_size"] == len(smap.vocabulary)
     assert meta["checkpoint"]["sha256"] == mapping.file_sha256(checkpoint)
-    assert meta["hyperparameters"] == smoke_cfg()[0][method]  # -o experiment=smoke composed
+    infer, scfg = smoke_cfg()  # -o experiment=smoke composed, the session's settings merged over it
+    assert meta["hyperparameters"] == {**infer[method], **dict(scfg["method_overrides"].get(method, {}))}
     if method in ("spcomapgan", "spcomapgan_mrf"):
         assert meta["hyperparameters"]["burn_in"] == 10 and meta["hyperparameters"]["n_cycles"] == 2
     assert meta["grid"]["grid_size"] == 32

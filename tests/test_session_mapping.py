@@ -669,6 +669,18 @@ def test_leave_one_trial_out_room1ldk4(room1ldk4, smoke_generator):
     assert ((df["accuracy"] >= 0) & (df["accuracy"] <= 1)).all()
     assert ((df["correct"] >= 0) & (df["correct"] <= df["n"])).all()
     assert np.allclose(df["accuracy"], df["correct"] / df["n"])
+    # far utterances: a subset, scored the same way; the baselines' rows agree on it for each fold
+    assert ((df["n_far"] >= 0) & (df["n_far"] <= df["n"])).all()
+    assert ((df["correct_far"] >= 0) & (df["correct_far"] <= df["n_far"])).all()
+    assert df.groupby("held_out")["n_far"].nunique().eq(1).all()
+    from spcomapgan.sessions.realspace import far_from_training, place_utterances as pu
+
+    held_xy, _ = pu(session, scfg["eval_place_names"], [0])
+    rest = session.select_trials([1, 2])
+    far = far_from_training(rest, held_xy, 0.5)
+    d = np.sqrt(((held_xy[:, None] - rest.word_xy[None]) ** 2).sum(-1)).min(axis=1)
+    np.testing.assert_array_equal(far, d >= 0.5)
+    assert int(df[df["held_out"] == 0]["n_far"].iloc[0]) == int(far.sum())
     assert set(df.loc[df["method"].isin([BASELINE_EUCLIDEAN, BASELINE_GEODESIC]), "seed"]) == {-1}
     assert set(df.loc[df["method"].isin(list(SAMPLERS)), "seed"]) == {0}
     # baselines are deterministic: the same rows again (a run without methods)
@@ -679,5 +691,7 @@ def test_leave_one_trial_out_room1ldk4(room1ldk4, smoke_generator):
     assert set(summary["method"]) == expected
     assert ((summary["accuracy"] >= 0) & (summary["accuracy"] <= 1)).all()
     assert "acc_room1ldk4" in summary.columns and "room1ldk4" in markdown_table(summary)
+    assert ((summary["accuracy_far"] >= 0) & (summary["accuracy_far"] <= 1)).all()
+    assert "far (>= 0.5 m)" in markdown_table(summary)
     with pytest.raises(ValueError, match="2 trials"):
         leave_one_trial_out(session.select_trials([0]), occ_map, {}, [], infer, scfg, [0], progress=False)

@@ -26,6 +26,7 @@ train:
   unet_noise: *smoke_model
   sngan_paper: *smoke_model
   sngan_path: *smoke_model
+  sngan_open: *smoke_model
 inference_models:
   figure_plans: [0, 1]
 observe:
@@ -38,6 +39,7 @@ infer:
   spcomapgan_path: *smoke_gan
   spcomapgan_mrf: {burn_in: 10, n_cycles: 2, n_mrf_sweeps: 6, mrf_burn_in: 2}
   spcomapgan_fallback: *smoke_gan
+  spcomapgan_words: *smoke_gan
   spcomapping: {n_concepts: 20, n_sweeps: 10}
   spcoa: {n_sweeps: 10}
 tune:

@@ -10,6 +10,7 @@ methods:
   spcomapgan_path: SpCoMapGAN (generator trained on tour seeds)
   spcomapgan_mrf: SpCoMapGAN + MRF (uniform-seed generator)
   spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation)
+  spcomapgan_words: SpCoMapGAN word-anchored (session settings)
   spcomapping: SpCoMapping (authors' hyperparameters)
   spcomapping_tuned: SpCoMapping (tuned on validation homes)
   spcoa: SpCoA (default hyperparameters)
@@ -73,6 +74,28 @@ spcomapgan_fallback:
   burn_in: 100
   n_cycles: 10
   name_fallback: true
+# SpCoMapGAN with the settings and the generator chosen for recorded sessions on session-like
+# validation homes (session.method_overrides.spcomapgan, session.generator;
+# benchmarks/session_validation.py): word-anchored conditions, local evidence. Not tuned on this
+# table's observations; it shows what those settings do here.
+spcomapgan_words:
+  sampler: spcomapgan
+  generator: ${session.generator}
+  alpha: 1.0
+  chi: 1.0
+  beta: 0.1
+  burn_in: 100
+  n_cycles: 10
+  name_fallback: false
+  condition: ${session.method_overrides.spcomapgan.condition}
+  naming: ${session.method_overrides.spcomapgan.naming}
+  word_weight: ${session.method_overrides.spcomapgan.word_weight}
+  image_weight: ${session.method_overrides.spcomapgan.image_weight}
+  local_rho: ${session.method_overrides.spcomapgan.local_rho}
+  local_scale: ${session.method_overrides.spcomapgan.local_scale}
+  alignment: ${session.method_overrides.spcomapgan.alignment}
+  completion: ${session.method_overrides.spcomapgan.completion}
+  output: ${session.method_overrides.spcomapgan.output}
 # SpCoMapping's reference values (the authors'): chi = 1.0, beta = 0.1, gamma = 2.1, L = 120,
 # alpha = 1e5. Above q = 120 labels a 4-neighbour Potts model needs a coupling of about
 # ln(1 + sqrt(q)) = 2.48 to hold regions together, so at gamma = 2.1 unobserved cells dissolve

@@ -13,6 +13,7 @@ labels:
   semantic_mapping: ${infer.methods}
   train:
     sngan_path: SNGAN (path-trained)
+    sngan_open: SNGAN (path-trained, open-plan prior)
 # "Where SpCoMapGAN wins and where it does not": our methods against the best baseline row of each
 # kind (reference hyperparameters / tuned on the validation homes), per condition and score, and the
 # paper's target ratios (missing observation: >= 1.5x the best SpCoMapping's word accuracy, >= 3x its ARI)

@@ -18,3 +18,100 @@ min_region_m2: 0.25
 top_words: 5
 # the place names scored by the leave-one-trial-out evaluation
 eval_place_names: [kitchen, living, bedroom, entrance, toilet, washroom, shower]
+# Per method, settings merged over infer.<method> when mapping a session (map-session and the
+# real-space benchmark). Chosen by benchmarks/session_validation.py on procedural validation
+# homes with session-like observations (the `validation` block below), never on the recorded
+# homes it is scored on: reports/sigverse/validation.md; tests/test_session_validation.py checks
+# that these equal reports/sigverse/validation_best.json.
+method_overrides:
+  spcoa: {n_concepts: 10, n_positions: 10, word_weight: 10.0}
+  spcomapgan: {alignment: one_to_one, completion: argmax, condition: words, image_weight: 0.0, local_rho: 0.9, local_scale: 4.0, naming: region, output: final, word_weight: 1.0}
+  spcomapgan_mrf: {condition: words, gamma: 3.0, local_rho: 0.9, naming: region, word_weight: 10.0}
+  spcomapping: {gamma: 3.0, n_concepts: 120, word_weight: 1.0}
+# the trained model whose checkpoint map-session uses (data/models/<generator>/generator.pt), chosen
+# on the same validation homes (its SpCoMapGAN scores best); also the generator of the
+# `spcomapgan_words` row of the semantic-mapping table
+generator: sngan_path
+# How benchmarks/session_validation.py makes session-like observations and what it searches.
+validation:
+  # the first `homes` plans of the validation split, toured once per trial seed
+  homes: 10
+  trials: [0, 1, 2]
+  # about the images of one recorded trial (65 per trial in the SIGVerse sessions)
+  n_steps: 65
+  tour:
+    policy: detour
+    p_detour: 0.3
+    p_revisit: 0.3
+  # recorded homes are often open-plan (1LDK: living, dining and kitchen in one space; simulator
+  # homes with only outer walls): a third of the validation homes lose the walls inside a zone,
+  # a third every interior wall (completion.open_plan, default zones), one draw per home
+  p_open: 0.3
+  p_open_all: 0.3
+  open_zones: null
+  # held-out utterances at least this far (metres) from every training utterance are "far"
+  far_m: 0.5
+  # the real Places205 outputs recorded in the SIGVerse homes (observe/features=bank)
+  features:
+    name: bank
+    root: ../shared/data/spcomapping_sigverse
+    max_distance: 0.5
+    class_to_place: {living_room: living, kitchen: kitchen, bedroom: bedroom, bathroom: shower, toilet: toilet,
+                     washroom: washroom, entrance: entrance, corridor: corridor, closet: closet, balcony: null}
+  # utterances as sparse as the recordings: one word each, a place name (70 %), an object (25 %)
+  # or "wall" (5 %), said at 30 % of the steps
+  words:
+    p_speak: 0.3
+    p_primary: 1.0
+    templates: {place: ["{place}"], object: ["{object}"], wall: ["wall"]}
+    template_weights: {place: 0.7, object: 0.25, wall: 0.05}
+    vocab:
+      living_room: {names: [living], objects: [tv, sofa, table], local: []}
+      kitchen: {names: [kitchen], objects: [refrigerator, chair, table], local: []}
+      bedroom: {names: [bedroom], objects: [bed, shelf], local: []}
+      bathroom: {names: [shower], objects: [bathtub], local: []}
+      toilet: {names: [toilet], objects: [paper], local: []}
+      washroom: {names: [washroom], objects: [mirror, towel], local: []}
+      closet: {names: [closet], objects: [shelf, clothes], local: []}
+      balcony: {names: [balcony], objects: [tree], local: []}
+      corridor: {names: [corridor], objects: [shelf], local: []}
+      entrance: {names: [entrance], objects: [shoes], local: []}
+  # per method: the starting point (merged over infer.<method>) and the values tried, one
+  # parameter at a time in this order, `passes` times (sessions.validation.coordinate_search)
+  passes: 2
+  search:
+    # the base names a class from the words heard in its own region (naming: region, which
+    # regions.md then reports); the search keeps it unless the other naming scores higher
+    spcomapgan:
+      base: {condition: concepts, naming: region}
+      grid:
+        condition: [concepts, words]
+        word_weight: [1.0, 10.0, 50.0]
+        image_weight: [0.0, 1.0]
+        local_rho: [0.0, 0.5, 0.9]
+        local_scale: [2.0, 4.0, 8.0]
+        naming: [concept, region]
+        alignment: [one_to_one, best]
+        # the sampled posterior goes with the mean output (its last draw alone is noise); listed
+        # first, so it wins a tie: its entropy and query probabilities are posterior ones
+        posterior: [{completion: sample, output: mean}, {completion: argmax, output: final}]
+    spcomapgan_mrf:
+      base: {naming: region}
+      grid:
+        condition: [concepts, words]
+        word_weight: [1.0, 10.0, 50.0]
+        local_rho: [0.0, 0.5, 0.9]
+        gamma: [1.0, 2.1, 3.0]
+        naming: [concept, region]
+    spcomapping:
+      base: {}
+      grid:
+        word_weight: [1.0, 10.0, 50.0]
+        gamma: [1.5, 2.1, 2.6, 3.0]
+        n_concepts: [10, 30, 120]
+    spcoa:
+      base: {}
+      grid:
+        word_weight: [1.0, 10.0, 50.0]
+        n_concepts: [5, 10, 20]
+        n_positions: [5, 10, 20]

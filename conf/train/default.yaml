@@ -9,4 +9,5 @@ defaults:
   - model@unet_noise: unet_noise
   - model@sngan_paper: sngan_paper
   - model@sngan_path: sngan_path
+  - model@sngan_open: sngan_open
   - _self_

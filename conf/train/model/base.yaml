@@ -34,6 +34,11 @@ p_path: 0.0
 path_steps: null
 path_radius: 0
 augment: true
+# the open-plan prior: probability that a training map loses every interior wall (p_open_all) or
+# the walls between rooms of one zone (p_open; open_zones: groups of class names)
+p_open: 0.0
+p_open_all: 0.0
+open_zones: null
 # validation conditions (fixed, seeded)
 val_rho: null
 val_noise: null

@@ -15,6 +15,10 @@ cannot show them either).
   the Euclidean nearest seed.
 
 The geodesic search is :func:`spcomapgan.core.geodesic.bfs`.
+
+:class:`NearestSeedCompletion` wraps either model as a *generator* (condition tensor in,
+class probabilities out), the idealised completion the real-space benchmark uses to tell
+concept formation from completion.
 """
 
 from __future__ import annotations
@@ -22,19 +26,20 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from spcomapgan.completion.conditions import decode_condition
 from spcomapgan.core.checks import check_occupancy
 from spcomapgan.core.geodesic import bfs
 from spcomapgan.core.grid import FREE, NO_LABEL
 
 __all__ = [
     "METHODS",
+    "NearestSeedCompletion",
     "nearest_neighbour",
     "predict_batch",
     "wall_aware_nearest",
 ]
 
 METHODS = ("nn", "nn_wall")
-
 
 
 # --------------------------------------------------------------------------- checks
@@ -139,3 +144,37 @@ def predict_batch(method: str, occupancy, cond_labels) -> np.ndarray:
     for i in range(occupancy.shape[0]):
         out[i] = _euclidean(free[i], cond[i])
     return out
+
+
+class NearestSeedCompletion:
+    """A rule-based model as a generator: ``(N, L+3, G, G)`` condition tensor -> ``(N, L, G, G)``
+    class probabilities (docs/method.md#baselines).
+
+    Every seed keeps its class and every other free cell takes its nearest seed's
+    (``method``: ``"nn_wall"`` geodesic, ``"nn"`` Euclidean), as probabilities
+    ``(1 - eps)`` for that class and ``eps / L`` spread over all; a map without seeds is
+    uniform. It has no parameters to learn, so a semantic map made with it shows how good
+    the condition alone is. ``grid_size``: the ``G`` a session is resampled to (any when
+    ``None``).
+    """
+
+    def __init__(self, n_classes: int, grid_size: int | None = None, method: str = "nn_wall", eps: float = 0.01):
+        if method not in METHODS:
+            raise ValueError(f"method: expected one of {METHODS}, got {method!r}")
+        if not 0.0 <= float(eps) < 1.0:
+            raise ValueError(f"eps: expected a number in [0, 1), got {eps!r}")
+        self.n_classes = int(n_classes)
+        self.grid_size = None if grid_size is None else int(grid_size)
+        self.method = method
+        self.eps = float(eps)
+
+    def __call__(self, x) -> np.ndarray:
+        t = x.detach().cpu().numpy() if hasattr(x, "detach") else np.asarray(x)
+        occ, cond = decode_condition(t, self.n_classes)
+        lab = predict_batch(self.method, occ, cond)
+        L = self.n_classes
+        probs = np.full((lab.shape[0], L) + lab.shape[1:], self.eps / L)
+        n, r, c = np.nonzero(lab >= 0)
+        probs[n, lab[n, r, c].astype(np.intp), r, c] += 1.0 - self.eps
+        probs[~(lab >= 0).any(axis=(-2, -1))] = 1.0 / L
+        return probs

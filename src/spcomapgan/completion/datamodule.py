@@ -13,7 +13,11 @@ Per training map, in this order:
 
 1. augmentation (``augment``): one of the 8 symmetries of the square -- ``k``
    quarter turns (``np.rot90``) then optionally a left-right flip -- applied to
-   occupancy, labels and rooms alike;
+   occupancy, labels and rooms alike; then the open-plan prior: with probability
+   ``p_open_all`` every interior wall is removed, else with probability ``p_open`` the walls
+   between rooms of one zone (``open_zones``: zone per class)
+   (:func:`spcomapgan.completion.open_plan.open_interior_walls`; no extra random draw when
+   both are 0, so existing models keep their streams);
 2. with probability ``p_path``: seeds along a simulated robot path
    (:func:`spcomapgan.completion.conditions.path_condition_labels`, ``path_steps``,
    ``path_radius``, with ``noise``);
@@ -44,6 +48,7 @@ from spcomapgan.completion.conditions import (
     path_condition_labels,
     sample_condition_labels,
 )
+from spcomapgan.completion.open_plan import open_interior_walls
 from spcomapgan.core.grid import FREE, NO_LABEL
 
 __all__ = ["ConditionDataModule", "EpochSampler", "TrainConditionDataset", "ValConditionDataset", "check_arrays"]
@@ -136,6 +141,9 @@ class TrainConditionDataset(Dataset):
         path_radius: int = 0,
         augment: bool = True,
         rho_min: float | None = None,
+        p_open: float = 0.0,
+        p_open_all: float = 0.0,
+        open_zones=None,
     ) -> None:
         a = check_arrays(arrays, "train")
         self.occupancy, self.labels, self.rooms = a["occupancy"], a["labels"], a["rooms"]
@@ -146,9 +154,15 @@ class TrainConditionDataset(Dataset):
         if self.rho_min is not None and not 0.0 < self.rho_min <= self.rho:
             raise ValueError(f"rho_min must lie in (0, rho = {self.rho}], got {rho_min}")
         self.noise = float(noise)
-        for name, p in (("p_missing", p_missing), ("p_path", p_path)):
+        for name, p in (("p_missing", p_missing), ("p_path", p_path), ("p_open", p_open), ("p_open_all", p_open_all)):
             if not 0.0 <= float(p) <= 1.0:
                 raise ValueError(f"{name} must lie in [0, 1], got {p}")
+        if float(p_open) + float(p_open_all) > 1.0:
+            raise ValueError(f"p_open + p_open_all must be <= 1, got {p_open} + {p_open_all}")
+        if float(p_open) > 0 and open_zones is None:
+            raise ValueError("p_open > 0 needs open_zones (the zone of each class)")
+        self.p_open, self.p_open_all = float(p_open), float(p_open_all)
+        self.open_zones = None if open_zones is None else np.asarray(open_zones, dtype=np.int64)
         self.p_missing = float(p_missing)
         self.p_path = float(p_path)
         self.path_steps = None if path_steps is None else int(path_steps)
@@ -172,11 +186,16 @@ class TrainConditionDataset(Dataset):
         missing = bool(rng.random() < self.p_missing)
         # with rho_min, each map's assignment rate is uniform in [rho_min, rho]
         rho = self.rho if self.rho_min is None else float(rng.uniform(self.rho_min, self.rho))
+        u_open = float(rng.random()) if (self.p_open or self.p_open_all) else 1.0
         if k or flip:
             occ, lab, rooms = (np.rot90(x, k) for x in (occ, lab, rooms))
             if flip:
                 occ, lab, rooms = (np.fliplr(x) for x in (occ, lab, rooms))
         occ, lab, rooms = (np.ascontiguousarray(x) for x in (occ, lab, rooms))
+        if u_open < self.p_open_all:
+            occ, lab, rooms = open_interior_walls(occ, lab, rooms)
+        elif u_open < self.p_open_all + self.p_open:
+            occ, lab, rooms = open_interior_walls(occ, lab, rooms, self.open_zones)
         if use_path:
             cond = path_condition_labels(
                 occ, lab, rooms, rng, self.path_steps, radius=self.path_radius,
@@ -240,8 +259,8 @@ class ConditionDataModule(L.LightningDataModule):
         n_classes: ``L``.
         batch_size, val_batch_size (default ``batch_size``), num_workers, drop_last:
             data-loader settings.
-        seed, rho, noise, p_missing, p_path, path_steps, path_radius, augment:
-            training conditions (module docstring).
+        seed, rho, noise, p_missing, p_path, path_steps, path_radius, augment, p_open,
+            p_open_all, open_zones: training conditions (module docstring).
         rho_min: when set, each training map's assignment rate is drawn uniformly from
             ``[rho_min, rho]`` (so one model serves every test rate).
         val_rho, val_noise (default: the training values), val_missing: the fixed
@@ -263,6 +282,9 @@ class ConditionDataModule(L.LightningDataModule):
         path_radius: int = 0,
         augment: bool = True,
         rho_min: float | None = None,
+        p_open: float = 0.0,
+        p_open_all: float = 0.0,
+        open_zones=None,
         val_rho: float | None = None,
         val_noise: float | None = None,
         val_missing: bool = False,
@@ -282,6 +304,7 @@ class ConditionDataModule(L.LightningDataModule):
         self.train_kwargs: dict[str, Any] = dict(
             rho=rho, noise=noise, p_missing=p_missing, p_path=p_path,
             path_steps=path_steps, path_radius=path_radius, augment=augment, rho_min=rho_min,
+            p_open=p_open, p_open_all=p_open_all, open_zones=open_zones,
         )
         self.val_kwargs: dict[str, Any] = dict(
             rho=rho if val_rho is None else val_rho,
@@ -301,7 +324,8 @@ class ConditionDataModule(L.LightningDataModule):
         """Build from a flat config (keys as the constructor's arguments; missing ones take the defaults)."""
         keys = (
             "batch_size", "seed", "rho", "noise", "p_missing", "p_path", "path_steps", "path_radius", "augment",
-            "rho_min", "val_rho", "val_noise", "val_missing", "val_batch_size", "num_workers", "drop_last",
+            "rho_min", "p_open", "p_open_all", "open_zones", "val_rho", "val_noise", "val_missing", "val_batch_size",
+            "num_workers", "drop_last",
         )
         return cls(train_arrays, val_arrays, n_classes, **{k: cfg[k] for k in keys if k in cfg})
 

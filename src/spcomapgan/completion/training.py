@@ -41,6 +41,7 @@ from lightning.pytorch.callbacks import Callback
 
 from spcomapgan.completion.checkpoint import save_checkpoint
 from spcomapgan.completion.datamodule import ConditionDataModule, check_arrays
+from spcomapgan.completion.open_plan import zone_of_class
 from spcomapgan.completion.networks import (
     PatchDiscriminator,
     UNetGenerator,
@@ -130,6 +131,10 @@ DEFAULTS: dict[str, Any] = {
     "path_steps": None,
     "path_radius": 0,
     "augment": True,
+    # the open-plan prior (docs/method.md#open-plan-prior): class-name groups whose shared walls go
+    "p_open": 0.0,
+    "p_open_all": 0.0,
+    "open_zones": None,
     "val_rho": None,
     "val_noise": None,
     "val_missing": False,
@@ -466,7 +471,8 @@ def train_model(
             raise ValueError(f"{name} labels hold class {int(a['labels'].max())} but only {n_classes} class names")
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    dm = ConditionDataModule.from_cfg(train, val, n_classes, cfg)
+    zones = zone_of_class(class_names, cfg["open_zones"]) if cfg["p_open"] else None
+    dm = ConditionDataModule.from_cfg(train, val, n_classes, {**cfg, "open_zones": zones})
     module = MapCompletionModule(
         n_classes, grid_size, mode=cfg["mode"], lr=cfg["lr"], betas=cfg["betas"], lambda_rec=cfg["lambda_rec"],
         lambda_adv=cfg["lambda_adv"], base_channels=cfg["base_channels"], max_channels=cfg["max_channels"],

@@ -19,7 +19,7 @@ from scipy.optimize import linear_sum_assignment
 from spcomapgan.core.checks import float_param
 from spcomapgan.core.vocabulary import normalise_place_words
 
-__all__ = ["align_concepts", "concept_place_names", "place_word_class"]
+__all__ = ["align_concepts", "concept_place_names", "place_word_class", "place_word_matrix"]
 
 
 def _word_index(vocabulary: Sequence[str]) -> dict[str, int]:
@@ -30,12 +30,26 @@ def _word_index(vocabulary: Sequence[str]) -> dict[str, int]:
     return idx
 
 
+def place_word_matrix(vocabulary: Sequence[str], class_place_words) -> np.ndarray:
+    """``(V, L)`` 0/1 float64: word ``t`` of ``vocabulary`` is a place-name word of class ``k``
+    (case-insensitive; a word's first column in ``vocabulary``)."""
+    words, _ = normalise_place_words(list(class_place_words))
+    index = _word_index(list(vocabulary))
+    A = np.zeros((len(vocabulary), len(words)))
+    for k, toks in enumerate(words):
+        for t in dict.fromkeys(toks):
+            if t in index:
+                A[index[t], k] = 1.0
+    return A
+
+
 def align_concepts(
     w,
     vocabulary: Sequence[str],
     class_place_words: Sequence[Sequence[str]],
     min_mass: float = 1e-3,
     return_scores: bool = False,
+    one_to_one: bool = True,
 ):
     """Map concepts to classes through their place-name words (a choice beyond the paper, docs/method.md#concepts-to-classes).
 
@@ -43,7 +57,9 @@ def align_concepts(
     of ``class_place_words[k]`` found in ``vocabulary`` (case-insensitive). Concepts and
     classes are matched one-to-one maximising the total score
     (``scipy.optimize.linear_sum_assignment``); a matched pair whose score is not above
-    ``min_mass`` is dropped.
+    ``min_mass`` is dropped. With ``one_to_one=False`` every concept takes its best-scoring
+    class instead (several concepts may share one: co-located names such as "kitchen" and
+    "living" then keep a concept each and still reach their classes).
 
     Args:
         w: ``(L_c, V)`` non-negative word weights per concept: probabilities ``w_l`` or
@@ -65,17 +81,14 @@ def align_concepts(
         raise ValueError(f"vocabulary: {len(voc)} words, but w has {w.shape[1]} columns")
     if not (np.isfinite(w).all() and (w >= 0).all()):
         raise ValueError("w: entries must be finite and non-negative")
-    words, _ = normalise_place_words(list(class_place_words))
     min_mass = float_param("min_mass", min_mass, strict=False)
-    index = _word_index(voc)
-    A = np.zeros((w.shape[1], len(words)))  # word -> class indicator
-    for k, toks in enumerate(words):
-        for t in dict.fromkeys(toks):
-            if t in index:
-                A[index[t], k] = 1.0
-    scores = w @ A
+    scores = w @ place_word_matrix(voc, class_place_words)
     mapping = np.full(w.shape[0], -1, dtype=np.intp)
-    if w.shape[0] and len(words):
+    if w.shape[0] and scores.shape[1] and not one_to_one:
+        best = np.argmax(scores, axis=1)
+        good = scores[np.arange(w.shape[0]), best] > min_mass
+        mapping[good] = best[good]
+    elif w.shape[0] and scores.shape[1]:
         rows, cols = linear_sum_assignment(scores, maximize=True)
         good = scores[rows, cols] > min_mass
         mapping[rows[good]] = cols[good]

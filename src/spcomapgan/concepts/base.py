@@ -59,6 +59,7 @@ reference :meth:`~spcomapgan.concepts.potts.PottsSampler.sweep_loop`.
 
 from __future__ import annotations
 
+import copy
 from typing import ClassVar
 
 import numpy as np
@@ -87,6 +88,7 @@ __all__ = [
     "sample_parameters",
     "sample_rows",
     "set_mixture_params",
+    "set_modality_weights",
     "suff_stats",
     "word_means",
 ]
@@ -203,6 +205,22 @@ class HomeData:
     def M(self) -> int:
         """The number of observed cells."""
         return int(self.cells.size)
+
+    def weighted(self, feature_weight: float = 1.0, word_weight: float = 1.0) -> "HomeData":
+        """These data with ``F`` and ``S`` multiplied by the modality weights (a shallow copy;
+        ``self`` when both are 1): likelihood tempering, docs/method.md#modality-weights."""
+        if feature_weight == 1.0 and word_weight == 1.0:
+            return self
+        out = copy.copy(self)
+        out.F = self.F * float(feature_weight)
+        out.S = self.S * float(word_weight)
+        return out
+
+
+def set_modality_weights(model, feature_weight, word_weight) -> None:
+    """Validate and set ``feature_weight`` and ``word_weight`` (> 0; docs/method.md#modality-weights)."""
+    model.feature_weight = float_param("feature_weight", feature_weight)
+    model.word_weight = float_param("word_weight", word_weight)
 
 
 # =========================================================================== numerics

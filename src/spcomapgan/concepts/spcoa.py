@@ -13,6 +13,7 @@ from spcomapgan.concepts.base import (
     MAX_LABELS,
     ConceptLabelSampler,
     HomeData,
+    set_modality_weights,
     check_init,
     concentration,
     concept_log_likelihood,
@@ -93,6 +94,8 @@ class SpCoA(ConceptLabelSampler):
         n_sweeps: Gibbs sweeps; cell_size: metres (or any unit) per cell.
         init: initial concepts (``"kmeans++"`` or ``"random"``); initial components are
             the nearest of ``K`` observed positions drawn at random.
+        word_weight, feature_weight: multiply the word and image-feature counts in the
+            likelihood (modality weights, > 0; docs/method.md#modality-weights).
         random_state: int seed, ``numpy.random.Generator`` or ``None``.
 
     Fitted: ``labels_`` ``(H, W)`` int16, ``concepts_`` / ``components_`` ``(M,)``,
@@ -117,8 +120,11 @@ class SpCoA(ConceptLabelSampler):
         n_sweeps: int = 100,
         cell_size: float = 1.0,
         init: str = "kmeans++",
+        word_weight: float = 1.0,
+        feature_weight: float = 1.0,
         random_state=None,
     ) -> None:
+        set_modality_weights(self, feature_weight, word_weight)
         self.n_concepts = int_param("n_concepts", n_concepts, 1, MAX_LABELS)
         self.n_positions = int_param("n_positions", n_positions, 1, MAX_LABELS)
         self.alpha = concentration("alpha", alpha, self.n_concepts)
@@ -167,7 +173,7 @@ class SpCoA(ConceptLabelSampler):
             return self._fit(occupancy, F, S, observed, vocabulary, random_state)
 
     def _fit(self, occupancy, F, S, observed, vocabulary, random_state) -> "SpCoA":
-        data = HomeData(occupancy, F, S, observed, vocabulary)
+        data = HomeData(occupancy, F, S, observed, vocabulary).weighted(self.feature_weight, self.word_weight)
         rng = as_rng(self.random_state if random_state is None else random_state)
         C, K = self.n_concepts, self.n_positions
         X = self._cell_positions(data.cells, data.shape[1])

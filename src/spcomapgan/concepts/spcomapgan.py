@@ -21,6 +21,7 @@ from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.completion.conditions import encode_condition, encode_soft_condition
 from spcomapgan.completion.networks import complete
 from spcomapgan.concepts.alignment import align_concepts, concept_place_names
+from spcomapgan.concepts.anchoring import LocalEvidence, class_word_evidence, region_place_names, word_anchored_seeds
 from spcomapgan.concepts.base import (
     MAX_LABELS,
     ConceptSampler,
@@ -30,6 +31,8 @@ from spcomapgan.concepts.base import (
     entropy,
     log_dirichlet,
     sample_parameters,
+    sample_rows,
+    set_modality_weights,
     word_means,
 )
 from spcomapgan.concepts.potts import PottsSampler
@@ -38,7 +41,16 @@ from spcomapgan.core.checks import as_rng, check_random_state, float_param, int_
 from spcomapgan.core.grid import FREE, NO_LABEL
 from spcomapgan.core.vocabulary import normalise_place_words
 
-__all__ = ["SpCoMapGAN", "SpCoMapGANMRF"]
+__all__ = ["CONDITIONS", "SpCoMapGAN", "SpCoMapGANMRF"]
+
+CONDITIONS = ("concepts", "words")
+"""How ``C_tmp`` is made: the paper's argmax concept per observed cell, or word-anchored."""
+
+
+def _choice(name: str, value, allowed: tuple[str, ...]) -> str:
+    if value not in allowed:
+        raise ValueError(f"{name}: expected one of {', '.join(allowed)}, got {value!r}")
+    return value
 
 
 def _generator_classes(generator) -> int | None:
@@ -92,7 +104,27 @@ class SpCoMapGAN(ConceptSampler):
         name_fallback: for :meth:`predicted_place_names`, a class whose concept heard no
             place name is named by its own first place word (else ``""``).
         init: the simple model's initialisation (``"kmeans++"`` or ``"random"``).
-        random_state: int seed, ``numpy.random.Generator`` or ``None``.
+        condition: ``"concepts"`` (step 2 as above, the paper) or ``"words"``
+            (word-anchored, docs/method.md#word-anchored-conditions: an observed cell's seed
+            is the class of the place names heard there, weighted by their counts, plus
+            ``image_weight`` x the class posterior of its image features; cells with
+            neither get no seed and are left to the generator).
+        image_weight: the image evidence's weight in a word-anchored ``C_tmp`` (>= 0).
+        word_weight, feature_weight: multiply the word and image-feature counts in the
+            concept model's likelihood (modality weights, > 0; 1: counts as given).
+        completion: ``"argmax"`` (``C`` is the generator's argmax, the paper) or
+            ``"sample"`` (``C`` is drawn per cell from the class probabilities and
+            ``C_tmp``'s concepts or classes from their posterior, each cycle: a Gibbs
+            sampler whose cycle-averaged ``class_probs_`` estimate the posterior;
+            docs/method.md#sampled-posterior).
+        local_rho, local_scale: the local evidence of heard place names
+            (:class:`~spcomapgan.concepts.anchoring.LocalEvidence`; ``local_rho = 0``: none):
+            every cycle's class probabilities are multiplied by it before ``C`` is taken.
+        naming: ``"concept"`` (a class is named by its concept's most heard place word) or
+            ``"region"`` (by the most heard of its own place words in the cells the final
+            map gives it; docs/method.md#place-names).
+        alignment: ``"one_to_one"`` (Hungarian) or ``"best"`` (each concept to its best
+            class; several concepts may share a class).
 
     Fitted: ``labels_`` ``(G, G)`` int8 (class per free cell, ``-1`` elsewhere),
     ``class_probs_`` ``(L, G, G)`` float32 (mean over cycles; 0 on non-free cells),
@@ -125,6 +157,15 @@ class SpCoMapGAN(ConceptSampler):
         output: str = "final",
         name_fallback: bool = True,
         init: str = "kmeans++",
+        condition: str = "concepts",
+        image_weight: float = 0.0,
+        word_weight: float = 1.0,
+        feature_weight: float = 1.0,
+        completion: str = "argmax",
+        local_rho: float = 0.0,
+        local_scale: float = 3.0,
+        naming: str = "concept",
+        alignment: str = "one_to_one",
         random_state=None,
     ) -> None:
         if not callable(generator):
@@ -158,6 +199,16 @@ class SpCoMapGAN(ConceptSampler):
         self.output = output
         self.name_fallback = bool(name_fallback)
         self.init = check_init(init)
+        self.condition = _choice("condition", condition, CONDITIONS)
+        if self.condition == "words" and soft_condition:
+            raise ValueError("soft_condition: only with condition='concepts' (word-anchored seeds are counts)")
+        self.image_weight = float_param("image_weight", image_weight, strict=False)
+        set_modality_weights(self, feature_weight, word_weight)
+        self.completion = _choice("completion", completion, ("argmax", "sample"))
+        self.local_rho = float_param("local_rho", local_rho, strict=False, maximum=0.999)
+        self.local_scale = float_param("local_scale", local_scale)
+        self.naming = _choice("naming", naming, ("concept", "region"))
+        self.alignment = _choice("alignment", alignment, ("one_to_one", "best"))
         check_random_state(random_state)
         self.random_state = random_state
 
@@ -222,11 +273,14 @@ class SpCoMapGAN(ConceptSampler):
 
     # ---------------------------------------------------------------- alignment
     def _align(self, word_counts: np.ndarray, vocabulary, previous: np.ndarray | None):
-        class_of_concept = align_concepts(word_counts, vocabulary, self._words, min_mass=self.align_min_count)
+        class_of_concept, scores = align_concepts(word_counts, vocabulary, self._words, min_mass=self.align_min_count,
+                                                  return_scores=True, one_to_one=self.alignment == "one_to_one")
         L = self.n_classes
         concept_of_class = np.full(L, -1, dtype=np.intp)
         matched = class_of_concept >= 0
-        concept_of_class[class_of_concept[matched]] = np.flatnonzero(matched)
+        # the primary concept of a class: its best-scoring one (the only one when one-to-one)
+        order = np.flatnonzero(matched)[np.argsort(scores[matched, class_of_concept[matched]], kind="stable")]
+        concept_of_class[class_of_concept[order]] = order
         used = np.zeros(self.n_concepts, dtype=bool)
         used[matched] = True
         for k in range(L):  # unmatched classes: previous concept when free, else the lowest free
@@ -243,6 +297,22 @@ class SpCoMapGAN(ConceptSampler):
                     used[free[0]] = True
         return class_of_concept, concept_of_class
 
+    def _members(self, class_of_concept: np.ndarray, concept_of_class: np.ndarray) -> np.ndarray:
+        """``(L_c, L)`` bool: concept ``l`` serves class ``k`` (aligned to it, or its fallback concept)."""
+        m = np.zeros((self.n_concepts, self.n_classes), dtype=bool)
+        ok = class_of_concept >= 0
+        m[np.flatnonzero(ok), class_of_concept[ok]] = True
+        ok = concept_of_class >= 0
+        m[concept_of_class[ok], np.flatnonzero(ok)] = True
+        return m
+
+    def class_scores(self, ll: np.ndarray) -> np.ndarray:
+        """``(M, L)`` per class the best of its concepts' columns of ``ll`` ``(M, L_c)`` (a class
+        without a concept: the row's lowest score)."""
+        mem = self.members_
+        best = np.where(mem[None], ll[:, :, None], -np.inf).max(axis=1) if ll.size else np.zeros((0, self.n_classes))
+        return np.where(mem.any(axis=0)[None], best, ll.min(axis=1, keepdims=True)) if ll.size else best
+
     # ---------------------------------------------------------------- fit
     def fit(self, occupancy, F, S, observed, vocabulary=None, random_state=None) -> "SpCoMapGAN":
         """Burn-in and ``n_cycles`` generator cycles on one home (``vocabulary`` required); returns ``self``."""
@@ -258,6 +328,9 @@ class SpCoMapGAN(ConceptSampler):
         rng = as_rng(self.random_state if random_state is None else random_state)
         with single_thread_blas():
             self._run(data, rng)
+            if self.naming == "region":
+                self.place_word_of_class_ = region_place_names(self.labels_, data.cells, data.S, data.vocabulary,
+                                                               self._words, self.n_classes)
         return self
 
     def _run(self, data: HomeData, rng: np.random.Generator) -> None:
@@ -265,14 +338,21 @@ class SpCoMapGAN(ConceptSampler):
         occ = data.occupancy
         G0, G1 = occ.shape
         free = occ == FREE
-        Fo, So, cells = data.F, data.S, data.cells
+        cells = data.cells
         on_free = data.free_flat[cells]
+        evidence = class_word_evidence(data.S, data.vocabulary, self._words) if self._uses_words else None
+        local = (LocalEvidence(free, cells[on_free], evidence[on_free], self.local_rho, self.local_scale)
+                 if self.local_rho > 0 else None)
+        data = data.weighted(self.feature_weight, self.word_weight)
+        Fo, So = data.F, data.S
+        sample = self.completion == "sample"
 
         simple = SimpleConceptModel(Lc, self.alpha, self.chi, self.beta, self.burn_in, self.init)
         simple.fit_data(data, rng)
         log_theta, log_w = simple.log_theta_, simple.log_w_
         fc, wc = simple.feature_counts_, simple.word_counts_
         class_of_concept, concept_of_class = self._align(wc, data.vocabulary, None)
+        self.members_ = self._members(class_of_concept, concept_of_class)
 
         probs_sum = np.zeros((L, G0, G1))
         cycle_labels = np.full((self.n_cycles, G0, G1), NO_LABEL, dtype=np.int8)
@@ -284,14 +364,22 @@ class SpCoMapGAN(ConceptSampler):
                 log_pi = np.full(Lc, -np.log(Lc))
             else:
                 n_cls = np.bincount(C[free], minlength=L).astype(np.float64)
-                n = np.zeros(Lc)
-                ok = concept_of_class >= 0
-                np.add.at(n, concept_of_class[ok], n_cls[ok])
+                mem = self.members_
+                n = mem @ (n_cls / np.maximum(mem.sum(axis=0), 1))  # a class's cells shared by its concepts
                 log_pi = log_dirichlet(rng, self.alpha + n)
-            # 2. C_tmp (Eq. 15)
+            # 2. C_tmp (Eq. 15, or word-anchored)
             lp = log_pi + concept_log_likelihood(Fo, So, log_theta, log_w)
-            zc = np.argmax(lp, axis=1).astype(np.intp) if lp.size else np.zeros(0, np.intp)
-            cls = class_of_concept[zc] if zc.size else zc
+            if not lp.size:
+                zc = np.zeros(0, np.intp)
+            elif sample:
+                zc = sample_rows(lp, rng.random(lp.shape[0]))
+            else:
+                zc = np.argmax(lp, axis=1).astype(np.intp)
+            if self.condition == "words":
+                cls = word_anchored_seeds(evidence, self._image_class_probs(log_pi, Fo, log_theta, class_of_concept),
+                                          self.image_weight, rng.random(len(cells)) if sample else None)
+            else:
+                cls = class_of_concept[zc] if zc.size else zc
             cond = np.full(G0 * G1, NO_LABEL, dtype=np.int8)
             seed = (cls >= 0) & on_free
             cond[cells[seed]] = cls[seed]
@@ -307,19 +395,30 @@ class SpCoMapGAN(ConceptSampler):
                 soft = np.moveaxis(soft.reshape(G0, G1, L), -1, 0)
             # 3. C (Eqs. 16-17)
             probs = self._complete(occ, cond, soft)
+            if local is not None:
+                probs = local.apply(probs, free)
             probs_sum += probs
-            C = np.where(free, np.argmax(probs, axis=0), NO_LABEL).astype(np.int8)
+            if sample:
+                with np.errstate(divide="ignore"):
+                    drawn = sample_rows(np.log(probs[:, free].T), rng.random(int(free.sum())))
+                C = np.full(occ.shape, NO_LABEL, dtype=np.int8)
+                C[free] = drawn
+            else:
+                C = np.where(free, np.argmax(probs, axis=0), NO_LABEL).astype(np.int8)
             cycle_labels[cycle] = C
-            # 4. theta, w given C
+            # 4. theta, w given C: a cell joins the best-fitting concept of its class in C
             c_obs = C.reshape(-1)[cells].astype(np.intp)
-            z = np.where(c_obs >= 0, concept_of_class[np.maximum(c_obs, 0)], zc)
-            z = np.where(z >= 0, z, zc)
+            mem = self.members_[:, np.maximum(c_obs, 0)].T  # (M, L_c)
+            has = mem.any(axis=1) & (c_obs >= 0)
+            z = np.where(has, np.argmax(np.where(mem, lp, -np.inf), axis=1), zc) if lp.size else zc
             _, log_theta, log_w, _, fc, wc = sample_parameters(
                 rng, z, Fo, So, Lc, self.alpha, self.chi, self.beta, pi=False
             )
             # 5. re-align
             class_of_concept, concept_of_class = self._align(wc, data.vocabulary, concept_of_class)
+            self.members_ = self._members(class_of_concept, concept_of_class)
 
+        self.local_evidence_ = local
         self.burn_in_model_ = simple
         mean = probs_sum / self.n_cycles
         self.class_probs_ = mean.astype(np.float32)
@@ -342,6 +441,20 @@ class SpCoMapGAN(ConceptSampler):
         self.occupancy_ = occ
         self.observed_cells_ = cells
         self.place_word_of_class_ = self._class_place_names(wc, data.vocabulary)
+
+    @property
+    def _uses_words(self) -> bool:
+        return self.condition == "words" or self.local_rho > 0
+
+    def _image_class_probs(self, log_pi, F, log_theta, class_of_concept) -> np.ndarray | None:
+        """``(M, L)``: the class posterior of each observed cell's image features alone
+        (concepts without a class drop out), or ``None`` when images do not seed."""
+        if self.image_weight == 0 or F.shape[0] == 0:
+            return None
+        lp = log_pi + F @ log_theta.T
+        post = np.exp(lp - logsumexp(lp, axis=1, keepdims=True))
+        m = class_of_concept >= 0
+        return post[:, m] @ np.eye(self.n_classes)[class_of_concept[m]]
 
     def _class_place_names(self, word_counts, vocabulary) -> list[str]:
         names = concept_place_names(word_counts, vocabulary, self._words)
@@ -405,7 +518,8 @@ class SpCoMapGANMRF(SpCoMapGAN):
     over the sweeps after ``mrf_burn_in`` (ties: the GAN's probability).
 
     Extra args: ``gamma`` (2.1), ``n_mrf_sweeps`` (50), ``mrf_burn_in`` (15),
-    ``gan_weight`` (1.0), ``obs_weight`` (1.0), ``prob_floor`` (0.01).
+    ``gan_weight`` (1.0), ``obs_weight`` (1.0), ``prob_floor`` (0.01); every other keyword
+    is :class:`SpCoMapGAN`'s.
     Fitted in addition: ``gan_labels_``, ``gan_class_probs_``, ``gan_entropy_`` (the
     SpCoMapGAN output); ``class_probs_`` and ``entropy_`` are the MRF's per-cell class
     frequencies and their entropy.
@@ -429,17 +543,11 @@ class SpCoMapGANMRF(SpCoMapGAN):
         gan_weight: float = 1.0,
         obs_weight: float = 1.0,
         prob_floor: float = 0.01,
-        align_min_count: float = 0.5,
-        soft_condition: bool = False,
-        output: str = "final",
-        name_fallback: bool = True,
-        init: str = "kmeans++",
-        random_state=None,
+        **kwargs,
     ) -> None:
         super().__init__(
             generator, class_place_words, n_concepts, alpha, chi, beta, burn_in, n_cycles,
-            class_names=class_names, align_min_count=align_min_count, soft_condition=soft_condition,
-            output=output, name_fallback=name_fallback, init=init, random_state=random_state,
+            class_names=class_names, **kwargs,
         )
         self.gamma = float_param("gamma", gamma, strict=False, maximum=150.0)
         self.n_mrf_sweeps = int_param("n_mrf_sweeps", n_mrf_sweeps, 1)
@@ -465,9 +573,9 @@ class SpCoMapGANMRF(SpCoMapGAN):
         unary = self.gan_weight * np.log(np.maximum(probs, self.prob_floor))
         on_free = data.free_flat[data.cells]
         if on_free.any():
-            ll = concept_log_likelihood(data.F[on_free], data.S[on_free], self.log_theta_, self.log_w_)
-            coc = self.concept_of_class_
-            ll_cls = np.where(coc[None] >= 0, ll[:, np.maximum(coc, 0)], ll.min(axis=1, keepdims=True))
+            wd = data.weighted(self.feature_weight, self.word_weight)
+            ll = concept_log_likelihood(wd.F[on_free], wd.S[on_free], self.log_theta_, self.log_w_)
+            ll_cls = self.class_scores(ll)
             pos = np.full(occ.size, -1, dtype=np.intp)
             pos[sampler.cells] = np.arange(sampler.N)
             rows = pos[data.cells[on_free]]

@@ -11,6 +11,7 @@ import numpy as np
 from spcomapgan.concepts.base import (
     ConceptLabelSampler,
     HomeData,
+    set_modality_weights,
     check_init,
     concept_log_likelihood,
     init_labels,
@@ -55,6 +56,8 @@ class SpCoMapping(ConceptLabelSampler):
             the domains of a random start only slowly (a flat domain wall across a room
             survives hundreds of sweeps), so ``"nearest"`` reaches a smooth map in far
             fewer sweeps; both run the same exact sampler afterwards.
+        word_weight, feature_weight: multiply the word and image-feature counts in the
+            likelihood (modality weights, > 0; docs/method.md#modality-weights).
         random_state: int seed, ``numpy.random.Generator`` or ``None``.
 
     Fitted: ``labels_`` ``(H, W)`` int16 (concept per free cell, final sample, ``-1``
@@ -76,8 +79,11 @@ class SpCoMapping(ConceptLabelSampler):
         n_sweeps: int = 100,
         init: str = "kmeans++",
         init_unobserved: str = "random",
+        word_weight: float = 1.0,
+        feature_weight: float = 1.0,
         random_state=None,
     ) -> None:
+        set_modality_weights(self, feature_weight, word_weight)
         set_mixture_params(self, n_concepts, alpha, chi, beta)
         self.gamma = float_param("gamma", gamma, strict=False, maximum=150.0)
         self.n_sweeps = int_param("n_sweeps", n_sweeps, 0)
@@ -94,7 +100,7 @@ class SpCoMapping(ConceptLabelSampler):
             return self._fit(occupancy, F, S, observed, vocabulary, random_state)
 
     def _fit(self, occupancy, F, S, observed, vocabulary, random_state) -> "SpCoMapping":
-        data = HomeData(occupancy, F, S, observed, vocabulary)
+        data = HomeData(occupancy, F, S, observed, vocabulary).weighted(self.feature_weight, self.word_weight)
         rng = as_rng(self.random_state if random_state is None else random_state)
         L = self.n_concepts
         on_free = data.free_flat[data.cells]

@@ -180,9 +180,23 @@ def cell_posteriors(model: ConceptSampler, occupancy: np.ndarray, place_words: l
 
 def _session_defaults(session_cfg: Mapping[str, Any] | None) -> dict[str, Any]:
     cfg = {"margin_m": 0.3, "snap_radius_m": 0.5, "count_scale": 100, "stop_words": "english",
-           "min_region_m2": 0.25, "top_words": 5, "aliases": {}}
+           "min_region_m2": 0.25, "top_words": 5, "aliases": {}, "method_overrides": {}}
     cfg.update(dict(session_cfg or {}))
     return cfg
+
+
+def session_infer_config(infer_cfg: Mapping[str, Any], session_cfg: Mapping[str, Any] | None) -> dict[str, Any]:
+    """``infer_cfg`` with ``session.method_overrides[<method>]`` merged over each ``infer.<method>``
+    section (the settings chosen for sessions on validation homes, docs/method.md#session-validation)."""
+    out = dict(infer_cfg)
+    overrides = dict((session_cfg or {}).get("method_overrides") or {})
+    for method, extra in overrides.items():
+        if method not in out:
+            raise ValueError(f"session.method_overrides.{method}: no such section infer.{method}")
+        if not isinstance(extra, Mapping):
+            raise ValueError(f"session.method_overrides.{method}: expected a mapping of hyperparameters, got {extra!r}")
+        out[method] = {**dict(out[method]), **dict(extra)}
+    return out
 
 
 def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], method: str,
@@ -196,6 +210,7 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
     columns (default: the session's words). ``progress``: a tqdm bar to advance.
     """
     cfg = _session_defaults(session_cfg)
+    infer_cfg = session_infer_config(infer_cfg, cfg)
     class_names = list(class_names)
     G = int(grid_size or getattr(generator, "grid_size"))
 
@@ -234,7 +249,7 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
         "utterances": {"total": int(wrd.cells.size), "snapped": int(wrd.snapped.sum()), "dropped": wrd.n_dropped},
         "observed_cells": int(observed.sum()), "vocabulary_size": len(vocab), "fit_seconds": round(fit_s, 3),
         "hyperparameters": dict(infer_cfg[method]),
-        "session_config": {k: v for k, v in cfg.items() if k != "aliases"},
+        "session_config": {k: v for k, v in cfg.items() if k not in ("aliases", "method_overrides", "validation")},
     }
     return SemanticMap(
         occupancy=np.asarray(occ_map.occupancy, dtype=np.int8), source=source, resolution=float(occ_map.resolution),

@@ -3,7 +3,9 @@
 Leave one trial out: every method learns from the other trials of a home, then predicts
 the place name at each position where the held-out trial's person said a place name
 (``session.eval_place_names``: kitchen living bedroom entrance toilet washroom shower);
-the score is the fraction of those utterances whose word the map predicts there.
+the score is the fraction of those utterances whose word the map predicts there, over all
+of them and over the *far* ones: at least ``far_m`` (0.5 m) from every utterance of the
+training trials, where an answer has to come from the map's completion.
 
 Baselines a semantic map must beat (they need no model):
 
@@ -103,14 +105,26 @@ class MethodSpec:
     checkpoint: str
 
 
+def far_from_training(train, xy: np.ndarray, far_m: float) -> np.ndarray:
+    """``(n,)`` bool: positions ``xy`` at least ``far_m`` metres from every utterance of ``train``."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if len(train.word_xy) == 0:
+        return np.ones(len(xy), dtype=bool)
+    d, _ = cKDTree(np.asarray(train.word_xy, dtype=np.float64)).query(xy)
+    return d >= float(far_m)
+
+
 def leave_one_trial_out(session, occ_map, generators: Mapping[str, tuple[Any, list[str]]],
                         specs: Sequence[MethodSpec], infer_cfg: Mapping[str, Any],
                         session_cfg: Mapping[str, Any], seeds: Sequence[int], home: str = "",
-                        progress: bool = True) -> pd.DataFrame:
-    """Per (held-out trial, method, seed): ``n`` scored utterances, ``correct``, ``accuracy``.
+                        progress: bool = True, far_m: float = 0.5) -> pd.DataFrame:
+    """Per (held-out trial, method, seed): ``n`` scored utterances, ``correct``, ``accuracy``,
+    and ``n_far`` / ``correct_far`` for those :func:`far_from_training`.
 
     ``generators``: checkpoint name -> ``(generator, class names)``. Baselines are
-    deterministic and get one row per held-out trial (seed ``-1``).
+    deterministic and get one row per held-out trial (seed ``-1``). Each map is built from
+    ``session.select_trials(rest)`` alone: nothing of the held-out trial but the scored
+    positions and words reaches this function's scoring, and none of it reaches a fit.
     """
     place_names = list(session_cfg["eval_place_names"])
     trials = session.trials
@@ -128,11 +142,13 @@ def leave_one_trial_out(session, occ_map, generators: Mapping[str, tuple[Any, li
                 bar.update(2 + len(specs) * len(seeds))
                 continue
             txy, twords = place_utterances(train, place_names)
+            far = far_from_training(train, xy, far_m)
 
             def add(label, seed, pred):
                 ok = _norm(pred) == truth
                 rows.append({"home": home, "held_out": int(held), "method": label, "seed": int(seed),
-                             "n": int(len(truth)), "correct": int(ok.sum()), "accuracy": float(ok.mean())})
+                             "n": int(len(truth)), "correct": int(ok.sum()), "accuracy": float(ok.mean()),
+                             "n_far": int(far.sum()), "correct_far": int(ok[far].sum())})
 
             add(BASELINE_EUCLIDEAN, -1, nearest_utterance(txy, twords, xy))
             bar.update(1)
@@ -151,15 +167,19 @@ def leave_one_trial_out(session, occ_map, generators: Mapping[str, tuple[Any, li
 
 
 def summarise(per_run: pd.DataFrame) -> pd.DataFrame:
-    """Per method: utterance-weighted accuracy over every home and held-out trial, the mean and
-    standard deviation over seeds, and the accuracy per home."""
+    """Per method: utterance-weighted accuracy over every home and held-out trial (all scored
+    utterances, and the far ones), the mean and standard deviation over seeds, and the accuracy
+    per home."""
     out = []
     for method, g in per_run.groupby("method", sort=False):
-        by_seed = g.groupby("seed")[["correct", "n"]].sum()
+        by_seed = g.groupby("seed")[["correct", "n", "correct_far", "n_far"]].sum()
         acc = by_seed["correct"] / by_seed["n"]
+        acc_far = by_seed["correct_far"] / by_seed["n_far"].where(by_seed["n_far"] > 0)
         row = {"method": method, "accuracy": float(acc.mean()),
                "sd_over_seeds": float(acc.std(ddof=0)) if len(acc) > 1 else 0.0,
-               "seeds": int(len(acc)), "utterances": int(by_seed["n"].iloc[0])}
+               "accuracy_far": float(acc_far.mean()),
+               "seeds": int(len(acc)), "utterances": int(by_seed["n"].iloc[0]),
+               "utterances_far": int(by_seed["n_far"].iloc[0])}
         for home, h in g.groupby("home", sort=True):
             hs = h.groupby("seed")[["correct", "n"]].sum()
             row[f"acc_{home}"] = float((hs["correct"] / hs["n"]).mean())
@@ -167,15 +187,19 @@ def summarise(per_run: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def markdown_table(summary: pd.DataFrame) -> str:
+def markdown_table(summary: pd.DataFrame, far_m: float = 0.5) -> str:
     homes = [c[4:] for c in summary.columns if c.startswith("acc_")]
-    head = "| method | accuracy | sd over seeds | " + " | ".join(homes) + " |"
-    sep = "|---|---:|---:|" + "---:|" * len(homes)
-    best = summary["accuracy"].max()
+    head = f"| method | accuracy | sd over seeds | far (>= {far_m:g} m) | " + " | ".join(homes) + " |"
+    sep = "|---|---:|---:|---:|" + "---:|" * len(homes)
+    best, best_far = summary["accuracy"].max(), summary["accuracy_far"].max()
+
+    def bold(v, top):
+        return f"**{v:.3f}**" if abs(v - top) < 1e-12 else f"{v:.3f}"
+
     lines = [head, sep]
     for r in summary.itertuples(index=False):
         d = r._asdict()
-        acc = f"**{d['accuracy']:.3f}**" if abs(d["accuracy"] - best) < 1e-12 else f"{d['accuracy']:.3f}"
         sd = "—" if d["seeds"] <= 1 else f"{d['sd_over_seeds']:.3f}"
-        lines.append(f"| {d['method']} | {acc} | {sd} | " + " | ".join(f"{d['acc_' + h]:.3f}" for h in homes) + " |")
+        lines.append(f"| {d['method']} | {bold(d['accuracy'], best)} | {sd} | {bold(d['accuracy_far'], best_far)} | "
+                     + " | ".join(f"{d['acc_' + h]:.3f}" for h in homes) + " |")
     return "\n".join(lines) + "\n"

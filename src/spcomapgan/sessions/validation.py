@@ -1,0 +1,219 @@
+"""Choosing the session settings on procedural validation homes (docs/method.md#session-validation).
+
+The settings ``map-session`` and the real-space benchmark use (``session.method_overrides``)
+are chosen here, never on the recorded homes that are scored: the first ``homes`` plans of
+the validation split are toured ``len(trials)`` times each (one tour per seed, like a
+session's trials), with image features from ``features`` (the real Places205 bank,
+``observe/features=bank``) and utterances from ``words``, a word model as sparse as the
+recordings (one-word place names, one-word object names, ``wall``). Then, as in
+:mod:`spcomapgan.sessions.realspace`, leave one trial out: a method learns from the other
+trials and predicts the place name at the cells where the held-out trial's person said one;
+the score is the fraction right, overall and at cells at least ``far_m`` from every
+training utterance (``far_m`` metres).
+
+:func:`coordinate_search` walks a method's ``grid`` one parameter at a time (each in turn
+takes the value that scores best with the others at their current choice, ties to the
+earlier value), so every tried point is also a row of the sensitivity table.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy.spatial import cKDTree
+from tqdm import tqdm
+
+from spcomapgan.completion.open_plan import open_interior_walls, zone_of_class
+from spcomapgan.observe.counts import aggregate_observations
+from spcomapgan.observe.features import features_model_from_config
+from spcomapgan.observe.observations import Observations, synthesise
+from spcomapgan.observe.words import word_model_from_config
+from spcomapgan.raster.shards import load_split
+from spcomapgan.sessions.mapping import fit_method
+
+__all__ = ["ValidationHome", "coordinate_search", "evaluate_point", "nearest_utterance_cells", "sampler_runner",
+           "summary", "synthesise_homes"]
+
+
+@dataclass
+class ValidationHome:
+    """One validation plan: ``occupancy`` ``(G, G)``, ``labels`` (class per cell), ``plan_id``,
+    ``metres_per_cell`` and its ``trials`` (one :class:`~spcomapgan.observe.observations.Observations`
+    per tour)."""
+
+    plan_id: str
+    occupancy: np.ndarray
+    labels: np.ndarray
+    metres_per_cell: float
+    trials: list[Observations]
+
+
+def synthesise_homes(raster_dir, cfg: Mapping[str, Any], classes: Sequence[str], base_dir=None) -> list[ValidationHome]:
+    """The validation homes of ``cfg`` (``homes``, ``trials`` seeds, ``n_steps``, ``tour``,
+    ``features``, ``words``), toured once per trial seed; with probability ``p_open_all`` a home
+    loses every interior wall, else with ``p_open`` the walls inside a zone (``open_zones``;
+    :func:`~spcomapgan.completion.open_plan.open_interior_walls`, one draw per home)."""
+    features = features_model_from_config(dict(cfg["features"]), list(classes), base_dir=base_dir)
+    words = word_model_from_config(dict(cfg["words"]), list(classes))
+    split = load_split(raster_dir, "val", limit=int(cfg["homes"]))
+    p_open, p_open_all = float(cfg.get("p_open", 0.0)), float(cfg.get("p_open_all", 0.0))
+    zone = zone_of_class(list(classes), cfg.get("open_zones"))
+    homes = []
+    for h, pid in enumerate(split["plan_ids"]):
+        occ, lab, rooms = split["occupancy"][h], split["labels"][h], split["rooms"][h]
+        u = np.random.default_rng(np.random.SeedSequence([h, 13])).random()
+        if u < p_open_all:
+            occ, lab, rooms = open_interior_walls(occ, lab, rooms)
+        elif u < p_open_all + p_open:
+            occ, lab, rooms = open_interior_walls(occ, lab, rooms, zone)
+        trials = []
+        for seed in cfg["trials"]:
+            rng = np.random.default_rng(np.random.SeedSequence([int(seed), h, 7]))
+            trials.append(synthesise(occ, lab, rooms, list(classes), rng, int(cfg["n_steps"]), features, words,
+                                     tour=dict(cfg.get("tour") or {})))
+        homes.append(ValidationHome(str(pid), occ, lab, float(split["metres_per_cell"][h]), trials))
+    return homes
+
+
+def _concat(trials: Sequence[Observations]) -> Observations:
+    first = trials[0]
+    return replace(
+        first,
+        cells=np.concatenate([t.cells for t in trials]),
+        features=np.vstack([t.features for t in trials]),
+        words=[w for t in trials for w in t.words],
+        true_class=np.concatenate([t.true_class for t in trials]),
+        view_class=None, word_class=None, local_names={},
+    )
+
+
+def _said(obs: Observations, place_names: set[str] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(cells, words)`` of the steps with an utterance (only whole-utterance place names when given)."""
+    words = np.asarray([w.strip().lower() for w in obs.words], dtype=object)
+    keep = words != ""
+    if place_names is not None:
+        keep &= np.isin(words, list(place_names))
+    return obs.cells[keep], words[keep]
+
+
+def _xy(cells: np.ndarray, G: int) -> np.ndarray:
+    return np.stack([cells // G, cells % G], axis=1).astype(np.float64)
+
+
+def nearest_utterance_cells(train_cells, train_words, cells, G: int) -> np.ndarray:
+    """The word of the Euclidean-nearest training utterance (grid cells) for each target cell."""
+    if len(train_cells) == 0:
+        return np.full(len(cells), "", dtype=object)
+    _, idx = cKDTree(_xy(np.asarray(train_cells), G)).query(_xy(np.asarray(cells), G))
+    return np.asarray(train_words, dtype=object)[idx]
+
+
+MethodRunner = Callable[[ValidationHome, tuple, int], np.ndarray]
+"""``(home, counts, seed) -> (G, G)`` predicted place-name grid."""
+
+
+def evaluate_point(homes: Sequence[ValidationHome], predict: MethodRunner | None, place_names: Sequence[str],
+                   count_scale: float, far_m: float, label: str = "", progress: bool = False) -> pd.DataFrame:
+    """Leave-one-trial-out rows (home, held_out, n, correct, n_far, correct_far) of one method;
+    ``predict=None`` is the nearest-utterance baseline."""
+    names = {str(p).lower() for p in place_names}
+    rows = []
+    for h, home in enumerate(tqdm(homes, desc=label or "validation", unit="home", disable=not progress)):
+        G = home.occupancy.shape[0]
+        for held, test in enumerate(home.trials):
+            train = _concat([t for i, t in enumerate(home.trials) if i != held])
+            cells, truth = _said(test, names)
+            if cells.size == 0:
+                continue
+            any_cells, _ = _said(train)
+            d, _ = cKDTree(_xy(any_cells, G)).query(_xy(cells, G)) if any_cells.size else (np.full(cells.size, np.inf), 0)
+            far = d * home.metres_per_cell >= far_m
+            if predict is None:
+                tc, tw = _said(train, names)
+                pred = nearest_utterance_cells(tc, tw, cells, G)
+            else:
+                counts = aggregate_observations(train, scale=count_scale, stop_words="english")
+                seed = int(np.random.SeedSequence([h, held, 11]).generate_state(1)[0])
+                grid = predict(home, counts, seed)
+                pred = np.asarray([str(x).lower() for x in np.asarray(grid).reshape(-1)[cells]], dtype=object)
+            ok = pred == truth
+            rows.append({"home": h, "held_out": held, "n": int(cells.size), "correct": int(ok.sum()),
+                         "n_far": int(far.sum()), "correct_far": int(ok[far].sum())})
+    return pd.DataFrame(rows)
+
+
+def summary(rows: pd.DataFrame) -> dict[str, float]:
+    """Utterance-weighted ``accuracy`` and ``accuracy_far`` of :func:`evaluate_point` rows, and
+    ``score``, their mean (the search criterion: the map must win overall and where completion
+    matters)."""
+    n, nf = rows["n"].sum(), rows["n_far"].sum()
+    acc = float(rows["correct"].sum() / n) if n else float("nan")
+    far = float(rows["correct_far"].sum() / nf) if nf else float("nan")
+    return {"score": (acc + far) / 2, "accuracy": acc, "accuracy_far": far, "utterances": int(n),
+            "utterances_far": int(nf)}
+
+
+def sampler_runner(method: str, section: Mapping[str, Any], generator, classes: list[str],
+                   place_words: list[list[str]]) -> MethodRunner:
+    """A :data:`MethodRunner` fitting ``method`` with the hyperparameters ``section``."""
+
+    def run(home: ValidationHome, counts: tuple, seed: int) -> np.ndarray:
+        F, S, observed, vocab = counts
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            model = fit_method(method, {method: dict(section)}, generator, classes, place_words, home.occupancy,
+                               F, S, observed, vocab, seed)
+        return model.predicted_place_names(place_words)
+
+    return run
+
+
+def coordinate_search(evaluate: Callable[[dict], dict[str, float]], base: Mapping[str, Any],
+                      grid: Mapping[str, Sequence[Any]], criterion: str = "score", passes: int = 1,
+                      progress: bool = True) -> tuple[dict[str, Any], pd.DataFrame]:
+    """``passes`` passes over ``grid`` (``{param: values}``, in order) from ``base``: each parameter
+    takes the value whose point scores best on ``criterion`` with the others at their current
+    choice; its current value competes too and keeps its place on a tie (so the score never
+    drops), other ties go to the earlier value.
+
+    A *bundle* parameter has mappings as values (``{posterior: [{completion: argmax, output:
+    final}, {completion: sample, output: mean}]}``): each value sets several parameters at once
+    (the first bundle wins ties). ``evaluate``: point (the full section) -> scores; each distinct
+    point is evaluated once.
+    Returns the chosen section and one row per tried point (``pass``, ``param``, ``value`` and
+    the scores; the base point has ``param`` ``""``).
+    """
+    current = dict(base)
+    cache: dict[str, dict[str, float]] = {}
+
+    def score(point):
+        key = repr(sorted(point.items()))
+        if key not in cache:
+            cache[key] = evaluate(point)
+        return cache[key]
+
+    rows = [{"pass": 0, "param": "", "value": "", **score(current)}]
+    steps = passes * sum(len(v) for v in grid.values())
+    with tqdm(total=steps, desc="coordinate search", unit="point", disable=not progress) as bar:
+        for n in range(1, int(passes) + 1):
+            for param, values in grid.items():
+                bundle = all(isinstance(v, Mapping) for v in values)
+                best_value = None if bundle else current.get(param)
+                best = score(current)[criterion] if (param in current and not bundle) else None
+                for v in values:
+                    point = {**current, **dict(v)} if bundle else {**current, param: v}
+                    s = score(point)
+                    rows.append({"pass": n, "param": param, "value": v, **s})
+                    if best is None or s[criterion] > best + 1e-12:
+                        best_value, best = v, s[criterion]
+                    bar.update(1)
+                if bundle:
+                    current.update(dict(best_value))
+                else:
+                    current[param] = best_value
+    return current, pd.DataFrame(rows)
