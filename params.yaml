@@ -340,8 +340,8 @@ infer:
   spcomapgan_fallback: {sampler: spcomapgan, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
     n_cycles: 10, name_fallback: true}
   spcomapgan_words: {sampler: spcomapgan, generator: sngan_path, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
-    n_cycles: 10, name_fallback: false, condition: words, naming: region, word_weight: 1.0, image_weight: 0.0,
-    local_rho: 0.9, local_scale: 4.0, alignment: one_to_one, completion: argmax, output: final}
+    n_cycles: 10, name_fallback: false, condition: words, naming: region, word_weight: 1.0, image_weight: 1.0,
+    local_rho: 0.5, local_scale: 4.0, alignment: one_to_one, completion: sample, output: mean}
   spcomapping: {sampler: spcomapping, n_concepts: 120, alpha: 100000.0, chi: 1.0, beta: 0.1, gamma: 2.1,
     n_sweeps: 100, init_unobserved: nearest}
   spcomapping_tuned: {tuned: true}
@@ -407,8 +407,8 @@ session:
   eval_place_names: [kitchen, living, bedroom, entrance, toilet, washroom, shower]
   method_overrides:
     spcoa: {n_concepts: 10, n_positions: 10, word_weight: 10.0}
-    spcomapgan: {alignment: one_to_one, completion: argmax, condition: words, image_weight: 0.0, local_rho: 0.9,
-      local_scale: 4.0, naming: region, output: final, word_weight: 1.0}
+    spcomapgan: {alignment: one_to_one, completion: sample, condition: words, image_weight: 1.0, local_rho: 0.5,
+      local_scale: 4.0, naming: region, output: mean, word_weight: 1.0}
     spcomapgan_mrf: {condition: words, gamma: 3.0, local_rho: 0.9, naming: region, word_weight: 10.0}
     spcomapping: {gamma: 3.0, n_concepts: 120, word_weight: 1.0}
   generator: sngan_path

@@ -25,7 +25,7 @@ eval_place_names: [kitchen, living, bedroom, entrance, toilet, washroom, shower]
 # that these equal reports/sigverse/validation_best.json.
 method_overrides:
   spcoa: {n_concepts: 10, n_positions: 10, word_weight: 10.0}
-  spcomapgan: {alignment: one_to_one, completion: argmax, condition: words, image_weight: 0.0, local_rho: 0.9, local_scale: 4.0, naming: region, output: final, word_weight: 1.0}
+  spcomapgan: {alignment: one_to_one, completion: sample, condition: words, image_weight: 1.0, local_rho: 0.5, local_scale: 4.0, naming: region, output: mean, word_weight: 1.0}
   spcomapgan_mrf: {condition: words, gamma: 3.0, local_rho: 0.9, naming: region, word_weight: 10.0}
   spcomapping: {gamma: 3.0, n_concepts: 120, word_weight: 1.0}
 # the trained model whose checkpoint map-session uses (data/models/<generator>/generator.pt), chosen

@@ -131,8 +131,10 @@ class SpCoMapGAN(ConceptSampler):
     ``entropy_`` ``(G, G)`` (nats; 0 on non-free cells), ``condition_`` (the last
     ``C_tmp``), ``cycle_labels_`` ``(n_cycles, G, G)``, ``theta_``, ``w_`` (+ ``log_*``),
     ``feature_counts_``, ``word_counts_``, ``concept_of_class_`` ``(L,)``,
-    ``class_of_concept_`` ``(n_concepts,)``, ``place_word_of_class_`` (list of ``L``
-    words), ``burn_in_model_``, ``class_names_``, ``class_place_words_``, ``vocabulary_``,
+    ``class_of_concept_`` ``(n_concepts,)``, ``members_`` ``(n_concepts, L)`` bool (the
+    concepts serving each class), ``place_word_of_class_`` (list of ``L`` words),
+    ``local_evidence_`` (the :class:`~spcomapgan.concepts.anchoring.LocalEvidence` or ``None``),
+    ``burn_in_model_``, ``class_names_``, ``class_place_words_``, ``vocabulary_``,
     ``occupancy_``. :meth:`cell_posterior` is ``class_probs_`` (the sampler interface:
     :mod:`spcomapgan.concepts.base`).
     """
