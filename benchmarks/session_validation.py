@@ -58,7 +58,8 @@ def main(argv=None) -> int:
     p.add_argument("--checkpoint", action="append", metavar="NAME=PATH",
                    help="generator checkpoint (repeatable); default sngan_path and sngan_open of data/models")
     p.add_argument("--raster", type=Path, default=ROOT / "data/raster")
-    p.add_argument("--methods", nargs="+", default=None, help="default: every method of session.validation.search")
+    p.add_argument("--methods", nargs="+", default=None,
+                   help="default: every method of session.validation.search; a subset keeps the others' earlier choice")
     p.add_argument("--homes", type=int, default=None, help="override session.validation.homes")
     p.add_argument("--out", type=Path, default=ROOT / "reports" / "sigverse")
     p.add_argument("--conf", type=Path, default=ROOT / "conf")
@@ -126,6 +127,18 @@ def main(argv=None) -> int:
     checkpoint = scores[gan[0]]["checkpoint"] if gan else None
 
     per_point = pd.concat(tables, ignore_index=True)
+    previous = args.out / "validation_best.json"
+    if args.methods and previous.is_file() and (args.out / "validation.csv").is_file():
+        # a run of some methods keeps the others' earlier choice and rows
+        old = json.loads(previous.read_text())
+        kept = [m for m in old.get("meta", {}).get("methods", old["method_overrides"]) if m not in methods]
+        best = {**{m: old["method_overrides"][m] for m in kept}, **best}
+        scores = {**{m: old["scores"][m] for m in kept}, **scores}
+        rows = pd.read_csv(args.out / "validation.csv", keep_default_na=False)
+        per_point = pd.concat([rows[rows["method"].isin(kept)], per_point], ignore_index=True)
+        methods = kept + methods
+        if checkpoint is None:
+            checkpoint = old.get("checkpoint")
     meta = {"homes": len(homes), "seconds": round(seconds), "machine": platform.processor() or platform.machine(),
             "checkpoints": {n: file_sha256(c[1])[:12] for n, c in ckpts.items()}, "methods": methods}
     args.out.mkdir(parents=True, exist_ok=True)
