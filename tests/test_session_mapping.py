@@ -513,7 +513,10 @@ def test_semantic_map_invariants(two_room_smap):
     free = smap.grid_occupancy.reshape(-1) == FREE
     assert np.allclose(smap.word_probs[free].sum(axis=1), 1.0, atol=1e-5)
     assert (smap.word_probs[~free] == 0).all() and (smap.cell_labels[~free] == NO_LABEL).all()
-    n_concepts = smoke_cfg()[0]["spcomapping"]["n_concepts"]  # entropy of the concept posterior, in nats
+    from spcomapgan.sessions.mapping import session_infer_config
+
+    # entropy of the concept posterior, in nats; the session's settings are merged over infer's
+    n_concepts = session_infer_config(*smoke_cfg())["spcomapping"]["n_concepts"]
     assert ((smap.cell_entropy >= 0) & (smap.cell_entropy <= math.log(n_concepts) + 1e-6)).all()
     lab = smap.labels
     assert (m.occupancy[lab >= 0] == FREE).all() and lab.max() < len(smap.class_names)
