@@ -168,7 +168,8 @@ def render(vcfg, per_point: pd.DataFrame, best_json) -> str:
         "without any interior wall. Generator checkpoints: "
         + ", ".join(f"{n} (sha256 {h})" for n, h in meta.get("checkpoints", {}).items())
         + f". One parameter at a time, in the order listed, {vcfg.get('passes', 1)} passes (a parameter's current "
-        "value competes and keeps its place on a tie); each row is one point (the others at their choice so "
+        "value competes and keeps its place on a tie when the section sets it; a constructor default does not "
+        "compete); each row is one point (the others at their choice so "
         "far); methods with a generator are searched with every checkpoint"
         + (f"; {meta['seconds']} s on {meta['machine']}." if "seconds" in meta else "."),
         "",

@@ -178,8 +178,10 @@ def coordinate_search(evaluate: Callable[[dict], dict[str, float]], base: Mappin
                       progress: bool = True) -> tuple[dict[str, Any], pd.DataFrame]:
     """``passes`` passes over ``grid`` (``{param: values}``, in order) from ``base``: each parameter
     takes the value whose point scores best on ``criterion`` with the others at their current
-    choice; its current value competes too and keeps its place on a tie (so the score never
-    drops), other ties go to the earlier value.
+    choice; its current value, when ``base`` (or an earlier step) sets it, competes too and keeps
+    its place on a tie, other ties go to the earlier value. A parameter that ``base`` leaves to
+    the constructor's default starts unset and that default does not compete, so such a step
+    can lower the score: put a parameter in ``base`` to make its default a candidate.
 
     A *bundle* parameter has mappings as values (``{posterior: [{completion: argmax, output:
     final}, {completion: sample, output: mean}]}``): each value sets several parameters at once
