@@ -39,7 +39,6 @@ import pandas as pd
 import torch
 
 from spcomapgan.completion.baselines import NearestSeedCompletion
-from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.core import io
 from spcomapgan.core.config import compose
 from spcomapgan.sessions.mapping import file_sha256, map_session
@@ -49,6 +48,7 @@ from spcomapgan.sessions.realspace import (
     MethodSpec,
     leave_one_trial_out,
     markdown_table,
+    named_checkpoints,
     summarise,
 )
 from spcomapgan.sessions.session import read_session
@@ -74,13 +74,10 @@ def main(argv=None) -> int:
     torch.set_num_threads(1)
     cfg = compose(args.conf)
     infer_cfg, session_cfg = cfg["infer"], cfg["session"]
-    ckpts = {}
-    for item in args.checkpoint or [f"procedural={ROOT / 'data/models/sngan_path/generator.pt'}"]:
-        name, _, path = item.partition("=")
-        if not path:
-            p.error(f"--checkpoint {item}: expected NAME=PATH")
-        gen, meta = load_generator(path)
-        ckpts[name] = (gen, list(meta["class_names"]), Path(path))
+    try:
+        ckpts = named_checkpoints(args.checkpoint or [f"procedural={ROOT / 'data/models/sngan_path/generator.pt'}"])
+    except ValueError as e:
+        p.error(str(e))
     generators = {n: (g, c) for n, (g, c, _) in ckpts.items()}
     first = next(iter(ckpts))
     classes = generators[first][1]

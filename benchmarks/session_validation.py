@@ -30,12 +30,12 @@ from pathlib import Path
 import pandas as pd
 import torch
 
-from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.concepts.registry import sampler_class
 from spcomapgan.core import io
 from spcomapgan.core.config import compose
 from spcomapgan.raster.shards import load_classes
 from spcomapgan.sessions.mapping import class_place_words, file_sha256
+from spcomapgan.sessions.realspace import named_checkpoints
 from spcomapgan.sessions.validation import (
     coordinate_search,
     evaluate_point,
@@ -75,14 +75,12 @@ def main(argv=None) -> int:
     if args.homes is not None:
         vcfg["homes"] = args.homes
     torch.set_num_threads(1)
-    ckpts = {}
-    for item in args.checkpoint or [f"{m}={ROOT / 'data/models' / m / 'generator.pt'}" for m in ("sngan_path", "sngan_open")]:
-        name, _, path = item.partition("=")
-        if not path:
-            p.error(f"--checkpoint {item}: expected NAME=PATH")
-        gen, meta = load_generator(path)
-        ckpts[name] = (gen, Path(path))
-        classes = list(meta["class_names"])
+    try:
+        ckpts = named_checkpoints(args.checkpoint or [f"{m}={ROOT / 'data/models' / m / 'generator.pt'}"
+                                                      for m in ("sngan_path", "sngan_open")])
+    except ValueError as e:
+        p.error(str(e))
+    for _, classes, path in ckpts.values():
         if classes != load_classes(args.raster):
             raise SystemExit(f"{path}: classes {classes} differ from {args.raster}'s")
     place_words = class_place_words(classes, session_cfg.get("aliases"))
@@ -103,7 +101,7 @@ def main(argv=None) -> int:
         base = {**dict(infer_cfg[method]), **dict(spec.get("base") or {})}
         uses_gen = sampler_class(base["sampler"]).needs_generator
         for ck in (ckpts if uses_gen else [first]):
-            generator = ckpts[ck][0]
+            generator = ckpts[ck][0]  # (generator, class names, path)
 
             def evaluate(point, method=method, generator=generator):
                 run = sampler_runner(method, point, generator, classes, place_words)
@@ -140,7 +138,7 @@ def main(argv=None) -> int:
         if checkpoint is None:
             checkpoint = old.get("checkpoint")
     meta = {"homes": len(homes), "seconds": round(seconds), "machine": platform.processor() or platform.machine(),
-            "checkpoints": {n: file_sha256(c[1])[:12] for n, c in ckpts.items()}, "methods": methods}
+            "checkpoints": {n: file_sha256(c[2])[:12] for n, c in ckpts.items()}, "methods": methods}
     args.out.mkdir(parents=True, exist_ok=True)
     io.write_csv(args.out / "validation.csv", list(per_point.columns), per_point.values.tolist())
     io.write_json(args.out / "validation_best.json", {"method_overrides": best, "checkpoint": checkpoint,

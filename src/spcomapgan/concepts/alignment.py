@@ -19,10 +19,10 @@ from scipy.optimize import linear_sum_assignment
 from spcomapgan.core.checks import float_param
 from spcomapgan.core.vocabulary import normalise_place_words
 
-__all__ = ["align_concepts", "concept_place_names", "place_word_class", "place_word_matrix"]
+__all__ = ["align_concepts", "concept_place_names", "place_word_class", "place_word_matrix", "word_index"]
 
 
-def _word_index(vocabulary: Sequence[str]) -> dict[str, int]:
+def word_index(vocabulary: Sequence[str]) -> dict[str, int]:
     """Lower-case word -> its first column in ``vocabulary``."""
     idx: dict[str, int] = {}
     for j, v in enumerate(vocabulary):
@@ -34,7 +34,7 @@ def place_word_matrix(vocabulary: Sequence[str], class_place_words) -> np.ndarra
     """``(V, L)`` 0/1 float64: word ``t`` of ``vocabulary`` is a place-name word of class ``k``
     (case-insensitive; a word's first column in ``vocabulary``)."""
     words, _ = normalise_place_words(list(class_place_words))
-    index = _word_index(list(vocabulary))
+    index = word_index(list(vocabulary))
     A = np.zeros((len(vocabulary), len(words)))
     for k, toks in enumerate(words):
         for t in dict.fromkeys(toks):
@@ -97,7 +97,7 @@ def align_concepts(
 
 def _place_vocabulary(vocabulary, class_place_words) -> tuple[np.ndarray, list[str]]:
     """Columns of the place-name words present in ``vocabulary`` (class order, no duplicates)."""
-    index = _word_index(vocabulary)
+    index = word_index(vocabulary)
     cols, names = [], []
     for toks in class_place_words:
         for t in toks:

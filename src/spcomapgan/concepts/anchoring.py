@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from spcomapgan.concepts.alignment import place_word_matrix
+from spcomapgan.concepts.alignment import place_word_matrix, word_index
 from spcomapgan.core.checks import float_param
 from spcomapgan.core.geodesic import geodesic_distance
 
@@ -128,10 +128,7 @@ def region_place_names(labels: np.ndarray, cells: np.ndarray, S: np.ndarray, voc
     heard of *its own* place-name words over the observed cells labelled ``k`` (ties: the
     first in its word list), ``""`` when none was heard there.
     """
-    voc = [str(v).lower() for v in vocabulary]
-    index: dict[str, int] = {}
-    for j, v in enumerate(voc):
-        index.setdefault(v, j)
+    index = word_index(vocabulary)
     lab = np.asarray(labels).reshape(-1)[np.asarray(cells)]
     S = np.asarray(S, dtype=np.float64)
     names = []

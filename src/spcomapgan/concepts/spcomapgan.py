@@ -311,9 +311,11 @@ class SpCoMapGAN(ConceptSampler):
     def class_scores(self, ll: np.ndarray) -> np.ndarray:
         """``(M, L)`` per class the best of its concepts' columns of ``ll`` ``(M, L_c)`` (a class
         without a concept: the row's lowest score)."""
+        if not ll.size:
+            return np.zeros((ll.shape[0], self.n_classes))
         mem = self.members_
-        best = np.where(mem[None], ll[:, :, None], -np.inf).max(axis=1) if ll.size else np.zeros((0, self.n_classes))
-        return np.where(mem.any(axis=0)[None], best, ll.min(axis=1, keepdims=True)) if ll.size else best
+        best = np.where(mem[None], ll[:, :, None], -np.inf).max(axis=1)
+        return np.where(mem.any(axis=0)[None], best, ll.min(axis=1, keepdims=True))
 
     # ---------------------------------------------------------------- fit
     def fit(self, occupancy, F, S, observed, vocabulary=None, random_state=None) -> "SpCoMapGAN":
@@ -388,10 +390,7 @@ class SpCoMapGAN(ConceptSampler):
             cond = cond.reshape(G0, G1)
             soft = None
             if self.soft_condition:
-                post = np.exp(lp - logsumexp(lp, axis=1, keepdims=True)) if lp.size else lp
-                agg = np.zeros((post.shape[0], L))
-                m = class_of_concept >= 0
-                agg += post[:, m] @ np.eye(L)[class_of_concept[m]]
+                agg = self._class_posterior(lp, class_of_concept)
                 soft = np.zeros((G0 * G1, L))
                 soft[cells[seed]] = agg[seed]
                 soft = np.moveaxis(soft.reshape(G0, G1, L), -1, 0)
@@ -448,15 +447,19 @@ class SpCoMapGAN(ConceptSampler):
     def _uses_words(self) -> bool:
         return self.condition == "words" or self.local_rho > 0
 
-    def _image_class_probs(self, log_pi, F, log_theta, class_of_concept) -> np.ndarray | None:
-        """``(M, L)``: the class posterior of each observed cell's image features alone
-        (concepts without a class drop out), or ``None`` when images do not seed."""
-        if self.image_weight == 0 or F.shape[0] == 0:
-            return None
-        lp = log_pi + F @ log_theta.T
-        post = np.exp(lp - logsumexp(lp, axis=1, keepdims=True))
+    def _class_posterior(self, lp: np.ndarray, class_of_concept: np.ndarray) -> np.ndarray:
+        """``(M, L)``: the concept posterior ``softmax(lp)`` (``lp`` ``(M, L_c)``) summed over the
+        concepts aligned to each class (concepts without a class drop out)."""
+        post = np.exp(lp - logsumexp(lp, axis=1, keepdims=True)) if lp.size else lp
         m = class_of_concept >= 0
         return post[:, m] @ np.eye(self.n_classes)[class_of_concept[m]]
+
+    def _image_class_probs(self, log_pi, F, log_theta, class_of_concept) -> np.ndarray | None:
+        """``(M, L)``: the class posterior of each observed cell's image features alone, or
+        ``None`` when images do not seed."""
+        if self.image_weight == 0 or F.shape[0] == 0:
+            return None
+        return self._class_posterior(log_pi + F @ log_theta.T, class_of_concept)
 
     def _class_place_names(self, word_counts, vocabulary) -> list[str]:
         names = concept_place_names(word_counts, vocabulary, self._words)

@@ -25,6 +25,7 @@ from __future__ import annotations
 import logging
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -33,6 +34,7 @@ from scipy import ndimage
 from scipy.spatial import cKDTree
 from tqdm import tqdm
 
+from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.core.geodesic import geodesic_seeds
 from spcomapgan.core.grid import FREE
 from spcomapgan.sessions.mapping import build_semantic_map
@@ -105,13 +107,31 @@ class MethodSpec:
     checkpoint: str
 
 
+def far_from(train_xy: np.ndarray, xy: np.ndarray, far_m: float) -> np.ndarray:
+    """``(n,)`` bool: positions ``xy`` at least ``far_m`` from every point of ``train_xy`` (same units)."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if len(train_xy) == 0:
+        return np.ones(len(xy), dtype=bool)
+    d, _ = cKDTree(np.asarray(train_xy, dtype=np.float64).reshape(-1, 2)).query(xy)
+    return d >= float(far_m)
+
+
 def far_from_training(train, xy: np.ndarray, far_m: float) -> np.ndarray:
     """``(n,)`` bool: positions ``xy`` at least ``far_m`` metres from every utterance of ``train``."""
-    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-    if len(train.word_xy) == 0:
-        return np.ones(len(xy), dtype=bool)
-    d, _ = cKDTree(np.asarray(train.word_xy, dtype=np.float64)).query(xy)
-    return d >= float(far_m)
+    return far_from(train.word_xy, xy, far_m)
+
+
+def named_checkpoints(items: Sequence[str]) -> dict[str, tuple[Any, list[str], Path]]:
+    """``NAME=PATH`` items (the benchmarks' ``--checkpoint``) -> ``{name: (generator, class names, path)}``
+    in order; ``ValueError`` for an item without ``=PATH``."""
+    out = {}
+    for item in items:
+        name, _, path = str(item).partition("=")
+        if not path:
+            raise ValueError(f"--checkpoint {item}: expected NAME=PATH")
+        generator, meta = load_generator(path)
+        out[name] = (generator, list(meta["class_names"]), Path(path))
+    return out
 
 
 def leave_one_trial_out(session, occ_map, generators: Mapping[str, tuple[Any, list[str]]],

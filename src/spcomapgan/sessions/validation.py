@@ -25,7 +25,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy.spatial import cKDTree
 from tqdm import tqdm
 
 from spcomapgan.completion.open_plan import open_interior_walls, zone_of_class
@@ -35,6 +34,7 @@ from spcomapgan.observe.observations import Observations, synthesise
 from spcomapgan.observe.words import word_model_from_config
 from spcomapgan.raster.shards import load_split
 from spcomapgan.sessions.mapping import fit_method
+from spcomapgan.sessions.realspace import far_from, nearest_utterance
 
 __all__ = ["ValidationHome", "coordinate_search", "evaluate_point", "nearest_utterance_cells", "sampler_runner",
            "summary", "synthesise_homes"]
@@ -106,11 +106,9 @@ def _xy(cells: np.ndarray, G: int) -> np.ndarray:
 
 
 def nearest_utterance_cells(train_cells, train_words, cells, G: int) -> np.ndarray:
-    """The word of the Euclidean-nearest training utterance (grid cells) for each target cell."""
-    if len(train_cells) == 0:
-        return np.full(len(cells), "", dtype=object)
-    _, idx = cKDTree(_xy(np.asarray(train_cells), G)).query(_xy(np.asarray(cells), G))
-    return np.asarray(train_words, dtype=object)[idx]
+    """The word of the Euclidean-nearest training utterance (grid cells) for each target cell
+    (:func:`~spcomapgan.sessions.realspace.nearest_utterance` on cell coordinates)."""
+    return nearest_utterance(_xy(np.asarray(train_cells), G), train_words, _xy(np.asarray(cells), G))
 
 
 MethodRunner = Callable[[ValidationHome, tuple, int], np.ndarray]
@@ -131,8 +129,8 @@ def evaluate_point(homes: Sequence[ValidationHome], predict: MethodRunner | None
             if cells.size == 0:
                 continue
             any_cells, _ = _said(train)
-            d, _ = cKDTree(_xy(any_cells, G)).query(_xy(cells, G)) if any_cells.size else (np.full(cells.size, np.inf), 0)
-            far = d * home.metres_per_cell >= far_m
+            m = home.metres_per_cell
+            far = far_from(_xy(any_cells, G) * m, _xy(cells, G) * m, far_m)
             if predict is None:
                 tc, tw = _said(train, names)
                 pred = nearest_utterance_cells(tc, tw, cells, G)
