@@ -616,7 +616,7 @@ def test_map_session_refuses_a_folder_that_is_not_its_output(sigverse, checkpoin
     (theirs / "where_we_went.png").write_bytes(b"not ours")
     assert map_session(session_dir, map_yaml, checkpoint, theirs) == 2
     err = capsys.readouterr().err
-    assert "is not an earlier output of this command" in err and str(theirs) in err and "Traceback" not in err
+    assert "is not an earlier output of map-session or complete" in err and str(theirs) in err and "Traceback" not in err
     assert sorted(p.name for p in theirs.iterdir()) == ["where_we_went.png"]
     (tmp_path / "a_file").write_text("x")
     assert map_session(session_dir, map_yaml, checkpoint, tmp_path / "a_file" / "sub") == 2

@@ -78,7 +78,7 @@ def _cmd_map_session(args: argparse.Namespace) -> int:
     keepout = _keepout_classes(args.keepout, args.checkpoint)  # checked before the run
     smap = map_session(args.session_dir, args.map, args.checkpoint, args.out, method=args.method,
                        trials=args.trials, seed=args.seed, infer_cfg=infer_cfg, session_cfg=session_cfg,
-                       show_progress=not args.quiet)
+                       show_progress=not args.quiet, keepout=keepout)
     m = smap.meta
     print(f"mapped {m['session']} on {m['map']} with {m['method']} (trials {m['trials']}, seed {m['seed']}): "
           f"{m['images']['total'] - m['images']['dropped']} images, "
@@ -86,7 +86,7 @@ def _cmd_map_session(args: argparse.Namespace) -> int:
           f"grid {m['grid']['grid_size']}x{m['grid']['grid_size']} at {m['grid']['cell_m']:.3f} m per cell; "
           f"{m['total_seconds']:.1f} s -> {args.out}")
     if keepout is not None:
-        _write_keepout(args.out, smap, keepout)
+        _report_keepout(args.out, smap, keepout)
     return 0
 
 
@@ -102,17 +102,16 @@ def _keepout_classes(text: str | None, checkpoint: Path) -> list[str] | None:
     return names
 
 
-def _write_keepout(out_dir: Path, smap, names: list[str]) -> list[Path]:
-    from spcomapgan.sessions.nav2 import write_keepout  # lazy
+def _report_keepout(out_dir: Path, smap, names: list[str]) -> None:
+    """What map-session wrote for ``--keepout``, and the classes the map does not show."""
+    from spcomapgan.sessions.nav2 import KEEPOUT_NAME  # lazy
 
-    paths = write_keepout(out_dir, smap, names)
     labels = smap.labels
     for name in names:
         k = [c.lower() for c in smap.class_names].index(name.lower())
         if not (labels == k).any():
             print(f"note: --keepout {name}: the map has no pixel of this class", file=sys.stderr)
-    print(f"wrote {paths[0]} (keep-out: {', '.join(names)})")
-    return paths
+    print(f"wrote {out_dir / KEEPOUT_NAME} (keep-out: {', '.join(names)})")
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
@@ -170,6 +169,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from spcomapgan.sessions import evaluate  # lazy
 
     cfg = evaluate.evaluation_config(_conf_dir(args.conf), args.source, args.override or [])
+    if args.out is not None:
+        evaluate.check_evaluation_out(args.out)  # before the scoring, not after
     result = evaluate.evaluate_checkpoint(args.checkpoint, args.plans, args.source, cfg, split=args.split,
                                           name=args.name, progress=not args.quiet)
     sys.stdout.write(evaluate.markdown(result))

@@ -61,7 +61,8 @@ from spcomapgan.core import io
 from spcomapgan.core.grid import FREE, NO_LABEL
 from spcomapgan.core.render import caption, colour_map, with_legend
 from spcomapgan.sessions.files import file_sha256, read_point_rows
-from spcomapgan.sessions.mapping import check_out_dir, display_scale, write_outputs
+from spcomapgan.sessions.mapping import display_scale, write_outputs
+from spcomapgan.sessions.outdir import check_out_dir, owned_dir
 from spcomapgan.sessions.mapserver import OccupancyMap, read_map
 from spcomapgan.sessions.semantic_map import (
     SemanticMap,
@@ -226,7 +227,7 @@ def run_complete(checkpoint: str | Path, map_yaml: str | Path, labels_csv: str |
     """
     cfg = {"margin_m": 0.3, "snap_radius_m": 0.5, "min_region_m2": 0.25, "top_words": 5, **dict(session_cfg or {})}
     out = Path(out_dir)
-    check_out_dir(out)
+    check_out_dir(out, legacy=("semantic_map.npz", "session.json"))
     generator, meta = load_generator(checkpoint)
     class_names = list(meta["class_names"])
     points = read_labelled_points(labels_csv, class_names)
@@ -236,9 +237,9 @@ def run_complete(checkpoint: str | Path, map_yaml: str | Path, labels_csv: str |
     cmap.meta["checkpoint"] = {"path": str(checkpoint), "sha256": file_sha256(checkpoint),
                                "grid_size": int(meta["grid_size"]), "class_names": class_names}
     title = f"{Path(str(map_yaml)).stem} completed from {points.xy.shape[0]} labelled points ({Path(checkpoint).parent.name})"
-    out.mkdir(parents=True, exist_ok=True)
-    io.write_png(out / "labels.png", labels_png(cmap, title))
-    write_outputs(out, cmap, title)
+    with owned_dir(out, "complete") as tmp:  # replaces out in one rename
+        io.write_png(tmp / "labels.png", labels_png(cmap, title))
+        write_outputs(tmp, cmap, title)
     return cmap
 
 

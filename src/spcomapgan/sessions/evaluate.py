@@ -33,8 +33,9 @@ the same as the stage's:
 ``metrics.json`` and ``examples.png`` through
 :func:`spcomapgan.evaluation.inference_models.write_reports` (same formats and bytes as the
 stage's, see that module), plus ``skipped.csv`` and ``evaluate.json`` (what was scored:
-checkpoint and its sha256, folder, source, split, counts, the settings used). Every file
-is written atomically; the same inputs give the same bytes.
+checkpoint and its sha256, folder, source, split, counts, the settings used). ``--out`` is
+checked before scoring (absent, empty or an earlier ``evaluate`` output) and replaced as a
+whole in one rename; the same inputs give the same bytes.
 """
 
 from __future__ import annotations
@@ -68,6 +69,7 @@ from spcomapgan.plans.model import Plan, PlanError
 from spcomapgan.plans.sources import SOURCES, iter_plans
 from spcomapgan.raster.rasterise import SKIPPED_COLUMNS, rasterise_plan
 from spcomapgan.sessions.files import file_sha256
+from spcomapgan.sessions.outdir import check_out_dir, owned_dir
 
 log = logging.getLogger(__name__)
 
@@ -270,16 +272,20 @@ def markdown(result: Evaluation) -> str:
     return markdown_table(result.summary, result.dataset, result.methods, result.caption, result.labels)
 
 
+def check_evaluation_out(out_dir: str | Path) -> None:
+    """``--out`` must be absent, empty or an earlier ``evaluate`` output (checked before scoring)."""
+    check_out_dir(out_dir, commands=("evaluate",), legacy=("evaluate.json", "table.csv"))
+
+
 def write_evaluation(out_dir: str | Path, result: Evaluation) -> list[Path]:
-    """Write the run's files into ``out_dir`` (each atomically, see the module docstring); returns the paths."""
+    """Write the run's files into a new folder that replaces ``out_dir`` in one rename
+    (:mod:`spcomapgan.sessions.outdir`); returns the paths."""
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out}: exists and is not a folder")
-    io.write_csv(out / "skipped.csv", SKIPPED_COLUMNS, result.plans.skipped)
-    io.write_json(out / "evaluate.json", result.record)
-    write_reports(out, result.per_plan, result.summary, result.figure, result.dataset, result.methods,
-                  result.caption, result.labels)
-    if result.figure is None and (out / "examples.png").exists():
-        (out / "examples.png").unlink()  # a previous run's figure: not of these plans
+    check_evaluation_out(out)
+    with owned_dir(out, "evaluate") as tmp:
+        io.write_csv(tmp / "skipped.csv", SKIPPED_COLUMNS, result.plans.skipped)
+        io.write_json(tmp / "evaluate.json", result.record)
+        write_reports(tmp, result.per_plan, result.summary, result.figure, result.dataset, result.methods,
+                      result.caption, result.labels)
     names = ["table.md", "table.csv", "per_plan.csv", "metrics.json", "skipped.csv", "evaluate.json"]
     return [out / n for n in names + (["examples.png"] if result.figure is not None else [])]

@@ -52,7 +52,6 @@ from __future__ import annotations
 
 import logging
 import math
-import os
 import re
 import time
 import warnings
@@ -76,7 +75,8 @@ from spcomapgan.core.vocabulary import default_place_words, normalise_place_word
 from spcomapgan.observe.counts import aggregate, bag_of_words, to_counts
 from spcomapgan.sessions.files import file_sha256
 from spcomapgan.sessions.mapserver import read_map, write_map
-from spcomapgan.sessions.nav2 import write_navigation_layer
+from spcomapgan.sessions.nav2 import write_keepout, write_navigation_layer
+from spcomapgan.sessions.outdir import check_out_dir, check_writable_result, owned_dir
 from spcomapgan.sessions.semantic_map import (
     NPZ_NAME,
     SemanticMap,
@@ -393,34 +393,20 @@ def write_outputs(out_dir: str | Path, smap: SemanticMap, title: str) -> list[Pa
                               "semantic_map.yaml", "semantic_map_layer.png", "session.json", HTML_NAME, NPZ_NAME)] + nav_paths
 
 
-def check_out_dir(out_dir: str | Path) -> None:
-    """Refuse, before any work, an ``--out`` whose files are not ours to replace.
-
-    OUT may be absent (its nearest existing parent must be a writable folder), an empty folder,
-    or an earlier output (it holds ``semantic_map.npz`` and ``session.json``); anything else is a
-    ``ValueError`` naming the folder, so no user file is touched (``where_*.png`` of the previous
-    map are removed only from an earlier output).
-    """
-    out = Path(out_dir)
-    existing = next(p for p in (out, *out.parents) if p.exists())
-    if not existing.is_dir():
-        raise ValueError(f"--out {out}: {existing} exists and is not a folder")
-    if existing == out and any(out.iterdir()) and not ((out / NPZ_NAME).is_file() and (out / "session.json").is_file()):
-        raise ValueError(f"--out {out}: the folder exists, is not empty and is not an earlier output of this command "
-                         f"(no {NPZ_NAME} and session.json); choose a new folder or empty it")
-    if not os.access(existing, os.W_OK | os.X_OK):
-        raise ValueError(f"--out {out}: {existing} is not writable")
-
-
 def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcomapgan", trials=None, seed: int = 0,
                 infer_cfg: Mapping[str, Any] | None = None, session_cfg: Mapping[str, Any] | None = None,
-                show_progress: bool = True) -> SemanticMap:
-    """``spcomapgan map-session``: read, map, write ``out_dir``; returns the :class:`SemanticMap`."""
+                show_progress: bool = True, keepout: Sequence[str] | None = None) -> SemanticMap:
+    """``spcomapgan map-session``: read, map, write ``out_dir``; returns the :class:`SemanticMap`.
+
+    ``out_dir`` is checked before any work and replaced as a whole in one rename
+    (:mod:`spcomapgan.sessions.outdir`); ``keepout`` names classes for a Nav2 keep-out mask
+    written with the rest.
+    """
     if method not in SAMPLERS:
         raise ValueError(f"--method: expected one of {', '.join(SAMPLERS)}, got {method!r}")
     if infer_cfg is None:
         raise ValueError("infer_cfg: the method hyperparameters (the `infer` section of the configuration)")
-    check_out_dir(out_dir)
+    check_out_dir(out_dir, legacy=(NPZ_NAME, "session.json"))
     t0 = time.perf_counter()
     with tqdm(total=5, desc="read session", unit="step", disable=not show_progress) as bar:
         session = read_session(session_dir, trials)
@@ -435,7 +421,10 @@ def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcom
         bar.set_description("write outputs")
         home = Path(str(session.source)).name or str(session.source)
         trials_txt = " ".join(str(t) for t in smap.meta["trials"])
-        write_outputs(out_dir, smap, f"{home}, {method}, trials {trials_txt}, seed {seed}")
+        with owned_dir(out_dir, "map-session") as tmp:
+            write_outputs(tmp, smap, f"{home}, {method}, trials {trials_txt}, seed {seed}")
+            if keepout is not None:
+                write_keepout(tmp, smap, keepout)
         bar.update(1)
     smap.meta["total_seconds"] = round(time.perf_counter() - t0, 3)
     return smap
@@ -444,8 +433,10 @@ def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcom
 def where_word(out_dir: str | Path, word: str) -> tuple[Path, list[dict[str, Any]]]:
     """``spcomapgan query --where WORD``: the heat map ``where_<WORD>.png`` of ``p(WORD | position)``
     and the regions where the word is most probable (``p`` at least half the best region's),
-    best first; each row carries ``p`` besides the region fields."""
-    smap = SemanticMap.load(out_dir)
+    best first; each row carries ``p`` besides the region fields. ``out_dir`` must be writable
+    (checked before the work); the PNG is written atomically."""
+    smap = SemanticMap.load(out_dir)  # names a folder that holds no map
+    check_writable_result(out_dir)
     j = smap.word_index(word)
     _, rows = smap.regions()
     chosen = [{**r, "p": p} for r, p in most_probable_regions(rows, [smap.vocabulary[j]], smap.region_settings[0])[0]]

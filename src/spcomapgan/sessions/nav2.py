@@ -59,6 +59,7 @@ from scipy import ndimage
 
 from spcomapgan.core import io
 from spcomapgan.sessions.mapserver import write_map
+from spcomapgan.sessions.outdir import check_writable_result
 from spcomapgan.sessions.semantic_map import SemanticMap
 
 __all__ = [
@@ -439,9 +440,11 @@ def export(out_dir: str | Path, keepout: Sequence[str] | None = None) -> tuple[S
     """``spcomapgan export``: the navigation layer of an existing map-session ``out_dir``.
 
     Writes ``semantic_regions.yaml``, the zone mask and, when ``keepout`` names classes, the
-    keep-out mask (validated before anything is written). Returns the map and the paths.
+    keep-out mask (validated, and ``out_dir`` checked writable, before anything is written).
+    Returns the map and the paths.
     """
     smap = SemanticMap.load(out_dir)
+    check_writable_result(out_dir)
     if keepout is not None:
         keepout_indices(keepout, smap.class_names)
     paths = write_navigation_layer(out_dir, smap, drop_keepout=False)
