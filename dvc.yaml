@@ -186,6 +186,10 @@ stages:
       - stages/_common.py
       - stages/observe.py
       - data/raster
+      # the files the features model reads (observe.features.dep / weights_dep: the bank's folder, or the
+      # image folder and the CNN weights; the embedded place model's own code)
+      - ${observe.features.dep}
+      - ${observe.features.weights_dep}
     params:
       - observe
     outs:

@@ -314,7 +314,8 @@ inference_models:
     baseline: nn_wall
     stats: [acc, ari]
 observe:
-  features: {name: place_model, n_scene_classes: 205, concentration: 20.0, confusion: 0.1, seed: 0}
+  features: {name: place_model, n_scene_classes: 205, concentration: 20.0, confusion: 0.1, seed: 0, dep: src/spcomapgan/observe/features.py,
+    weights_dep: src/spcomapgan/observe/features.py}
   splits: {val: 10, test: 10}
   seeds: [0, 1, 2]
   n_steps: 200

@@ -6,3 +6,6 @@ arch: resnet18
 class_to_folder: null
 n_classes: null
 batch_size: 16
+# what the observe stage depends on in dvc.yaml (changing these files reruns it)
+dep: ${.image_root}
+weights_dep: ${.weights}

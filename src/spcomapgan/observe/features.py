@@ -425,6 +425,9 @@ class CnnFeatures:
 
 _PLACE_KEYS = {"n_scene_classes", "concentration", "shared", "seed", "floor", "shared_weight",
                "common_weight", "n_own", "n_shared", "n_common", "confusion"}
+# observe.features.dep / weights_dep: what dvc.yaml's observe stage depends on (the bank's folder,
+# the image folder and the CNN weights), so changing those files reruns the stage
+DEP_KEYS = ("dep", "weights_dep")
 _BANK_KEYS = {"root", "homes", "place_names", "class_to_place", "max_distance"}
 _CNN_KEYS = {"image_root", "weights", "arch", "class_to_folder", "n_classes", "batch_size", "extensions"}
 
@@ -440,6 +443,8 @@ def features_model_from_config(cfg: Mapping[str, Any], class_names: Sequence[str
     ``bank`` or ``cnn``) plus that model's keyword arguments (relative paths resolved
     against ``base_dir``). Unknown keys raise ``ValueError``."""
     cfg = plain_containers(dict(cfg))
+    for key in DEP_KEYS:  # the files behind the model, for dvc.yaml's deps; not the model's arguments
+        cfg.pop(key, None)
     name = cfg.pop("name", "place_model")
     allowed = {"place_model": _PLACE_KEYS, "bank": _BANK_KEYS, "cnn": _CNN_KEYS}
     if name not in allowed:

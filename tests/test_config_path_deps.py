@@ -1,0 +1,45 @@
+"""The files a configuration names are dvc.yaml deps: changing them reruns the stages that read them.
+
+The observe stage depends on ``observe.features.dep`` / ``weights_dep`` (the SIGVerse bank's
+folder; a CNN's image folder and weights), the plans stage on ``plans.dep`` (a file source's
+plan folder). Checked on dvc.yaml as DVC itself resolves it, for each configuration.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+
+import pytest
+from conftest import ROOT
+
+from spcomapgan.core.config import write_params
+
+
+def _stage_deps(tmp_path, overrides) -> dict[str, set[str]]:
+    shutil.copy(ROOT / "dvc.yaml", tmp_path / "dvc.yaml")
+    write_params(tmp_path / "params.yaml", ROOT / "conf", overrides)
+    subprocess.run([sys.executable, "-m", "dvc", "init", "--no-scm", "-q"], cwd=tmp_path, check=True)
+    from dvc.repo import Repo
+
+    with Repo(str(tmp_path)) as repo:
+        return {stage.name: {str(d.def_path) for d in stage.deps} for stage in repo.index.stages}
+
+
+@pytest.mark.parametrize("overrides, stage, expected", [
+    ([], "observe", {"src/spcomapgan/observe/features.py"}),
+    (["observe/features=bank"], "observe", {"../shared/data/spcomapping_sigverse"}),
+    (["observe/features=bank", "observe.features.root=/data/bank"], "observe", {"/data/bank"}),
+    (["observe/features=cnn", "observe.features.image_root=/data/places", "observe.features.weights=/models/r18.pt"],
+     "observe", {"/data/places", "/models/r18.pt"}),
+    ([], "plans", {"src/spcomapgan/plans/procedural"}),
+    (["plans=homes_r2v", "plans.root=/data/r2v"], "plans", {"/data/r2v"}),
+    (["plans=houseexpo", "plans.root=/data/houseexpo"], "plans", {"/data/houseexpo"}),
+], ids=["place-model", "bank", "bank-elsewhere", "cnn", "procedural", "homes-r2v", "houseexpo"])
+def test_configured_paths_are_stage_deps(tmp_path, overrides, stage, expected):
+    deps = _stage_deps(tmp_path, overrides)
+    assert expected <= deps[stage], sorted(deps[stage])
+    for other, paths in deps.items():  # and only the stage that reads them
+        if other != stage:
+            assert not ({p for p in expected if not p.startswith("src/")} & paths), other
