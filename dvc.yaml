@@ -1,5 +1,24 @@
 # The SpCoMapGAN pipeline. Parameters come from params.yaml (composed from conf/).
 stages:
+  # params.yaml checked against spcomapgan.core.schema before any stage runs: a bad value stops
+  # `dvc repro` / `dvc exp run` here, naming its key, before DVC removes any other stage's outputs.
+  # Its output never changes, so passing the check reruns nothing downstream.
+  check_params:
+    cmd: python stages/check_params.py
+    deps:
+      - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/schema.py
+      - src/spcomapgan/core/schema_base.py
+      - src/spcomapgan/core/schema_cross.py
+      - src/spcomapgan/core/schema_methods.py
+      - stages/_common.py
+      - stages/check_params.py
+    params:
+      - params.yaml: []
+    outs:
+      - data/params_checked.txt
+
   plans:
     cmd: python stages/plans.py
     deps:
@@ -7,6 +26,10 @@ stages:
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/schema.py
+      - src/spcomapgan/core/schema_base.py
+      - src/spcomapgan/core/schema_cross.py
+      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/pipeline/plans.py
       - src/spcomapgan/plans/__init__.py
       - src/spcomapgan/plans/homes_r2v.py
@@ -23,6 +46,7 @@ stages:
       - stages/_common.py
       - stages/plans.py
       - ${plans.dep}
+      - data/params_checked.txt  # the check_params stage passed
     params:
       - plans
     outs:
@@ -36,6 +60,10 @@ stages:
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/render.py
+      - src/spcomapgan/core/schema.py
+      - src/spcomapgan/core/schema_base.py
+      - src/spcomapgan/core/schema_cross.py
+      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/pipeline/rasterise.py
       - src/spcomapgan/plans/__init__.py
       - src/spcomapgan/plans/homes_r2v.py
@@ -54,6 +82,7 @@ stages:
       - stages/_common.py
       - stages/rasterise.py
       - data/plans
+      - data/params_checked.txt  # the check_params stage passed
     params:
       - rasterise.grid_size
       - rasterise.margin_cells
@@ -81,11 +110,16 @@ stages:
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/schema.py
+      - src/spcomapgan/core/schema_base.py
+      - src/spcomapgan/core/schema_cross.py
+      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/pipeline/conditions.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
       - stages/conditions.py
       - data/raster
+      - data/params_checked.txt  # the check_params stage passed
     params:
       - conditions
     outs:
@@ -109,11 +143,16 @@ stages:
         - src/spcomapgan/core/grid.py
         - src/spcomapgan/core/io.py
         - src/spcomapgan/core/metrics.py
+        - src/spcomapgan/core/schema.py
+        - src/spcomapgan/core/schema_base.py
+        - src/spcomapgan/core/schema_cross.py
+        - src/spcomapgan/core/schema_methods.py
         - src/spcomapgan/pipeline/train.py
         - src/spcomapgan/raster/shards.py
         - stages/_common.py
         - stages/train.py
         - data/raster
+        - data/params_checked.txt  # the check_params stage passed
       params:
         - train.${key}
       outs:
@@ -137,6 +176,10 @@ stages:
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/render.py
+      - src/spcomapgan/core/schema.py
+      - src/spcomapgan/core/schema_base.py
+      - src/spcomapgan/core/schema_cross.py
+      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/evaluation/inference_models.py
       - src/spcomapgan/evaluation/tables.py
       - src/spcomapgan/pipeline/inference_models.py
@@ -147,6 +190,7 @@ stages:
       - data/conditions
       # every trained model (the rows are inference_models.methods)
       - data/models
+      - data/params_checked.txt  # the check_params stage passed
     params:
       - inference_models
     # headline.json: the table's few numbers (conf/inference_models/default.yaml `headline`); metrics.json every number
@@ -173,6 +217,10 @@ stages:
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/schema.py
+      - src/spcomapgan/core/schema_base.py
+      - src/spcomapgan/core/schema_cross.py
+      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/core/vocabulary.py
       - src/spcomapgan/observe/checks.py
       - src/spcomapgan/observe/features.py
@@ -190,6 +238,7 @@ stages:
       # image folder and the CNN weights; the embedded place model's own code)
       - ${observe.features.dep}
       - ${observe.features.weights_dep}
+      - data/params_checked.txt  # the check_params stage passed
     params:
       - observe
     outs:
@@ -218,6 +267,10 @@ stages:
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/render.py
+      - src/spcomapgan/core/schema.py
+      - src/spcomapgan/core/schema_base.py
+      - src/spcomapgan/core/schema_cross.py
+      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/core/vocabulary.py
       - src/spcomapgan/evaluation/semantic_mapping.py
       - src/spcomapgan/evaluation/tables.py
@@ -238,6 +291,7 @@ stages:
       - stages/tune.py
       - data/observations
       - data/raster
+      - data/params_checked.txt  # the check_params stage passed
     params:
       - tune
     outs:
@@ -272,6 +326,10 @@ stages:
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/schema.py
+      - src/spcomapgan/core/schema_base.py
+      - src/spcomapgan/core/schema_cross.py
+      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/core/vocabulary.py
       - src/spcomapgan/observe/checks.py
       - src/spcomapgan/observe/counts.py
@@ -292,6 +350,7 @@ stages:
       - data/models/sngan
       - data/models/sngan_noise
       - data/models/sngan_path
+      - data/params_checked.txt  # the check_params stage passed
     params:
       - infer
     outs:
@@ -306,6 +365,10 @@ stages:
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/render.py
+      - src/spcomapgan/core/schema.py
+      - src/spcomapgan/core/schema_base.py
+      - src/spcomapgan/core/schema_cross.py
+      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/evaluation/semantic_figures.py
       - src/spcomapgan/evaluation/semantic_mapping.py
       - src/spcomapgan/evaluation/tables.py
@@ -316,6 +379,7 @@ stages:
       - data/semantic_maps
       - data/observations
       - data/raster
+      - data/params_checked.txt  # the check_params stage passed
     params:
       - semantic_mapping
     # headline.json: the table's few numbers (conf/semantic_mapping/default.yaml `headline`); metrics.json every number
@@ -345,6 +409,10 @@ stages:
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/metrics.py
+      - src/spcomapgan/core/schema.py
+      - src/spcomapgan/core/schema_base.py
+      - src/spcomapgan/core/schema_cross.py
+      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/evaluation/comparison.py
       - src/spcomapgan/evaluation/report.py
       - src/spcomapgan/evaluation/semantic_mapping.py
@@ -368,6 +436,7 @@ stages:
       # by-hand sections (report.sections), one folder each
       - reports/homes_r2v
       - reports/sigverse
+      - data/params_checked.txt  # the check_params stage passed
     params:
       # the whole file: the index prints the hash of all of it
       - params.yaml: []

@@ -1,11 +1,37 @@
-"""Shared start-up of the stage scripts: logging, and reading one section of params.yaml."""
+"""Shared start-up of the stage scripts: logging, one section of params.yaml, and user errors as one line.
+
+A stage script is ``run_stage("<stage>", lambda: run_<stage>(main_section("<stage>")))``: the
+section is checked (:func:`spcomapgan.core.config.section`) before the stage touches an output,
+and a mistake the user can fix (:data:`USER_ERRORS`: bad parameters, a missing input) ends the
+stage with ``stage <name>: error: <what, naming the key or file>`` on stderr and exit status 2,
+without a traceback (``SPCOMAPGAN_TRACEBACK=1`` shows it). Any other exception keeps its traceback.
+"""
 
 import logging
+import os
 import sys
+from typing import Any, Callable
 
 from spcomapgan.core.config import section
+from spcomapgan.core.schema import ParamsError
+
+USER_ERRORS = (ParamsError, ValueError, FileNotFoundError, KeyError)
+"""Errors printed as one line (exit status 2); ``ParamsError`` is a ``ValueError``, listed for the reader."""
 
 
 def main_section(name: str) -> dict:
-    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    """The checked section ``name`` of params.yaml."""
     return section(name)
+
+
+def run_stage(name: str, body: Callable[[], Any]) -> None:
+    """Run ``body`` (the stage) with logging set up; user errors as one line and exit status 2."""
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    try:
+        body()
+    except USER_ERRORS as exc:
+        if os.environ.get("SPCOMAPGAN_TRACEBACK"):
+            raise
+        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        print(f"stage {name}: error: {' '.join(str(msg).split())}", file=sys.stderr)
+        sys.exit(2)

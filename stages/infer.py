@@ -1,8 +1,8 @@
 """Stage `infer`: SpCoMapGAN, SpCoMapGAN + MRF, SpCoMapping and SpCoA on the observations."""
 
-from _common import main_section
+from _common import main_section, run_stage
 
 from spcomapgan.pipeline.infer import run_infer
 
 if __name__ == "__main__":
-    run_infer(main_section("infer"))
+    run_stage("infer", lambda: run_infer(main_section("infer")))

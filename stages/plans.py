@@ -1,8 +1,8 @@
 """Stage `plans`: generate (procedural) or read (HouseExpo, HOME'S) the floor plans, split them."""
 
-from _common import main_section
+from _common import main_section, run_stage
 
 from spcomapgan.pipeline.plans import run_plans
 
 if __name__ == "__main__":
-    run_plans(main_section("plans"))
+    run_stage("plans", lambda: run_plans(main_section("plans")))

@@ -1,8 +1,8 @@
 """Stage `rasterise`: plans → G x G occupancy / ground-truth shards, index, preview, statistics."""
 
-from _common import main_section
+from _common import main_section, run_stage
 
 from spcomapgan.pipeline.rasterise import run_rasterise
 
 if __name__ == "__main__":
-    run_rasterise(main_section("rasterise"))
+    run_stage("rasterise", lambda: run_rasterise(main_section("rasterise")))

@@ -2,15 +2,19 @@
 
 import sys
 
-from _common import main_section
+from _common import main_section, run_stage
 
 from spcomapgan.pipeline.train import run_train
 
-if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit("usage: python stages/train.py MODEL   (a key of the `train` section of params.yaml)")
-    name = sys.argv[1]
+
+def main(argv: list[str]) -> None:
+    if len(argv) != 1:
+        raise ValueError("usage: python stages/train.py MODEL   (a key of the `train` section of params.yaml)")
     models = main_section("train")
-    if name not in models:
-        sys.exit(f"params.yaml: train.{name} not found (models: {', '.join(models)})")
-    run_train(name, models[name])
+    if argv[0] not in models:
+        raise KeyError(f"params.yaml: train.{argv[0]} not found (models: {', '.join(models)})")
+    run_train(argv[0], models[argv[0]])
+
+
+if __name__ == "__main__":
+    run_stage("train" + "".join(f"@{a}" for a in sys.argv[1:2]), lambda: main(sys.argv[1:]))

@@ -119,7 +119,7 @@ def test_split_assignment_is_stable(bad_folder, tmp_path):
 
 
 def test_unknown_source_is_refused_naming_the_known_ones(tmp_path):
-    plans_cfg = compose(ROOT / "conf", ["plans.source=floorplanner"])["plans"]
+    plans_cfg = compose(ROOT / "conf", ["plans.source=floorplanner"], validate=False)["plans"]  # the stage's own check
     with pytest.raises(ValueError, match=r"plans\.source.*'floorplanner'") as err:
         run_plans(plans_cfg, tmp_path / "plans")
     assert all(name in str(err.value) for name in ("procedural", "houseexpo", "homes_r2v"))

@@ -4,10 +4,17 @@ DVC (with ``hydra.enabled``) calls ``hydra.compose(config_name="config", overrid
 from ``conf/``, resolves interpolations and dumps the result to ``params.yaml``. Plain
 ``dvc repro`` does not compose, so the committed ``params.yaml`` must be kept in sync:
 ``spcomapgan compose`` rewrites it and a test fails when it is stale.
+
+Every composition and every section a stage reads is checked by :mod:`spcomapgan.core.schema`
+(:class:`~spcomapgan.core.schema.ParamsError`, one line naming the full key), and Hydra's own
+errors (an override of a key that does not exist, a config group option that does not exist)
+become one-line ``ValueError``s naming the override.
 """
 
 from __future__ import annotations
 
+import difflib
+import re
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -18,24 +25,97 @@ from spcomapgan.core import io
 HEADER = "# Composed from conf/ by `spcomapgan compose` (or `dvc exp run`). Edit conf/, not this file.\n"
 
 
-def compose(conf_dir: str | Path = "conf", overrides: Sequence[str] = (), config_name: str = "config") -> dict[str, Any]:
-    """The resolved config as plain Python containers."""
+def compose(conf_dir: str | Path = "conf", overrides: Sequence[str] = (), config_name: str = "config",
+            validate: bool = True) -> dict[str, Any]:
+    """The resolved config as plain Python containers, checked by :func:`~spcomapgan.core.schema.validate_params`
+    (``validate=False``: unchecked, for tests of a stage's own checks).
+
+    ``ValueError`` for a composition Hydra refuses, naming the override
+    (``override 'foo.bar=1': no such parameter``); :class:`~spcomapgan.core.schema.ParamsError`
+    (a ``ValueError``) for bad parameters.
+    """
     # lazy: only `compose` needs Hydra (~0.2 s to import), not every stage's start-up
+    from hydra.errors import HydraException  # lazy
+    from omegaconf.errors import OmegaConfBaseException  # lazy
+
+    from spcomapgan.core.schema import validate_params  # lazy: pydantic (~0.3 s) only where parameters are read
+
+    overrides = list(overrides)
+    try:
+        params = _hydra_compose(conf_dir, overrides, config_name)
+    except (HydraException, OmegaConfBaseException, ValueError) as exc:
+        raise ValueError(_composition_error(exc, overrides, conf_dir, config_name)) from None
+    if validate:
+        validate_params(params, where="composed parameters" + (f" (overrides {' '.join(overrides)})" if overrides else ""))
+    return params
+
+
+def _hydra_compose(conf_dir: str | Path, overrides: list[str], config_name: str) -> dict[str, Any]:
     from hydra import compose as hydra_compose  # lazy
     from hydra import initialize_config_dir  # lazy
     from omegaconf import OmegaConf  # lazy
 
     with initialize_config_dir(config_dir=str(Path(conf_dir).resolve()), version_base=None):
-        cfg = hydra_compose(config_name=config_name, overrides=list(overrides))
+        cfg = hydra_compose(config_name=config_name, overrides=overrides)
     OmegaConf.resolve(cfg)
     return OmegaConf.to_container(cfg, resolve=True)
+
+
+def _override_of(overrides: Sequence[str], key: str) -> str | None:
+    """The override (``key=value``, ``+key=value``, ``group@pkg=option``, ...) that sets ``key``."""
+    for o in overrides:
+        if o.split("=", 1)[0].lstrip("+~").split("@", 1)[0] == key:
+            return o
+    return None
+
+
+def _did_you_mean(conf_dir: str | Path, config_name: str, missing_key: str) -> str | None:
+    """The key of the plain composition closest to ``missing_key`` (a dotted key), if one is close."""
+    parent, _, name = missing_key.rpartition(".")
+    try:
+        node: Any = _hydra_compose(conf_dir, [], config_name)
+        for part in parent.split(".") if parent else ():
+            node = node[part]
+    except Exception:  # noqa: BLE001 - only a hint
+        return None
+    close = difflib.get_close_matches(name, [str(k) for k in node], n=1, cutoff=0.6) if isinstance(node, dict) else []
+    return f"{parent}.{close[0]}" if close and parent else (close[0] if close else None)
+
+
+def _composition_error(exc: Exception, overrides: Sequence[str], conf_dir: str | Path, config_name: str) -> str:
+    """One line for an error of Hydra or OmegaConf while composing (module docstring)."""
+    from hydra.errors import MissingConfigException, OverrideParseException  # lazy
+
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    first = lines[0] if lines else type(exc).__name__
+    if isinstance(exc, OverrideParseException):
+        detail = [ln for ln in lines if not ln.startswith(("Error parsing override", "See "))]
+        return f"override {exc.override!r}: cannot parse it ({detail[0] if detail else first}); expected KEY=VALUE"
+    if isinstance(exc, MissingConfigException) and exc.missing_cfg_file:
+        group, _, option = exc.missing_cfg_file.rpartition("/")
+        override = _override_of(overrides, group)
+        where = f"override '{override}'" if override else f"{conf_dir}: {first}"
+        choices = f" (choices: {', '.join(exc.options)})" if exc.options else ""
+        return f"{where}: no config '{option}' in group {group}{choices}"
+    match = re.match(r"Could not override '([^']+)'", first)
+    if match:
+        key = match.group(1)
+        override = _override_of(overrides, key) or key
+        cause = getattr(exc.__cause__, "full_key", None)
+        close = _did_you_mean(conf_dir, config_name, str(cause)) if cause else None
+        hint = f"; did you mean '{close}'?" if close else ""
+        return f"override '{override}': no such parameter{hint} (a new key needs '+': +{override.lstrip('+')})"
+    key = getattr(exc, "full_key", None)
+    with_overrides = f" with overrides {' '.join(overrides)}" if overrides else ""
+    return f"composing {conf_dir}{with_overrides}: {f'{key}: ' if key else ''}{first}"
 
 
 def dump(params: dict[str, Any]) -> str:
     return HEADER + yaml.safe_dump(params, sort_keys=False, default_flow_style=None, width=100)
 
 
-def write_params(path: str | Path = "params.yaml", conf_dir: str | Path = "conf", overrides: Sequence[str] = ()) -> dict[str, Any]:
+def write_params(path: str | Path = "params.yaml", conf_dir: str | Path = "conf",
+                 overrides: Sequence[str] = ()) -> dict[str, Any]:
     params = compose(conf_dir, overrides)
     io.write_text(path, dump(params))
     return params
@@ -45,12 +125,19 @@ def load_params(path: str | Path = "params.yaml") -> dict[str, Any]:
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{path} not found: run `spcomapgan compose` in the project root")
-    return yaml.safe_load(path.read_text()) or {}
+    try:
+        return yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path}: not valid YAML ({' '.join(str(exc).split())})") from None
 
 
 def section(name: str, path: str | Path = "params.yaml") -> dict[str, Any]:
-    """One stage's section of ``params.yaml`` (each stage reads only its own)."""
+    """One stage's section of ``params.yaml`` (each stage reads only its own), checked by
+    :func:`~spcomapgan.core.schema.validate_section` before it is returned."""
+    from spcomapgan.core.schema import validate_section  # lazy, as in compose
+
     params = load_params(path)
     if name not in params:
         raise KeyError(f"{path}: no '{name}' section (is params.yaml composed from conf/?)")
+    validate_section(name, params[name], where=str(path))
     return params[name]

@@ -1,0 +1,303 @@
+"""Parameters are checked before anything runs: spcomapgan.core.schema, at composition and per stage.
+
+A bad parameter is one line naming its full key (``params.yaml: rasterise.grid_size: expected a
+power of two >= 16, got 48``), from ``compose`` (so ``spcomapgan compose`` and every ``-o``), from
+``config.section`` (every stage, before it touches an output) and from ``stages/check_params.py``
+(the whole file). The schema's choices and defaults mirror registries of later layers, which
+``core`` may not import: the last tests fail when one of them drifts.
+"""
+
+from __future__ import annotations
+
+import copy
+import inspect
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from conftest import ROOT
+
+from spcomapgan.cli import main
+from spcomapgan.core import schema_base
+from spcomapgan.core.config import compose, dump, load_params, section
+from spcomapgan.core.schema import (FEATURES, TOURS, GeneratorParams, ModelSettings, ParamsError, WordsParams,
+                                    validate_params, validate_section)
+from spcomapgan.core.schema_methods import SAMPLER_SECTIONS
+
+sys.path.insert(0, str(ROOT / "stages"))
+import _common  # noqa: E402  (stages/ is not a package)
+
+CONF = ROOT / "conf"
+STAGES = ROOT / "stages"
+
+
+@pytest.fixture(scope="module")
+def params() -> dict:
+    return compose(CONF)
+
+
+def _set(params: dict, key: str, value) -> dict:
+    out = copy.deepcopy(params)
+    node = out
+    *parents, last = key.split(".")
+    for part in parents:
+        node = node[part]
+    node[last] = value
+    return out
+
+
+def _one_line(message: str) -> None:
+    assert "\n" not in message and "Traceback" not in message, message
+
+
+# --------------------------------------------------------------------------- good configurations
+
+
+def test_committed_params_yaml_validates():
+    validate_params(load_params(ROOT / "params.yaml"))
+
+
+@pytest.mark.parametrize("overrides", [["experiment=smoke"], ["experiment=homes_r2v"], ["plans=houseexpo"],
+                                       ["observe/features=bank"]])
+def test_shipped_configurations_validate(overrides):
+    validate_params(compose(CONF, overrides))  # compose validates too
+
+
+# --------------------------------------------------------------------------- bad overrides name the key
+
+BAD_OVERRIDES = [
+    ("rasterise.grid_size=48", "rasterise.grid_size: expected a power of two >= 16, got 48"),
+    ("rasterise.grid_size=0", "rasterise.grid_size: expected a power of two >= 16, got 0"),
+    ("rasterise.grid_size=abc", "rasterise.grid_size: expected an integer, got 'abc'"),
+    ("conditions.rates=[1.5]", "conditions.rates[0]: must be <= 1, got 1.5"),
+    ("train.sngan.lr=abc", "train.sngan.lr: expected a number, got 'abc'"),
+    ("train.sngan.lr=-0.1", "train.sngan.lr: must be > 0, got -0.1"),
+    ("+train.sngan.lrr=0.001", "train.sngan.lrr: unknown parameter (did you mean 'lr'?)"),
+    ("train.unet.mode=gan", "train.unet.mode: expected 'sngan' or 'unet', got 'gan'"),
+    ("infer.spcomapgan.generator=nonexistent", "infer.spcomapgan.generator: 'nonexistent' is not a key of train"),
+    ("train.sngan.batch_size=0", "train.sngan.batch_size: must be >= 1, got 0"),
+    ("train.sngan_noise.p_missing=1.5", "train.sngan_noise.p_missing: must be <= 1, got 1.5"),
+    ("observe.tours.detour.policy=zigzag", "observe.tours.detour.policy: expected one of 'greedy', 'detour', got 'zigzag'"),
+    ("infer.spcoa.sampler=spcoaa", "infer.spcoa.sampler: expected one of"),
+    ("tune.tour=detourr", "tune.tour: 'detourr' is not a tour of observe.tours"),
+    ("inference_models.headline.baseline=nn_walls", "inference_models.headline.baseline: 'nn_walls' is not a row"),
+    ("rasterise.n_jobs=0", "rasterise.n_jobs: expected a count >= 1, or -1 for every core"),
+]
+
+
+@pytest.mark.parametrize("override,expected", BAD_OVERRIDES, ids=[o for o, _ in BAD_OVERRIDES])
+def test_a_bad_override_names_the_full_key(override, expected):
+    with pytest.raises(ParamsError) as err:
+        compose(CONF, [override])
+    _one_line(str(err.value))
+    assert expected in str(err.value)
+
+
+@pytest.mark.parametrize("key,value,expected", [
+    ("train.sngan.rho_min", 0.5, "train.sngan.rho_min: must lie in (0, rho = 0.1], got 0.5"),
+    ("train.sngan.max_epochs", None, "train.sngan.max_epochs: max_epochs and max_steps are both null"),
+    ("train.sngan.num_nodes", 0, "train.sngan.num_nodes: must be >= 1, got 0"),
+    ("train.sngan.resume", "yes", "train.sngan.resume: expected true or false, got 'yes'"),
+    ("train.sngan.lr", True, "train.sngan.lr: expected a number, got true"),
+    ("infer.spcomapgan_mrf.mrf_burn_in", 60, "infer.spcomapgan_mrf.mrf_burn_in: must be < n_mrf_sweeps (50), got 60"),
+    ("tune.methods.spcoa_tuned.grid.n_concepts", [5, 0], "tune.methods.spcoa_tuned.grid.n_concepts[1]: must be >= 1"),
+    ("semantic_mapping.headline.conditions", ["al"], "semantic_mapping.headline.conditions[0]: 'al' is not an observation"),
+    ("inference_models.methods", {"sngan": "SNGAN", "gan9": "X", "nn_wall": "NN"},
+     "inference_models.methods.gan9: neither a key of train"),
+    ("report.bar_rate", 0.2, "report.bar_rate: expected one of conditions.rates (0.025, 0.05, 0.1), got 0.2"),
+    ("report.train_models", ["sngan", "nope"], "report.train_models[1]: 'nope' is not a key of train"),
+    ("session.method_overrides.spcoa.n_concepts", 0, "session.method_overrides.spcoa.n_concepts: must be >= 1, got 0"),
+    ("plans.splits.train", -1, "plans.splits.train: must be a count >= 0 for the procedural source, got -1"),
+    ("seed", -1, "seed: must be >= 0, got -1"),
+])
+def test_bad_values_and_cross_checks_name_the_full_key(params, key, value, expected):
+    with pytest.raises(ParamsError) as err:
+        validate_params(_set(params, key, value))
+    _one_line(str(err.value))
+    assert str(err.value).startswith("params.yaml: ") and expected in str(err.value)
+
+
+def test_the_new_keys_are_optional_and_checked(params):
+    """rasterise.n_jobs and train.<model>.strategy / num_nodes / resume: accepted when present or absent."""
+    p = copy.deepcopy(params)
+    p["rasterise"].pop("n_jobs", None)
+    for m in p["train"].values():
+        for k in ("strategy", "num_nodes", "resume"):
+            m.pop(k, None)
+    validate_params(p)
+    p["rasterise"]["n_jobs"] = -2
+    p["train"]["sngan"].update(strategy="ddp", num_nodes=2, resume=False, devices=4)
+    validate_params(p)
+
+
+def test_many_problems_are_one_line_of_at_most_five(params):
+    p = copy.deepcopy(params)
+    for k in ("margin_cells", "min_wall_cells", "shard_size"):
+        p["rasterise"][k] = "x"
+    for m in ("sngan", "unet", "unet_noise"):
+        p["train"][m]["lr"] = 0
+    with pytest.raises(ParamsError) as err:
+        validate_params(p)
+    _one_line(str(err.value))
+    assert str(err.value).count("; ") == 5 and str(err.value).endswith("... and 1 more")
+    assert len(err.value.problems) == 6
+
+
+def test_unset_mandatory_values_are_named():
+    with pytest.raises(ParamsError, match=r"observe\.features\.image_root: missing value \(\?\?\? in conf/\)"):
+        compose(CONF, ["observe/features=cnn"])
+
+
+def test_validate_section_and_section_check_one_section(params, tmp_path):
+    validate_section("rasterise", params["rasterise"])
+    with pytest.raises(ParamsError, match=r"^x\.yaml: train\.sngan\.mode: expected 'sngan' or 'unet'"):
+        validate_section("train", _set(params, "train.sngan.mode", "gan")["train"], where="x.yaml")
+    with pytest.raises(ParamsError, match="unknown section 'rasterize'"):
+        validate_section("rasterize", {})
+    path = tmp_path / "params.yaml"
+    path.write_text(dump(_set(params, "rasterise.grid_size", 48)))
+    assert section("plans", path) == params["plans"]  # another section's mistake is the check stage's
+    with pytest.raises(ParamsError, match=r"params\.yaml: rasterise\.grid_size: expected a power of two >= 16, got 48"):
+        section("rasterise", path)
+    assert issubclass(ParamsError, ValueError)
+
+
+# --------------------------------------------------------------------------- Hydra's own errors, the CLI
+
+
+@pytest.mark.parametrize("override,expected", [
+    ("foo.bar=1", "spcomapgan compose: error: override 'foo.bar=1': no such parameter"),
+    ("session/aliases=nonexistent", "spcomapgan compose: error: override 'session/aliases=nonexistent': "
+                                    "no config 'nonexistent' in group session/aliases (choices: sigverse)"),
+    ("train.sngan.lrr=1", "override 'train.sngan.lrr=1': no such parameter; did you mean 'train.sngan.lr'?"),
+    ("rasterise.grid_size=48", "rasterise.grid_size: expected a power of two >= 16, got 48"),
+])
+def test_compose_errors_are_one_line_and_exit_2(override, expected, capsys, tmp_path):
+    out = tmp_path / "params.yaml"
+    assert main(["compose", "--conf", str(CONF), "--out", str(out), override]) == 2
+    err = capsys.readouterr().err.strip()
+    _one_line(err)
+    assert expected in err
+    assert not out.exists()
+
+
+# --------------------------------------------------------------------------- the stages
+
+
+def _stage(script: str, cwd: Path, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(STAGES / script), *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=120)
+
+
+def test_check_params_stage(params, tmp_path):
+    bad, good = tmp_path / "bad", tmp_path / "good"
+    bad.mkdir(), good.mkdir()
+    (bad / "params.yaml").write_text(dump(_set(params, "train.sngan.lr", -0.1)))
+    proc = _stage("check_params.py", bad)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.strip() == "stage check_params: error: params.yaml: train.sngan.lr: must be > 0, got -0.1"
+    assert not (bad / "data").exists()
+
+    (good / "params.yaml").write_text(dump(params))
+    proc = _stage("check_params.py", good)
+    assert proc.returncode == 0, proc.stderr
+    text = (good / "data" / "params_checked.txt").read_text()
+    assert text == "params.yaml passed spcomapgan.core.schema\n"  # constant: downstream stages do not rerun
+    (good / "params.yaml").write_text(dump(_set(params, "train.sngan.lr", 0.001)))
+    assert _stage("check_params.py", good).returncode == 0
+    assert (good / "data" / "params_checked.txt").read_text() == text
+
+
+def test_a_stage_refuses_its_bad_section_before_touching_outputs(params, tmp_path):
+    (tmp_path / "params.yaml").write_text(dump(_set(params, "rasterise.grid_size", 48)))
+    proc = _stage("rasterise.py", tmp_path)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == ("stage rasterise: error: params.yaml: rasterise.grid_size: "
+                                   "expected a power of two >= 16, got 48")
+    assert not (tmp_path / "data").exists() and not (tmp_path / "reports").exists()
+
+
+def test_run_stage_prints_user_errors_and_keeps_other_tracebacks(capsys, monkeypatch):
+    def fails(exc):
+        def body():
+            raise exc
+        return body
+
+    monkeypatch.delenv("SPCOMAPGAN_TRACEBACK", raising=False)
+    for exc, line in ((KeyError("params.yaml: no 'x' section"), "stage s: error: params.yaml: no 'x' section"),
+                      (FileNotFoundError("data/raster not found"), "stage s: error: data/raster not found"),
+                      (ParamsError("params.yaml: a.b: bad"), "stage s: error: params.yaml: a.b: bad")):
+        with pytest.raises(SystemExit) as stop:
+            _common.run_stage("s", fails(exc))
+        assert stop.value.code == 2 and capsys.readouterr().err.strip() == line
+    with pytest.raises(RuntimeError):
+        _common.run_stage("s", fails(RuntimeError("a bug")))
+    monkeypatch.setenv("SPCOMAPGAN_TRACEBACK", "1")
+    with pytest.raises(ValueError):
+        _common.run_stage("s", fails(ValueError("shown with its traceback")))
+
+
+# --------------------------------------------------------------------------- the schema mirrors the code
+
+
+def test_choices_match_the_registries():
+    from spcomapgan.completion import baselines, networks, training
+    from spcomapgan.concepts import base, registry
+    from spcomapgan.evaluation import report, semantic_mapping
+    from spcomapgan.observe import features, scene_cnn, tour
+    from spcomapgan.pipeline import observe
+    from spcomapgan.plans import sources
+    from spcomapgan.plans.procedural import config
+
+    sb = schema_base
+    assert sb.PLAN_SOURCES == tuple(sources.SOURCES)
+    assert sb.PLAN_ROLES == config.ROLES and sb.OUTLINE_KINDS == config.OUTLINE_KINDS
+    assert sb.TRAIN_MODES == training.MODES and sb.NORMS == networks._NORMS and sb.BASELINES == baselines.METHODS
+    assert {k: tuple(v[1]) for k, v in tour.TOUR_POLICIES.items()} == sb.TOUR_PARAMS
+    assert {k: tuple(m.model_fields)[1:] for k, m in TOURS.items()} == sb.TOUR_PARAMS
+    assert sb.DEFAULT_TOUR == observe.DEFAULT_TOUR and set(observe.SPLIT_CODES) == {"val", "test"}
+    assert sb.SCENE_ARCHS == scene_cnn.ARCHS and sb.SAMPLERS == tuple(registry.SAMPLERS) == tuple(SAMPLER_SECTIONS)
+    assert sb.INITS == base.INITS and sb.MAX_LABELS == base.MAX_LABELS
+    assert sb.SEMANTIC_STATS == tuple(semantic_mapping.STATS) and sb.SEMANTIC_CONDITIONS == tuple(semantic_mapping.CONDITIONS)
+    assert sb.PARTS == observe.PARTS and sb.IMAGE_SUFFIXES == report.IMAGE_SUFFIXES
+    keys = {"place_model": features._PLACE_KEYS, "bank": features._BANK_KEYS, "cnn": features._CNN_KEYS}
+    for name, model in FEATURES.items():
+        assert set(model.model_fields) == keys[name] | {"name", *features.DEP_KEYS}, name
+    from spcomapgan.observe import words
+    assert set(WordsParams.model_fields) == words._WORD_KEYS
+
+
+def test_defaults_match_the_code():
+    from spcomapgan.completion.training import DEFAULTS
+    from spcomapgan.concepts.registry import SAMPLERS
+    from spcomapgan.observe.features import PlaceModelFeatures
+    from spcomapgan.plans.procedural.config import DEFAULT_GENERATOR
+
+    def defaults(model):
+        return {k: (list(f.default) if isinstance(f.default, tuple) else f.default)
+                for k, f in model.model_fields.items() if not f.is_required()}
+
+    ours = defaults(ModelSettings)
+    assert set(DEFAULTS) <= set(ours), "train_model reads keys the schema would refuse"
+    assert {k: ours[k] for k in DEFAULTS} == {k: list(v) if isinstance(v, tuple) else v for k, v in DEFAULTS.items()}
+    assert defaults(GeneratorParams) == DEFAULT_GENERATOR
+    for name, model in SAMPLER_SECTIONS.items():
+        sig = {k: p.default for k, p in inspect.signature(SAMPLERS[name].__init__).parameters.items()
+               if p.default is not inspect.Parameter.empty and k != "random_state"}
+        if name == "spcomapgan_mrf":  # the rest are SpCoMapGAN's (**kwargs)
+            sig = {**{k: p.default for k, p in inspect.signature(SAMPLERS["spcomapgan"].__init__).parameters.items()
+                      if p.default is not inspect.Parameter.empty and k != "random_state"}, **sig}
+        sig.pop("class_place_words", None), sig.pop("class_names", None)
+        ours = {k: v for k, v in defaults(model).items() if k not in ("tuned", "generator")}
+        assert ours == sig, name
+    sig = {k: p.default for k, p in inspect.signature(PlaceModelFeatures.__init__).parameters.items()
+           if p.default is not inspect.Parameter.empty}
+    assert {k: v for k, v in defaults(FEATURES["place_model"]).items() if k not in ("name", "dep", "weights_dep")} == sig
+
+
+def test_every_section_of_params_yaml_has_a_model():
+    from spcomapgan.core.schema import SECTIONS
+
+    assert list(SECTIONS) == list(yaml.safe_load((ROOT / "params.yaml").read_text()))
