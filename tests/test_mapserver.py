@@ -225,11 +225,11 @@ def test_negate_round_trip(tmp_path):
 def test_raw_round_trip_with_legend(tmp_path):
     codes = np.array([[0, 1, 2], [255, 3, 0]], dtype=np.uint8)
     legend = {"classes": {0: "none", 1: "kitchen", 2: "bedroom", 3: "living room"}, "unlabelled": 255}
-    out = write_map(tmp_path / "sem.yaml", codes, 1e-05, (2, 3, -1.0), mode="raw", extra=legend)
+    out = write_map(tmp_path / "sem.yaml", codes, 0.001, (2e-05, 3, -1.0), mode="raw", extra=legend)
     values, doc = read_map_values(out)
     assert values.dtype == np.uint8 and np.array_equal(values, codes)
     assert doc["mode"] == "raw" and doc["classes"] == legend["classes"] and doc["unlabelled"] == 255
-    assert doc["resolution"] == 1e-05  # exponent floats must stay floats in YAML 1.1
+    assert doc["resolution"] == 0.001 and doc["origin"][0] == 2e-05  # exponent floats must stay floats in YAML 1.1
     assert list(doc)[-2:] == ["classes", "unlabelled"]
 
 
@@ -275,8 +275,13 @@ YAML_CASES = [
     ("resolution", {"resolution": -1}, "> 0"),
     ("resolution", {"resolution": 0}, "> 0"),
     ("resolution", {"resolution": float("nan")}, "finite"),
-    ("resolution", {"resolution": "0.05"}, "number"),
+    ("resolution", {"resolution": "fine"}, "number"),
     ("resolution", {"resolution": True}, "number"),
+    ("resolution", {"resolution": 1e-9}, "out of range: expected 0.001 to 100"),
+    ("resolution", {"resolution": "1e-9"}, "out of range"),  # a numeric string is a number (as for yaml-cpp)
+    ("resolution", {"resolution": 1000}, "out of range"),
+    ("resolution", {"resolution": 10**400}, "finite"),
+    ("origin", {"origin": [1e300, 0.0, 0.0]}, "within 1e+09 m"),
     ("origin", {"origin": [1.0]}, "[x, y]"),
     ("origin", {"origin": [1.0, 2.0, 3.0, 4.0]}, "[x, y]"),
     ("origin", {"origin": [1.0, float("inf"), 0.0]}, "finite"),
@@ -298,6 +303,26 @@ YAML_CASES = [
 def test_bad_field(tmp_path, field, change, match):
     path = make_map(tmp_path, SMALL, yaml.safe_dump(dict(GOOD_YAML, **change)))
     _assert_map_error(path, field, match)
+
+
+def test_numeric_strings_are_numbers(tmp_path):
+    # PyYAML reads 1e-9 (no dot) as a string; ROS's yaml-cpp reads it as a double: so do we
+    text = ("image: m.pgm\nresolution: 5e-2\norigin: [-1e0, '-2', 0]\nnegate: '0'\n"
+            "occupied_thresh: 6.5e-1\nfree_thresh: '0.196'\n")
+    m = read_map(make_map(tmp_path, SMALL, text))
+    assert m.resolution == 0.05 and m.origin == (-1.0, -2.0, 0.0)
+
+
+def test_truncated_pgm_is_named_before_decoding(tmp_path, capfd):
+    path = make_map(tmp_path, SMALL)
+    data = (tmp_path / "m.pgm").read_bytes()
+    (tmp_path / "m.pgm").write_bytes(data[:-5])
+    _assert_map_error(path, "image", "truncated: its PGM header says 4x3 pixels (12 bytes of pixel data)")
+    png = cv2.imencode(".png", SMALL)[1].tobytes()
+    (tmp_path / "m.png").write_bytes(png[: len(png) // 2])
+    path.write_text(yaml.safe_dump(dict(GOOD_YAML, image="m.png")))
+    _assert_map_error(path, "image", "a PNG that is truncated or corrupt")
+    assert "ERROR" not in capfd.readouterr().err  # OpenCV's own log line is silenced
 
 
 @pytest.mark.parametrize("key", sorted(GOOD_YAML))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import errno
 import logging
 import sys
 import time
@@ -20,11 +21,18 @@ import yaml
 from spcomapgan.core.config import compose, dump, load_params, write_params
 from spcomapgan.sessions.files import read_point_rows
 
-# errors a user can fix: printed as one line, exit status 2
-_USER_ERRORS = (ValueError, FileNotFoundError, KeyError)
+# errors a user can fix: printed as one line, exit status 2. The commands raise ValueError /
+# FileNotFoundError / KeyError naming the file, row, field or option; the other OSErrors (and those of
+# _USER_ERRNOS) are a safety net for a file or folder a command did not check itself: permissions, a
+# file where a folder should be, a full or read-only disk.
+_USER_ERRORS = (ValueError, FileNotFoundError, KeyError, PermissionError, NotADirectoryError, IsADirectoryError,
+                FileExistsError)
+_USER_ERRNOS = frozenset({errno.EROFS, errno.ENOSPC, errno.EDQUOT, errno.ENAMETOOLONG, errno.ELOOP})
 
 
 def _cmd_compose(args: argparse.Namespace) -> int:
+    if not (args.conf / "config.yaml").is_file():
+        raise FileNotFoundError(f"--conf {args.conf}: no config directory (config.yaml not found there)")
     if args.check:
         fresh = compose(args.conf, args.overrides)
         current = load_params(args.out)
@@ -62,7 +70,10 @@ def _session_config(args: argparse.Namespace) -> tuple[dict, dict]:
         except FileNotFoundError:
             raise FileNotFoundError(f"--aliases {args.aliases}: file not found") from None
         except yaml.YAMLError as exc:
-            raise ValueError(f"--aliases {args.aliases}: not valid YAML: {exc}") from None
+            mark = getattr(exc, "problem_mark", None)
+            where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+            why = getattr(exc, "problem", None) or str(exc)
+            raise ValueError(f"--aliases {args.aliases}: not valid YAML{where}: {why}") from None
         if not isinstance(aliases, dict):
             raise ValueError(f"--aliases {args.aliases}: expected a mapping class -> [words]")
         session_cfg["aliases"] = aliases
@@ -384,9 +395,25 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except _USER_ERRORS as exc:
-        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        print(f"spcomapgan {args.command}: error: {msg}", file=sys.stderr)
+        print(f"spcomapgan {args.command}: error: {_error_line(exc)}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        if exc.errno not in _USER_ERRNOS:
+            raise
+        print(f"spcomapgan {args.command}: error: {_error_line(exc)}", file=sys.stderr)
+        return 2
+
+
+def _error_line(exc: BaseException) -> str:
+    """The one line printed for a user error: its message (an OSError's file and reason), line breaks joined."""
+    if isinstance(exc, KeyError) and exc.args:
+        text = str(exc.args[0])
+    elif isinstance(exc, OSError) and exc.filename is not None and exc.strerror:
+        where = str(exc.filename) + (f" -> {exc.filename2}" if exc.filename2 is not None else "")
+        text = f"{where}: {exc.strerror[:1].lower()}{exc.strerror[1:]}"  # e.g. "out/x: permission denied"
+    else:
+        text = str(exc)
+    return "; ".join(line.strip() for line in text.splitlines() if line.strip()) or type(exc).__name__
 
 
 if __name__ == "__main__":

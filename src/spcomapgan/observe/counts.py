@@ -96,11 +96,26 @@ def bag_of_words(obs_or_words, vocabulary: Sequence[str] | None = None, tfidf: b
     return (X if sparse_output else X.toarray()), vocab
 
 
+# the largest count to_counts gives: integers up to 2**53 are exact in float64, and sums of many
+# such counts per cell still fit int64 (a larger product used to wrap around to negative counts)
+MAX_COUNT = float(2**53)
+
+
 def to_counts(prob_vectors, scale: float = 100) -> np.ndarray:
-    """SpCoMapping's feature counts ``floor(p * scale)`` as int64 (``1e-9`` tolerance)."""
+    """SpCoMapping's feature counts ``floor(p * scale)`` as int64 (``1e-9`` tolerance).
+
+    ``p * scale`` above :data:`MAX_COUNT` is a ``ValueError`` (naming the row and column), not
+    an integer overflow.
+    """
     p = check_features("prob_vectors", prob_vectors)
     scale = float_param("scale", scale, 0.0)
-    return np.floor(p.astype(np.float64) * scale + 1e-9).astype(np.int64)
+    scaled = p.astype(np.float64) * scale
+    too_big = scaled > MAX_COUNT
+    if too_big.any():
+        r, c = np.argwhere(too_big)[0]
+        raise ValueError(f"prob_vectors: row {r + 1}, value {c + 1}: {p[r, c]:g} x scale {scale:g} is too large to "
+                         f"count (at most {MAX_COUNT:.3g}); features are probabilities or scores")
+    return np.floor(scaled + 1e-9).astype(np.int64)
 
 
 def aggregate(cells, feature_counts, word_counts, grid_size: int, occupancy=None):

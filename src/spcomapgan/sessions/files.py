@@ -10,6 +10,9 @@ from typing import Sequence
 
 import numpy as np
 
+# a coordinate farther than this from the map frame's origin is a typo (the Earth is 1.3e7 m across)
+MAX_POSITION_M = 1e9
+
 
 def file_sha256(path: str | Path) -> str:
     """Hex SHA-256 of a file's bytes, read in 1 MiB chunks."""
@@ -41,6 +44,8 @@ def read_point_rows(path: str | Path, columns: Sequence[str], option: str,
         text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise FileNotFoundError(f"{option} {path}: file not found") from None
+    except IsADirectoryError:
+        raise ValueError(f"{option} {path}: a folder, not a CSV file") from None
     except UnicodeDecodeError as exc:
         raise ValueError(f"{path}: not a UTF-8 text file ({exc})") from None
     wanted = ["x", "y", *columns]
@@ -69,6 +74,9 @@ def read_point_rows(path: str | Path, columns: Sequence[str], option: str,
                 v = float("nan")
             if not math.isfinite(v):
                 raise ValueError(f"{path} row {line}, field '{name}': expected a finite number, got {fields[k]!r}")
+            if abs(v) > MAX_POSITION_M:
+                raise ValueError(f"{path} row {line}, field '{name}': {v:g} m is not a position in a home's map "
+                                 f"frame (more than {MAX_POSITION_M:g} m from its origin)")
             row.append(v)
         xy.append(row)
         extra.append({c: fields[k] for c, k in zip(columns, cols[2:])})

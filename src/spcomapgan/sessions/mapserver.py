@@ -6,7 +6,11 @@ a form a robot can load (ROS1 ``map_server`` / ROS2 ``nav2_map_server``).
 The yaml keys are ``image`` (relative to the yaml's folder, or absolute), ``resolution``
 (metres per pixel), ``origin`` ``[x, y, yaw]``, ``negate`` (0/1), ``occupied_thresh``,
 ``free_thresh`` and the optional ``mode`` (``trinary`` by default, ``scale`` or ``raw``).
-Any other key is kept and ignored (semantic layers add a class legend, for example).
+Any other key is kept and ignored (semantic layers add a class legend, for example). Numbers
+may be written as strings (``resolution: 1e-9`` is a string to PyYAML, a double to ROS's
+yaml-cpp); ``resolution`` must lie in ``[MIN_RESOLUTION_M, MAX_RESOLUTION_M]`` (0.001 to
+100 m per pixel) and the origin's x, y within ``MAX_ORIGIN_M``, so that the grid fitted over
+the map stays a bounded allocation.
 
 How a pixel becomes a cell state (:data:`~spcomapgan.core.grid.FREE` / ``OCCUPIED`` / ``UNKNOWN``):
 
@@ -30,8 +34,10 @@ map-frame ``((c + 0.5) * res, (H - 1 - r + 0.5) * res)``, which is then rotated 
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -46,6 +52,16 @@ from spcomapgan.core.io import write_bytes, write_png, write_text
 MODES = ("trinary", "scale", "raw")
 REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
 STANDARD_KEYS = ("image", "mode", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+
+# Sane map geometry. Robot occupancy maps use about 0.01-0.1 m per pixel; below a millimetre a
+# margin of 0.3 m around the home is already 300 pixels per side, and the grid frame fitted over the
+# map grows with the square of margin / resolution (1e-9 m asked for a 320 PiB array). Above 100 m a
+# home is less than a pixel. An origin farther than 1e9 m (the Earth is 1.3e7 m across) is a typo,
+# and would overflow the pixel indices of positions near it.
+MIN_RESOLUTION_M = 1e-3
+MAX_RESOLUTION_M = 100.0
+MAX_ORIGIN_M = 1e9
+_INDEX_LIMIT = float(2**62)  # pixel indices are clipped to this before the int64 cast
 
 # map_server's trinary colours (what ``map_saver`` writes), indexed by cell state.
 TRINARY_FREE = 254
@@ -124,9 +140,10 @@ class OccupancyMap:
         # Undo the map's rotation about its origin (rotate by -yaw).
         c, s = math.cos(yaw), math.sin(yaw)
         mx, my = c * dx + s * dy, -s * dx + c * dy
-        cols = np.floor(mx / self.resolution).astype(np.int64)
+        # clipped before the cast: a far-off point is outside the image either way, and must not wrap around
+        cols = np.clip(np.floor(mx / self.resolution), -_INDEX_LIMIT, _INDEX_LIMIT).astype(np.int64)
         # Map-frame y grows upwards while image rows grow downwards.
-        rows = (self.shape[0] - 1) - np.floor(my / self.resolution).astype(np.int64)
+        rows = (self.shape[0] - 1) - np.clip(np.floor(my / self.resolution), -_INDEX_LIMIT, _INDEX_LIMIT).astype(np.int64)
         return rows, cols
 
     def pixel_to_world(self, rows, cols) -> np.ndarray:
@@ -180,20 +197,44 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
 
 
+# a decimal number as ROS's yaml-cpp reads it with as<double>() (PyYAML reads 1e-9, without a dot, as a string)
+_NUMBER_TEXT = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+
+
+def _as_number(value: Any) -> float | None:
+    """``value`` as a float: a YAML number, or a string holding a decimal number (``"1e-9"``); else None."""
+    if isinstance(value, str):
+        text = value.strip()
+        return float(text) if _NUMBER_TEXT.fullmatch(text) else None
+    if not _is_number(value):
+        return None
+    try:
+        return float(value)
+    except OverflowError:  # an integer too large for a float
+        return math.inf if value > 0 else -math.inf
+
+
 def _check_resolution(source, value) -> float:
-    if not _is_number(value) or not math.isfinite(float(value)) or float(value) <= 0:
-        raise MapError(source, "resolution", f"expected a finite number > 0, got {value!r}")
-    return float(value)
+    res = _as_number(value)
+    if res is None or not math.isfinite(res) or res <= 0:
+        raise MapError(source, "resolution", f"expected a finite number > 0 (metres per pixel), got {value!r}")
+    if not MIN_RESOLUTION_M <= res <= MAX_RESOLUTION_M:
+        raise MapError(source, "resolution",
+                       f"{res:g} m per pixel is out of range: expected {MIN_RESOLUTION_M:g} to {MAX_RESOLUTION_M:g} "
+                       "m per pixel (robot maps use about 0.01 to 0.1)")
+    return res
 
 
 def _check_origin(source, value) -> tuple[float, float, float]:
     if isinstance(value, np.ndarray):
         value = value.tolist()
-    ok = (isinstance(value, (list, tuple)) and len(value) in (2, 3)
-          and all(_is_number(v) and math.isfinite(float(v)) for v in value))
+    out = [_as_number(v) for v in value] if isinstance(value, (list, tuple)) else []
+    ok = len(out) in (2, 3) and all(v is not None and math.isfinite(v) for v in out)
     if not ok:
         raise MapError(source, "origin", f"expected [x, y] or [x, y, yaw] of finite numbers, got {value!r}")
-    out = [float(v) for v in value]
+    if max(abs(out[0]), abs(out[1])) > MAX_ORIGIN_M:
+        raise MapError(source, "origin", f"x, y must lie within {MAX_ORIGIN_M:g} m of the map frame's origin, "
+                                         f"got {value!r}")
     # map_server's yaw defaults to 0 when only [x, y] is given.
     return (out[0], out[1], out[2] if len(out) == 3 else 0.0)
 
@@ -203,17 +244,22 @@ def _check_negate(source, value) -> int:
         return int(value)
     if isinstance(value, (int, np.integer)) and value in (0, 1):
         return int(value)
+    if isinstance(value, str) and value.strip() in ("0", "1"):  # as yaml-cpp reads a quoted 0 / 1
+        return int(value.strip())
     raise MapError(source, "negate", f"expected 0 or 1, got {value!r}")
 
 
 def _check_thresholds(source, occupied, free) -> tuple[float, float]:
+    values = []
     for name, value in (("occupied_thresh", occupied), ("free_thresh", free)):
-        if not _is_number(value) or not (0.0 <= float(value) <= 1.0):
+        v = _as_number(value)
+        if v is None or not (0.0 <= v <= 1.0):
             raise MapError(source, name, f"expected a number in [0, 1], got {value!r}")
-    if float(free) >= float(occupied):
-        raise MapError(source, "free_thresh",
-                       f"must be < occupied_thresh ({float(occupied)!r}), got {float(free)!r}")
-    return float(occupied), float(free)
+        values.append(v)
+    occupied, free = values
+    if free >= occupied:
+        raise MapError(source, "free_thresh", f"must be < occupied_thresh ({occupied!r}), got {free!r}")
+    return occupied, free
 
 
 def _check_mode(source, value) -> str:
@@ -263,6 +309,70 @@ def _parse(yaml_path) -> tuple[dict, dict]:
     return doc, fields
 
 
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+_NETPBM_CHANNELS = {b"P5": 1, b"P6": 3}  # binary PGM, PPM
+
+
+def _netpbm_header(head: bytes) -> tuple[int, int, int, int] | None:
+    """``(width, height, maxval, raster offset)`` of the header ``head`` after a PGM/PPM magic; None if not one."""
+    tokens: list[bytes] = []
+    pos = 0
+    while len(tokens) < 3:
+        while head[pos:pos + 1].isspace():
+            pos += 1
+        if head[pos:pos + 1] == b"#":  # a comment, to the end of its line
+            end = head.find(b"\n", pos)
+            if end < 0:
+                return None
+            pos = end + 1
+            continue
+        end = pos
+        while end < len(head) and not head[end:end + 1].isspace() and head[end:end + 1] != b"#":
+            end += 1
+        if end == pos or end >= len(head):
+            return None
+        tokens.append(head[pos:end])
+        pos = end
+    if not all(t.isdigit() for t in tokens):
+        return None
+    return int(tokens[0]), int(tokens[1]), int(tokens[2]), pos + 1  # one whitespace byte ends the header
+
+
+def _check_image_bytes(source, image_path: Path) -> None:
+    """A binary PGM/PPM whose header promises more pixel data than the file holds: named before decoding."""
+    size = image_path.stat().st_size
+    with open(image_path, "rb") as f:
+        head = f.read(4096)
+    channels = _NETPBM_CHANNELS.get(head[:2])
+    header = _netpbm_header(head[2:]) if channels else None
+    if header is None:
+        return
+    w, h, maxval, offset = header
+    kind = "PGM" if channels == 1 else "PPM"
+    if w < 1 or h < 1 or not 1 <= maxval <= 65535:
+        raise MapError(source, "image", f"bad {kind} header ({w}x{h} pixels, maxval {maxval}): {image_path}")
+    need = w * h * channels * (1 if maxval < 256 else 2)
+    have = size - 2 - offset
+    if have < need:
+        raise MapError(source, "image", f"image file truncated: its {kind} header says {w}x{h} pixels "
+                                        f"({need} bytes of pixel data) but the file holds {max(have, 0)}: {image_path}")
+
+
+@contextlib.contextmanager
+def _opencv_quiet():
+    """No ``[ERROR:0@...]`` lines of OpenCV's own on stderr while we read: our message says what is wrong."""
+    log = getattr(getattr(cv2, "utils", None), "logging", None)
+    if log is None or not hasattr(log, "setLogLevel"):
+        yield
+        return
+    previous = log.getLogLevel()
+    log.setLogLevel(log.LOG_LEVEL_SILENT)
+    try:
+        yield
+    finally:
+        log.setLogLevel(previous)
+
+
 def _read_grey(source, image_path: Path) -> np.ndarray:
     """The ``(H, W)`` float64 grey values (0..255) map_server sees in ``image_path``."""
 
@@ -270,9 +380,19 @@ def _read_grey(source, image_path: Path) -> np.ndarray:
         raise MapError(source, "image", f"image file not found: {image_path}")
     if image_path.stat().st_size == 0:
         raise MapError(source, "image", f"image file is empty (0 bytes): {image_path}")
-    img = cv2.imread(str(image_path), cv2.IMREAD_UNCHANGED)
+    _check_image_bytes(source, image_path)
+    with _opencv_quiet():
+        img = cv2.imread(str(image_path), cv2.IMREAD_UNCHANGED)
     if img is None or img.size == 0:
-        raise MapError(source, "image", f"image file unreadable (not a PGM/PNG image?): {image_path}")
+        with open(image_path, "rb") as f:
+            head = f.read(8)
+        if head.startswith(_PNG_SIGNATURE):
+            why = "a PNG that is truncated or corrupt"
+        elif head[:2] in (b"P2", b"P5", b"P3", b"P6"):
+            why = "a PGM/PPM whose pixel data is truncated or corrupt"
+        else:
+            why = "not a PGM/PNG image?"
+        raise MapError(source, "image", f"image file unreadable ({why}): {image_path}")
     if img.dtype != np.uint8:
         # map_server maps 0..255; a 16-bit image has no agreed meaning there.
         raise MapError(source, "image", f"expected an 8-bit image, got {img.dtype} in {image_path}")

@@ -40,7 +40,8 @@ Own format (``fmt="csv"``), for sessions recorded with other robots
         feature row i). ``features.npy``: a 2-D float array of shape (N, K), N = number of
         records. ``features.csv``: no header, exactly N lines, each K comma-separated numbers
         (a trailing comma is allowed) or EMPTY (no image at that step, read as zeros; an empty
-        last line means the file ends with a blank line). Features must be finite and >= 0.
+        last line means the file ends with a blank line). Features must be finite, >= 0 and at
+        most :data:`MAX_FEATURE`; positions within :data:`MAX_POSITION_M` of the map frame's origin.
 
     A record whose features are not all zero is an image row (at its ``x``, ``y``); a record with
     non-empty ``words`` is a word row; a record can be both, or neither (ignored).
@@ -84,6 +85,11 @@ KINDS = ("image", "word")
 OBSERVATIONS = "observations.csv"
 FEATURES_NPY = "features.npy"
 FEATURES_CSV = "features.csv"
+# Sane values, checked when a session is read (naming the file and row) so that nothing overflows later:
+# features are probabilities or scores, counted as floor(count_scale x value) per image (an int64), and
+# positions are metres in the map frame (the Earth is 1.3e7 m across).
+MAX_FEATURE = 1e6
+MAX_POSITION_M = 1e9
 
 
 @dataclass(eq=False)
@@ -193,6 +199,30 @@ class Session:
 # helpers
 
 
+def _check_feature_range(features: np.ndarray, display: str, rows: np.ndarray, record_rows=None) -> None:
+    """Refuse, naming the file and row, a feature above :data:`MAX_FEATURE` (``1e300`` overflowed the counts).
+
+    ``record_rows``: the observations.csv line of each row, said too where the file has no lines (.npy).
+    """
+    big = features > MAX_FEATURE
+    if big.any():
+        r, c = np.argwhere(big)[0]
+        record = "" if record_rows is None else f" ({OBSERVATIONS} row {record_rows[r]})"
+        raise SessionError(display, f"feature {features[r, c]:g} is too large{record}: at most {MAX_FEATURE:g} "
+                                    "(features are probabilities or scores, e.g. a scene classifier's softmax)",
+                           row=rows[r], field=f"value {c + 1}")
+
+
+def _check_position_range(xy: np.ndarray, displays: tuple[str, str], rows: np.ndarray,
+                          fields: tuple[str, str] = ("x", "y")) -> None:
+    """Refuse, naming the file and row, a position farther than :data:`MAX_POSITION_M` from the map frame's origin."""
+    far = np.abs(xy) > MAX_POSITION_M
+    if far.any():
+        r, c = np.argwhere(far)[0]
+        raise SessionError(displays[c], f"{xy[r, c]:g} m is not a position in a home's map frame (more than "
+                                        f"{MAX_POSITION_M:g} m from its origin)", row=rows[r], field=fields[c])
+
+
 def _as_trial_list(trials, source: str) -> list[int]:
     if isinstance(trials, (int, np.integer)):
         trials = [trials]
@@ -227,6 +257,9 @@ def read_spcomapping(root, trials=None) -> Session:
     root = Path(root)
     files = read_spcomapping_files(root)
     n, m = len(files.features), len(files.words)
+    _check_feature_range(files.features, files.display["Ft.csv"], np.arange(1, n + 1))
+    _check_position_range(files.image_xy, (files.display["Xtx.csv"], files.display["Xty.csv"]), np.arange(1, n + 1))
+    _check_position_range(files.word_xy, (files.display["StXtx.csv"], files.display["StXty.csv"]), np.arange(1, m + 1))
     session = Session(image_xy=files.image_xy, features=files.features, image_trial=files.image_trial,
                       word_xy=files.word_xy, utterances=files.words, word_trial=files.word_trial,
                       image_origin=Origin(files.display["Xtx.csv"], np.arange(1, n + 1)),
@@ -336,6 +369,7 @@ def read_csv_session(root, trials=None) -> Session:
     xy = np.zeros((n, 2))
     if n:
         xy = to_float(np.array([columns["x"], columns["y"]], dtype=str).T, display, obs_rows, ["x", "y"])
+        _check_position_range(xy, (display, display), obs_rows)
     if "trial" in columns:
         tok = np.array(columns["trial"], dtype=str)
         try:
@@ -354,6 +388,7 @@ def read_csv_session(root, trials=None) -> Session:
 
     features, feat_display, feat_rows = _read_feature_rows(root, n, obs_rows)
     check_nonnegative(features, feat_display, feat_rows)
+    _check_feature_range(features, feat_display, feat_rows, obs_rows if feat_display.endswith(".npy") else None)
     is_image = np.flatnonzero(features.any(axis=1))
     is_word = np.flatnonzero(np.array([bool(w) for w in words], dtype=bool))
     session = Session(image_xy=xy[is_image], features=features[is_image], image_trial=trial[is_image],
