@@ -232,6 +232,13 @@ def fake_npz(ctx):
     return folder
 
 
+def pickled_npz(ctx):
+    folder = ctx.tmp / "pickled"
+    folder.mkdir()
+    np.savez(folder / "semantic_map.npz", source=np.array([{"a": 1}], dtype=object))
+    return folder
+
+
 # the two-room map: x in [-1, 5], y in [-2, 2]; a free point of each room
 LEFT, RIGHT = "0.5,0.5", "3.5,0.5"
 
@@ -306,6 +313,7 @@ CASES = [
     ("conf-missing", absent("nowhere"), ms().replace("--conf {conf}", "--conf {bad}"), "no such config directory"),
     ("override-unknown-key", good, ms(extra="-o foo.bar=1"), "foo.bar"),
     ("override-missing-aliases-file", good, ms(extra="-o session/aliases=nonexistent"), "nonexistent"),
+    ("override-margin-1e9", good, ms(extra="-o session.margin_m=1e9"), "session.margin_m: must be <= 10"),
     # --- OUT of map-session
     ("out-read-only", read_only_output, ms(out="{bad}"), "is not writable"),
     ("out-parent-read-only", read_only_parent, ms(out="{bad}"), "locked is not writable"),
@@ -335,7 +343,8 @@ CASES = [
     ("positions-a-folder", lambda ctx: ctx.tmp, "query {mapped} --positions {bad}", "a folder, not a CSV file"),
     # --- export
     ("export-not-a-mapped-folder", absent("nothing"), "export {bad}", "semantic_map.npz not found"),
-    ("export-npz-not-a-zip", fake_npz, "export {bad}", "not a readable semantic map"),
+    ("export-npz-not-a-zip", fake_npz, "export {bad}", "not a readable semantic map: not an npz (zip) archive"),
+    ("export-npz-pickled", pickled_npz, "export {bad}", "not a readable semantic map: it holds pickled objects"),
     ("export-keepout-unknown-class", good, "export {mapped} --keepout toilet,nosuchclass", "'nosuchclass'"),
     # --- complete
     ("labels-unknown-class", text_file("labels.csv", f"x,y,class\n{LEFT},bathroom\n{RIGHT},attic\n"), cp(),
@@ -405,7 +414,7 @@ def test_bad_input_is_one_line(world, tmp_path, monkeypatch, request, capfd, cas
     err = capfd.readouterr().err
     shown = [w for w in caught if not issubclass(w.category, (DeprecationWarning, PendingDeprecationWarning))]
     assert code == 2, err
-    assert "Traceback" not in err and "[ERROR" not in err and "weights_only" not in err, err
+    assert "Traceback" not in err and "[ERROR" not in err and "weights_only" not in err and "allow_pickle" not in err, err
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
     assert lines[0].startswith(f"spcomapgan {argv[0]}: error: "), lines[0]

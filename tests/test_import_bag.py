@@ -526,3 +526,17 @@ def test_empty_bag_missing_path_and_occupied_out(tmp_path, capsys):
     assert "not an earlier import-bag output" in one_error_line(capsys.readouterr().err)
     assert (busy / "notes.txt").read_text() == "mine" and len(list(busy.iterdir())) == 1
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temporary folder left
+
+
+def test_map_message_with_an_absurd_resolution_names_the_bag():
+    """map_server's bounds, checked on the message (not later, on a temporary map.yaml)."""
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    from spcomapgan.sessions.bag_messages import grid_image
+    from spcomapgan.sessions.bag_tracks import BagError
+
+    pose = SimpleNamespace(position=SimpleNamespace(x=0.0, y=0.0), orientation=SimpleNamespace(x=0.0, y=0.0, z=0.0, w=1.0))
+    msg = SimpleNamespace(info=SimpleNamespace(height=2, width=2, resolution=1e-9, origin=pose), data=[0, 0, 100, -1])
+    with pytest.raises(BagError, match=r"home\.bag.*/map.*resolution: 1e-09 m per pixel is out of range"):
+        grid_image(msg, Path("home.bag"), "/map", 5)

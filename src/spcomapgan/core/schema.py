@@ -441,8 +441,10 @@ class SessionParams(Params):
     """``session`` (conf/session/default.yaml): map-session, complete and the real-space benchmarks."""
 
     aliases: dict[Str, Words] = {}
-    margin_m: NonNegFloat = 0.3
-    snap_radius_m: NonNegFloat = 0.5
+    # metres around the visited home / snapping distance: a few metres at most (the map is
+    # allocated at its resolution, so an absurd margin would be an absurd allocation)
+    margin_m: Annotated[Float, Field(ge=0, le=10)] = 0.3
+    snap_radius_m: Annotated[Float, Field(ge=0, le=10)] = 0.5
     count_scale: PosFloat = 100
     stop_words: StopWords = "english"
     min_region_m2: NonNegFloat = 0.25

@@ -20,7 +20,7 @@ from rosbags.typesys import Stores, get_typestore
 from spcomapgan.core import io
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 from spcomapgan.sessions.bag_tracks import NS, BagError
-from spcomapgan.sessions.mapserver import occupancy_image
+from spcomapgan.sessions.mapserver import MapError, check_origin, check_resolution, occupancy_image
 
 POSE_TYPES = ("geometry_msgs/msg/PoseWithCovarianceStamped", "geometry_msgs/msg/PoseStamped", "nav_msgs/msg/Odometry")
 IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
@@ -107,7 +107,13 @@ def grid_image(msg, bag: Path, topic: str, stamp: int):
     yaw = float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
     origin = (float(info.origin.position.x), float(info.origin.position.y), yaw)
     # resolution is a float32 in the message: 0.05 arrives as 0.0500000007; keep the decimal it was meant as
-    return occupancy_image(states), float(str(np.float32(info.resolution))), origin
+    resolution = float(str(np.float32(info.resolution)))
+    try:  # map_server's bounds, checked here so the message names the bag, not a temporary map.yaml
+        resolution = check_resolution("map", resolution)
+        origin = check_origin("map", origin)
+    except MapError as exc:
+        raise BagError(bag, f"{exc.field}: {exc.reason}", topic, stamp) from None
+    return occupancy_image(states), resolution, origin
 
 
 def copy_map(map_yaml: Path, folder: Path) -> dict[str, Any]:

@@ -214,7 +214,7 @@ def _as_number(value: Any) -> float | None:
         return math.inf if value > 0 else -math.inf
 
 
-def _check_resolution(source, value) -> float:
+def check_resolution(source, value) -> float:
     res = _as_number(value)
     if res is None or not math.isfinite(res) or res <= 0:
         raise MapError(source, "resolution", f"expected a finite number > 0 (metres per pixel), got {value!r}")
@@ -225,7 +225,7 @@ def _check_resolution(source, value) -> float:
     return res
 
 
-def _check_origin(source, value) -> tuple[float, float, float]:
+def check_origin(source, value) -> tuple[float, float, float]:
     if isinstance(value, np.ndarray):
         value = value.tolist()
     out = [_as_number(v) for v in value] if isinstance(value, (list, tuple)) else []
@@ -299,8 +299,8 @@ def _parse(yaml_path) -> tuple[dict, dict]:
     fields = {
         # map_server resolves a relative image path against the yaml's folder, not the cwd.
         "image": Path(image) if os.path.isabs(image) else path.parent / image,
-        "resolution": _check_resolution(path, doc["resolution"]),
-        "origin": _check_origin(path, doc["origin"]),
+        "resolution": check_resolution(path, doc["resolution"]),
+        "origin": check_origin(path, doc["origin"]),
         "negate": _check_negate(path, doc["negate"]),
         "occupied_thresh": occupied,
         "free_thresh": free,
@@ -498,8 +498,8 @@ def write_map(yaml_path, image, resolution, origin, *, mode: str = "trinary", ne
     header = {
         "image": image_name or f"{path.stem}.png",
         "mode": mode,
-        "resolution": _check_resolution(path, resolution),
-        "origin": list(_check_origin(path, origin)),
+        "resolution": check_resolution(path, resolution),
+        "origin": list(check_origin(path, origin)),
         "negate": negate,
         "occupied_thresh": occupied_thresh,
         "free_thresh": free_thresh,

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
@@ -447,11 +448,17 @@ class SemanticMap:
         path = Path(out_dir) / NPZ_NAME
         if not path.is_file():
             raise FileNotFoundError(f"{path} not found: run `spcomapgan map-session ... --out {out_dir}` first")
+        if not zipfile.is_zipfile(path):
+            raise ValueError(f"{path} is not a readable semantic map: not an npz (zip) archive")
         try:
             with np.load(path, allow_pickle=False) as z:
                 a = {k: z[k] for k in z.files}
+        except ValueError as exc:
+            # numpy's own text advises allow_pickle=True: never for a file a user was handed
+            reason = "it holds pickled objects" if "pickle" in str(exc) else str(exc)
+            raise ValueError(f"{path} is not a readable semantic map: {reason}") from None
         except Exception as exc:  # noqa: BLE001 - named
-            raise ValueError(f"{path} is not a readable semantic map: {exc}") from exc
+            raise ValueError(f"{path} is not a readable semantic map: {' '.join(str(exc).split())}") from None
         missing = [k for k in ("source", "occupancy", "word_probs", "vocabulary", "cell_labels", "frame") if k not in a]
         if missing:
             raise ValueError(f"{path}: not a semantic map written by map-session (missing {missing})")
