@@ -7,6 +7,8 @@ min_wall_cells: 1
 shard_size: 1000
 # stop at the first bad plan instead of skipping it
 strict: false
+# worker processes (-1: every core, -2: all but one); the outputs are byte-identical for any value
+n_jobs: -1
 preview:
   plans: 16
   columns: 8

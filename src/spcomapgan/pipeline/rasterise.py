@@ -9,7 +9,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from spcomapgan.core import io, render
-from spcomapgan.raster.rasterise import SKIPPED_COLUMNS, rasterise_splits
+from spcomapgan.raster.rasterise import SKIPPED_COLUMNS, rasterise_splits, resolve_n_jobs
 from spcomapgan.raster.shards import load_classes, load_split
 
 log = logging.getLogger(__name__)
@@ -19,7 +19,9 @@ def run_rasterise(cfg: Mapping[str, Any], plans_dir: str | Path = "data/plans", 
                   reports_dir: str | Path = "reports/rasterise") -> dict[str, Any]:
     """Rasterise every plan of the plans store into the raster store under ``out_dir`` and write
     ``skipped.csv``, ``stats.json`` (per-split statistics) and ``preview.png`` under ``reports_dir``;
-    returns the statistics."""
+    returns the statistics. ``cfg['n_jobs']`` processes rasterise (the outputs do not depend on it)."""
+    log.info("rasterising with %d process(es) (rasterise.n_jobs: %s)", resolve_n_jobs(cfg.get("n_jobs", 1)),
+             cfg.get("n_jobs", 1))
     result = rasterise_splits(plans_dir, cfg, out_dir)
     reports_dir = Path(reports_dir)
     classes = result["classes"]

@@ -20,7 +20,10 @@ Rules (docs/method.md#rasterisation):
 
 :func:`rasterise_splits` runs it over every split of the plans store and writes the raster
 store (layout in :mod:`spcomapgan.raster.shards`), skipping bad plans with a count and a list
-(or stopping at the first, ``strict``); memory stays bounded by one shard.
+(or stopping at the first, ``strict``); memory stays bounded by one shard. With ``n_jobs`` other
+than 1 the plans are rasterised by worker processes in chunks of :data:`CHUNK_PLANS` records,
+a bounded number of chunks in flight; the parent reads the records, takes the rasters back in
+order and cuts the shards (written by the workers), so the outputs are byte-identical for any ``n_jobs``.
 
 Arrays: ``occupancy`` int8 in {FREE, OCCUPIED, UNKNOWN}; ``labels`` int8 class index or -1;
 ``rooms`` int16 room instance (``0..R-1``, in plan order of the rooms that got cells) or -1.
@@ -28,11 +31,17 @@ Arrays: ``occupancy`` int8 in {FREE, OCCUPIED, UNKNOWN}; ``labels`` int8 class i
 
 from __future__ import annotations
 
+import gzip
+import itertools
 import json
+import multiprocessing
+import os
 import warnings
+from collections import deque
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Iterable, Iterator, Mapping
 
 import cv2
 import numpy as np
@@ -42,7 +51,6 @@ from spcomapgan.core import io
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.plans.model import Plan, PlanError, polygon_area
 from spcomapgan.plans.sources import SPLITS
-from spcomapgan.plans.store import iter_plan_records
 
 _SHIFT = 4  # OpenCV fixed-point sub-pixel bits
 _ONE = 1 << _SHIFT
@@ -244,11 +252,33 @@ class BadPlanWarning(UserWarning):
     """Some plans were skipped; ``skipped.csv`` lists them."""
 
 
+# records per task of the worker processes (the outputs do not depend on it)
+CHUNK_PLANS = 128
+# chunks in flight per worker: bounds the records and rasters held, for any number of plans
+_CHUNKS_PER_WORKER = 3
+
+
+def resolve_n_jobs(n_jobs: Any) -> int:
+    """Worker processes for ``rasterise.n_jobs``: ``n >= 1`` as given, ``-1`` every core, ``-2`` all but one, ..."""
+    if n_jobs is None:
+        return 1
+    if isinstance(n_jobs, bool) or not isinstance(n_jobs, (int, np.integer)) or n_jobs == 0:
+        raise ValueError(f"rasterise.n_jobs: expected an integer >= 1, or -1 for every core, got {n_jobs!r}")
+    if n_jobs > 0:
+        return int(n_jobs)
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        cores = os.cpu_count() or 1
+    return max(1, cores + 1 + int(n_jobs))
+
+
 def rasterise_splits(plans_dir: str | Path, cfg: Mapping[str, Any], out_dir: str | Path) -> dict[str, Any]:
     """Rasterise stage: every split's plans → shards + index. Returns skipped rows and statistics.
 
     With ``cfg['strict']`` the first bad plan raises :class:`PlanError` (nothing is written);
     otherwise bad plans are skipped, listed, and a :class:`BadPlanWarning` reports the count.
+    ``cfg['n_jobs']`` (default 1) worker processes rasterise; the outputs do not depend on it.
     """
     plans_dir = Path(plans_dir)
     classes = json.loads((plans_dir / "classes.json").read_text())["classes"]
@@ -257,40 +287,169 @@ def rasterise_splits(plans_dir: str | Path, cfg: Mapping[str, Any], out_dir: str
     if shard_size < 1:
         raise ValueError(f"rasterise.shard_size must be >= 1, got {shard_size}")
     strict = bool(cfg.get("strict", False))
+    n_jobs = resolve_n_jobs(cfg.get("n_jobs", 1))
+    params = _ChunkParams(tuple(classes), G, int(cfg["margin_cells"]), int(cfg["min_wall_cells"]))
     skipped: list[list[Any]] = []
     stats: dict[str, Any] = {}
-    with io.atomic_dir(out_dir) as tmp:
+    seen: dict[Any, Any] = {}  # warnings registry: a worker's repeated warning is shown once, as in one process
+    with io.atomic_dir(out_dir) as tmp, _Workers(n_jobs) as workers:
         io.write_json(tmp / "classes.json", {"classes": classes, "grid_size": G})
         for split in SPLITS:
             (tmp / split).mkdir()
-            acc = _SplitAccumulator(tmp / split, shard_size, G, classes)
-            for rec in tqdm(iter_plan_records(plans_dir, split), desc=f"rasterise {split}", unit="plan",
-                            mininterval=1.0):
-                try:
-                    if "error" in rec:
-                        raise PlanError(rec["source"], rec["error"]["field"], rec["error"]["reason"])
-                    plan = Plan.from_dict(rec)
-                    raster = rasterise_plan(plan, classes, G, int(cfg["margin_cells"]), int(cfg["min_wall_cells"]))
-                except PlanError as exc:
-                    if strict:
-                        raise
-                    skipped.append([split, rec.get("plan_id", ""), exc.source, exc.field, exc.reason])
-                    continue
-                acc.add(plan, raster)
+            acc = _SplitAccumulator(tmp / split, shard_size, G, classes, workers.run)
+            chunks = _chunked(_record_lines(plans_dir, split), CHUNK_PLANS)
+            with tqdm(desc=f"rasterise {split}", unit="plan", mininterval=1.0) as bar:
+                for results, caught in workers.map(_rasterise_chunk, chunks, params):
+                    for message, category, filename, lineno in caught:
+                        warnings.warn_explicit(message, category, filename, lineno, registry=seen)
+                    for row, bad in results:
+                        if bad is not None:
+                            if strict:
+                                raise PlanError(*bad[1:])
+                            skipped.append([split, *bad])
+                        else:
+                            acc.add(row)
+                    bar.update(len(results))
             stats[split] = acc.finish()
         io.write_csv(tmp / "skipped.csv", SKIPPED_COLUMNS, skipped)
+        workers.join()  # every shard written before the folder is swapped in
     if skipped:
         warnings.warn(f"skipped {len(skipped)} bad plan(s); see skipped.csv", BadPlanWarning, stacklevel=2)
     return {"skipped": skipped, "stats": stats, "classes": classes}
 
 
+@dataclass(frozen=True)
+class _ChunkParams:
+    classes: tuple[str, ...]
+    grid_size: int
+    margin_cells: int
+    min_wall_cells: int
+
+
+@dataclass
+class _PlanRow:
+    """One rasterised plan as the shard writer needs it (what a worker sends back: grids and per-plan counts)."""
+
+    plan_id: str
+    source: str
+    raster: RasterPlan
+    n_rooms: int
+    free_cells: int
+    labelled_cells: int
+    class_cells: np.ndarray  # (n_classes,) cells per class
+    class_rooms: np.ndarray  # (n_classes,) room instances per class
+
+    @classmethod
+    def of(cls, plan: Plan, r: RasterPlan, n_classes: int) -> "_PlanRow":
+        cats = r.labels[r.rooms >= 0]
+        _, first = np.unique(r.rooms[r.rooms >= 0], return_index=True)
+        return cls(plan.plan_id, plan.source, r, int(r.rooms.max()) + 1, int((r.occupancy == FREE).sum()),
+                   int((r.labels >= 0).sum()), np.bincount(r.labels[r.labels >= 0], minlength=n_classes),
+                   np.bincount(cats[first], minlength=n_classes))
+
+
+def _record_lines(plans_dir: str | Path, split: str) -> Iterator[bytes]:
+    """The records of one split of the plans store (:mod:`spcomapgan.plans.store`), as JSON lines:
+    the workers parse them (:func:`spcomapgan.plans.store.iter_plan_records` parses here)."""
+    with gzip.open(Path(plans_dir) / f"{split}.jsonl.gz", "rb") as fh:
+        for line in fh:
+            if line.strip():
+                yield line
+
+
+def _rasterise_chunk(lines: list[bytes], p: _ChunkParams) -> tuple[list, list]:
+    """Rasterise a chunk of plan records (JSON lines), in order (a worker's task, and the serial run's).
+
+    Returns ``([(row, None) | (None, (plan_id, file, field, reason)), ...], warnings)``; the
+    warnings raised meanwhile are sent back as ``(message, category, filename, lineno)``.
+    """
+    out: list[tuple[_PlanRow | None, tuple[str, str, str, str] | None]] = []
+    classes = list(p.classes)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for line in lines:
+            rec = json.loads(line)
+            try:
+                if "error" in rec:
+                    raise PlanError(rec["source"], rec["error"]["field"], rec["error"]["reason"])
+                plan = Plan.from_dict(rec)
+                raster = rasterise_plan(plan, classes, p.grid_size, p.margin_cells, p.min_wall_cells)
+            except PlanError as exc:
+                out.append((None, (rec.get("plan_id", ""), exc.source, exc.field, exc.reason)))
+                continue
+            out.append((_PlanRow.of(plan, raster, len(classes)), None))
+    return out, [(str(w.message), w.category, w.filename, w.lineno) for w in caught]
+
+
+def _chunked(items: Iterable[Any], n: int) -> Iterator[list[Any]]:
+    it = iter(items)
+    while chunk := list(itertools.islice(it, n)):
+        yield chunk
+
+
+def _init_worker() -> None:
+    cv2.setNumThreads(1)  # one process per core already
+
+
+class _Workers:
+    """Runs tasks in this process (``n_jobs == 1``) or in a pool of ``n_jobs`` spawned processes
+    (spawn, not fork: safe beside threads; a script that starts it needs ``if __name__ == "__main__"``).
+
+    :meth:`map` keeps at most ``_CHUNKS_PER_WORKER`` chunks per worker in flight, so the input is
+    read no faster than it is processed, and yields the results in input order; :meth:`run`
+    queues a task whose result is not needed (a shard write), :meth:`join` waits for those.
+    A stop (strict, an error, ^C) drops the tasks not started.
+    """
+
+    def __init__(self, n_jobs: int):
+        self.n_jobs = n_jobs
+        self.pool = None
+        if n_jobs > 1:
+            self.pool = ProcessPoolExecutor(n_jobs, mp_context=multiprocessing.get_context("spawn"),
+                                            initializer=_init_worker)
+        self.queued: deque = deque()
+
+    def map(self, fn: Callable[..., Any], chunks: Iterable[Any], *args: Any) -> Iterator[Any]:
+        if self.pool is None:
+            yield from (fn(chunk, *args) for chunk in chunks)
+            return
+        pending: deque = deque()
+        for chunk in chunks:
+            pending.append(self.pool.submit(fn, chunk, *args))
+            if len(pending) >= self.n_jobs * _CHUNKS_PER_WORKER:
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+
+    def run(self, fn: Callable[..., Any], *args: Any) -> None:
+        if self.pool is None:
+            fn(*args)
+            return
+        self.queued.append(self.pool.submit(fn, *args))
+        while len(self.queued) > self.n_jobs or (self.queued and self.queued[0].done()):
+            self.queued.popleft().result()  # a failed write raises here; at most n_jobs tasks' inputs held
+
+    def join(self) -> None:
+        while self.queued:
+            self.queued.popleft().result()
+
+    def __enter__(self) -> "_Workers":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=exc_type is not None)
+
+
 class _SplitAccumulator:
     """Buffers one shard at a time, so memory stays bounded for any number of plans."""
 
-    def __init__(self, out_dir: Path, shard_size: int, grid_size: int, classes: list[str]):
+    def __init__(self, out_dir: Path, shard_size: int, grid_size: int, classes: list[str],
+                 run: Callable[..., None] = lambda fn, *args: fn(*args)):
         self.out_dir, self.shard_size, self.G = out_dir, shard_size, grid_size
+        self.run = run  # how a shard is written: here, or queued to a worker
         self.n_classes = len(classes)
-        self.buf: list[tuple[Plan, RasterPlan]] = []
+        self.buf: list[_PlanRow] = []
         self.index: list[list[Any]] = []
         self.shard = 0
         self.rooms_per_plan: list[int] = []
@@ -301,35 +460,30 @@ class _SplitAccumulator:
         self.dropped = 0
         self.mpc: list[float] = []
 
-    def add(self, plan: Plan, raster: RasterPlan) -> None:
-        self.buf.append((plan, raster))
+    def add(self, row: _PlanRow) -> None:
+        self.buf.append(row)
         if len(self.buf) >= self.shard_size:
             self._flush()
 
     def _flush(self) -> None:
         if not self.buf:
             return
-        occ = np.stack([r.occupancy for _, r in self.buf])
-        lab = np.stack([r.labels for _, r in self.buf])
-        rooms = np.stack([r.rooms for _, r in self.buf])
-        ids = np.array([p.plan_id for p, _ in self.buf])
-        mpc = np.array([r.metres_per_cell for _, r in self.buf], np.float32)
-        io.write_npz(self.out_dir / f"shard_{self.shard:05d}.npz",
-                     {"occupancy": occ, "labels": lab, "rooms": rooms, "plan_ids": ids, "metres_per_cell": mpc})
-        for row, (plan, r) in enumerate(self.buf):
-            free = int((r.occupancy == FREE).sum())
-            labelled = int((r.labels >= 0).sum())
-            n_rooms = int(r.rooms.max()) + 1
-            self.index.append([self.shard, row, plan.plan_id, plan.source, n_rooms, r.dropped_rooms,
-                               free, labelled, round(r.metres_per_cell, 6)])
-            self.rooms_per_plan.append(n_rooms)
-            self.class_cells += np.bincount(r.labels[r.labels >= 0], minlength=self.n_classes)
-            cats = r.labels[r.rooms >= 0]
-            inst = r.rooms[r.rooms >= 0]
-            _, first = np.unique(inst, return_index=True)
-            self.class_rooms += np.bincount(cats[first], minlength=self.n_classes)
-            self.free_cells += free
-            self.labelled_cells += labelled
+        occ = np.stack([b.raster.occupancy for b in self.buf])
+        lab = np.stack([b.raster.labels for b in self.buf])
+        rooms = np.stack([b.raster.rooms for b in self.buf])
+        ids = np.array([b.plan_id for b in self.buf])
+        mpc = np.array([b.raster.metres_per_cell for b in self.buf], np.float32)
+        self.run(io.write_npz, self.out_dir / f"shard_{self.shard:05d}.npz",
+                 {"occupancy": occ, "labels": lab, "rooms": rooms, "plan_ids": ids, "metres_per_cell": mpc})
+        for row, b in enumerate(self.buf):
+            r = b.raster
+            self.index.append([self.shard, row, b.plan_id, b.source, b.n_rooms, r.dropped_rooms,
+                               b.free_cells, b.labelled_cells, round(r.metres_per_cell, 6)])
+            self.rooms_per_plan.append(b.n_rooms)
+            self.class_cells += b.class_cells
+            self.class_rooms += b.class_rooms
+            self.free_cells += b.free_cells
+            self.labelled_cells += b.labelled_cells
             self.dropped += r.dropped_rooms
             self.mpc.append(r.metres_per_cell)
         self.shard += 1
