@@ -20,6 +20,7 @@ rasterise:
   min_wall_cells: 1
   shard_size: 1000
   strict: false
+  n_jobs: -1
   preview: {plans: 16, columns: 8, cell_px: 4}
 conditions:
   rates: [0.025, 0.05, 0.1]
@@ -33,6 +34,9 @@ train:
     max_steps: null
     accelerator: auto
     devices: auto
+    strategy: auto
+    num_nodes: 1
+    resume: true
     num_threads: null
     lr: 0.0002
     lr_d: null
@@ -72,6 +76,9 @@ train:
     max_steps: null
     accelerator: auto
     devices: auto
+    strategy: auto
+    num_nodes: 1
+    resume: true
     num_threads: null
     lr: 0.0002
     lr_d: null
@@ -111,6 +118,9 @@ train:
     max_steps: null
     accelerator: auto
     devices: auto
+    strategy: auto
+    num_nodes: 1
+    resume: true
     num_threads: null
     lr: 0.0002
     lr_d: null
@@ -150,6 +160,9 @@ train:
     max_steps: null
     accelerator: auto
     devices: auto
+    strategy: auto
+    num_nodes: 1
+    resume: true
     num_threads: null
     lr: 0.0002
     lr_d: null
@@ -189,6 +202,9 @@ train:
     max_steps: null
     accelerator: auto
     devices: auto
+    strategy: auto
+    num_nodes: 1
+    resume: true
     num_threads: null
     lr: 0.0002
     lr_d: null
@@ -228,6 +244,9 @@ train:
     max_steps: null
     accelerator: auto
     devices: auto
+    strategy: auto
+    num_nodes: 1
+    resume: true
     num_threads: null
     lr: 0.0002
     lr_d: null
@@ -267,6 +286,9 @@ train:
     max_steps: null
     accelerator: auto
     devices: auto
+    strategy: auto
+    num_nodes: 1
+    resume: true
     num_threads: null
     lr: 0.0002
     lr_d: null

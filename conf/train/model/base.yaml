@@ -5,6 +5,13 @@ max_epochs: 4
 max_steps: null
 accelerator: auto
 devices: auto
+# lightning.Trainer(strategy=, num_nodes=): several processes or GPUs, e.g. strategy: ddp with
+# devices: 2 (accelerator: cpu runs gloo); only global rank 0 writes outputs (README)
+strategy: auto
+num_nodes: 1
+# continue a killed run from data/resume/<model>/last.ckpt (written after every epoch; used only
+# when the settings, data and code match, removed after success); false: always start fresh
+resume: true
 num_threads: null
 lr: 2.0e-4
 lr_d: null

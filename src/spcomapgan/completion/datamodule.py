@@ -7,7 +7,11 @@ so a batch depends only on ``(seed, epoch, index)`` -- not on the number of
 workers, the batch size or what ran before. The epoch travels with the index:
 :class:`EpochSampler` yields ``(epoch, index)`` pairs and Lightning calls its
 ``set_epoch`` at the start of every epoch. The shuffling order of epoch ``e`` comes
-from ``SeedSequence([seed, 2, e])``.
+from ``SeedSequence([seed, 2, e])``. With several processes (Lightning DDP, ``world_size``
+``W``) the order is repeated cyclically up to a multiple of ``W`` and process ``r`` takes
+every ``W``-th map from position ``r`` (as ``torch.utils.data.DistributedSampler`` does), so
+every process runs as many batches and the maps of an epoch are still a pure function of
+``(seed, epoch)``; a resumed training continues the same streams.
 
 Per training map, in this order:
 
@@ -102,25 +106,37 @@ def _item(occupancy: np.ndarray, labels: np.ndarray, cond: np.ndarray, n_classes
 
 
 class EpochSampler(Sampler):
-    """Yields ``(epoch, index)`` pairs, shuffled per epoch from ``SeedSequence([seed, 2, epoch])``."""
+    """Yields ``(epoch, index)`` pairs, shuffled per epoch from ``SeedSequence([seed, 2, epoch])``.
 
-    def __init__(self, n: int, seed: int = 0, shuffle: bool = True) -> None:
+    ``num_replicas`` / ``rank``: this process's share of the epoch in a distributed run (module
+    docstring); ``1`` / ``0`` yields the whole epoch.
+    """
+
+    def __init__(self, n: int, seed: int = 0, shuffle: bool = True, num_replicas: int = 1, rank: int = 0) -> None:
         self.n = int(n)
         self.seed = int(seed)
         self.shuffle = shuffle
         self.epoch = 0
+        self.set_replicas(num_replicas, rank)
 
     def set_epoch(self, epoch: int) -> None:
         self.epoch = int(epoch)
 
+    def set_replicas(self, num_replicas: int, rank: int) -> None:
+        if int(num_replicas) < 1 or not 0 <= int(rank) < int(num_replicas):
+            raise ValueError(f"rank {rank} of {num_replicas} processes")
+        self.num_replicas, self.rank = int(num_replicas), int(rank)
+
     def __len__(self) -> int:
-        return self.n
+        return -(-self.n // self.num_replicas)
 
     def __iter__(self) -> Iterator[tuple[int, int]]:
         if self.shuffle:
             order = np.random.default_rng(np.random.SeedSequence([self.seed, _SHUFFLE, self.epoch])).permutation(self.n)
         else:
             order = np.arange(self.n)
+        if self.num_replicas > 1:
+            order = np.resize(order, len(self) * self.num_replicas)[self.rank :: self.num_replicas]
         epoch = self.epoch
         return iter([(epoch, int(i)) for i in order])
 
@@ -354,6 +370,10 @@ class ConditionDataModule(L.LightningDataModule):
 
     def train_dataloader(self) -> DataLoader:
         self.setup()
+        # under a Trainer with several processes (DDP; train_model turns Lightning's own
+        # DistributedSampler off) each process draws its share of the epoch
+        trainer = self.trainer
+        self._sampler.set_replicas(*((trainer.world_size, trainer.global_rank) if trainer is not None else (1, 0)))
         return DataLoader(
             self.train_set,
             batch_size=self.batch_size,

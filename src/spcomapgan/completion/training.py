@@ -21,7 +21,13 @@ Validation (fixed conditions): per map, cell accuracy and
 and ``train/loss_rec``.
 
 :func:`train_model` runs the whole thing and writes ``metrics.csv`` (one row per
-epoch, columns :data:`METRIC_COLUMNS`) and the generator checkpoint to ``out_dir``.
+epoch, columns :data:`METRIC_COLUMNS`) and the generator checkpoint to ``out_dir``. A Lightning
+checkpoint of a run (``resume_from``; the stage's resume folder: :mod:`spcomapgan.pipeline.train`)
+carries the ``metrics.csv`` rows and the batch counter too, so a resumed run writes the bytes of
+one never interrupted. Several processes (cfg ``strategy: ddp``, ``devices``, ``num_nodes``): each
+trains on its share of every epoch (:class:`~spcomapgan.completion.datamodule.EpochSampler`),
+validates every map (the same weights: the same numbers), the training losses are summed over
+the processes and only global rank 0 writes files.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ import sys
 import tempfile
 import time
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +46,8 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from lightning.pytorch.callbacks import Callback
+from lightning.pytorch.strategies import DDPStrategy
+from lightning.pytorch.strategies.launchers import _MultiProcessingLauncher
 
 from spcomapgan.completion.checkpoint import save_checkpoint
 from spcomapgan.completion.datamodule import ConditionDataModule, check_arrays
@@ -98,6 +106,9 @@ DEFAULTS: dict[str, Any] = {
     "check_val_every_n_epoch": 1,
     "accelerator": "auto",
     "devices": "auto",
+    "strategy": "auto",  # lightning.Trainer(strategy=...); "ddp": several processes (module docstring)
+    "num_nodes": 1,
+    "resume": True,  # read by pipeline.train: continue a killed run from its resume folder
     "deterministic": True,  # lightning.Trainer(deterministic=...); "warn" if a CUDA op has no deterministic kernel
     "progress_bar": True,  # Lightning's bar on a terminal; one line per epoch when stderr is a file or pipe
     "log_every_n_steps": 10,
@@ -144,7 +155,9 @@ DEFAULTS: dict[str, Any] = {
 }
 
 # cfg keys that do not change the trained weights (left out of the checkpoint's metadata)
-_OPERATIONAL = {"progress_bar", "log_every_n_steps", "num_threads", "num_workers", "checkpoint_name", "val_batch_size"}
+_OPERATIONAL = {"progress_bar", "log_every_n_steps", "num_threads", "num_workers", "checkpoint_name", "val_batch_size", "resume"}
+# in the metadata only when set otherwise: single-process checkpoints keep their bytes of before these keys
+_RECORDED_IF_SET = {"strategy": "auto", "num_nodes": 1}
 
 
 def _float(x: torch.Tensor) -> float:
@@ -329,6 +342,19 @@ class MapCompletionModule(L.LightningModule):
             return {}
         return {k: v / self._count for k, v in self._sums.items()}
 
+    def gather_train_sums(self) -> None:
+        """Sum the epoch's loss sums and map counts over the processes (every process calls it)."""
+        keys = list(self._sums)  # the same order in every process (the same code path)
+        t = torch.tensor([self._sums[k] for k in keys] + [float(self._count)], dtype=torch.float64, device=self.device)
+        t = self.trainer.strategy.reduce(t, reduce_op="sum").cpu().tolist()
+        self._sums, self._count = dict(zip(keys, t[:-1])), int(round(t[-1]))
+
+    def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:
+        checkpoint["batches_seen"] = int(self.batches_seen)
+
+    def on_load_checkpoint(self, checkpoint: dict[str, Any]) -> None:
+        self.batches_seen = int(checkpoint.get("batches_seen", 0))
+
     # ------------------------------------------------------------------ validation
 
     def on_validation_epoch_start(self) -> None:
@@ -386,6 +412,8 @@ class MetricsCSVWriter(Callback):
     def on_train_epoch_end(self, trainer: L.Trainer, pl_module: MapCompletionModule) -> None:
         if trainer.sanity_checking:
             return
+        if trainer.world_size > 1:  # before EpochProgressLine (later in the list) reads them too
+            pl_module.gather_train_sums()
         if not trainer.is_global_zero:
             return
         train = pl_module.train_means()
@@ -406,6 +434,12 @@ class MetricsCSVWriter(Callback):
             cell(val, "val/loss_rec"),
         ])
         write_csv(self.path, METRIC_COLUMNS, self.rows)
+
+    def state_dict(self) -> dict[str, Any]:  # in Lightning checkpoints: a resumed run keeps the earlier rows
+        return {"rows": [list(r) for r in self.rows]}
+
+    def load_state_dict(self, state_dict: dict[str, Any]) -> None:
+        self.rows = [list(r) for r in state_dict.get("rows", [])]
 
     def fill_last_val(self, val: Mapping[str, float]) -> None:
         """Put validation results of the final weights into the last row (and rewrite the file)."""
@@ -445,13 +479,45 @@ class EpochProgressLine(Callback):
             return
         seconds = time.perf_counter() - self._t0
         # whole batches: the last, partial one counts in full (a rate to read, not a measurement)
-        maps = (pl_module.batches_seen - self._batches0) * getattr(trainer.datamodule, "batch_size", 0)
+        maps = (pl_module.batches_seen - self._batches0) * getattr(trainer.datamodule, "batch_size", 0) * trainer.world_size
         parts = [f"{self.label}: epoch {trainer.current_epoch + 1}/{trainer.max_epochs}"]
         parts += [f"{k.split('/')[1]} {v:.4f}" for k, v in pl_module.train_means().items()]
         if self._val_epoch == trainer.current_epoch:
             parts += [f"val acc {pl_module.last_val['val/acc']:.4f}", f"val ari {pl_module.last_val['val/ari']:.4f}"]
         parts.append(f"{seconds:.1f} s" + (f", {maps / seconds:.1f} maps/s" if maps and seconds > 0 else ""))
         print(" | ".join(parts), file=self.stream or sys.stderr, flush=True)
+
+
+class _StepLimit(Callback):
+    """Ends training after ``max_steps`` batches (``trainer.should_stop``; Lightning then validates).
+
+    Lightning's own ``max_steps`` (optimiser steps: two per SNGAN batch) makes its loops "iteration
+    based", and these resume an end-of-epoch checkpoint by ending that epoch again (a second row,
+    the next epoch's conditions shifted). Checked at the start too: a run resumed after its last batch.
+    """
+
+    def __init__(self, max_steps: int) -> None:
+        self.max_steps = int(max_steps)
+
+    def on_train_start(self, trainer: L.Trainer, pl_module: MapCompletionModule, *_: Any) -> None:
+        trainer.should_stop = trainer.should_stop or pl_module.batches_seen >= self.max_steps
+
+    on_train_batch_end = on_train_start
+
+
+def _trainer_strategy(cfg: Mapping[str, Any]) -> Any:
+    # SNGAN: the discriminator step leaves the generator's weights without gradients and the
+    # generator step the discriminator's; DDP must not wait for them
+    return "ddp_find_unused_parameters_true" if cfg["strategy"] == "ddp" and cfg["mode"] == "sngan" else cfg["strategy"]
+
+
+def _check_strategy(trainer: L.Trainer, cfg: Mapping[str, Any]) -> None:
+    if isinstance(getattr(trainer.strategy, "launcher", None), _MultiProcessingLauncher):
+        raise ValueError(f"strategy {cfg['strategy']!r} trains in spawned or forked processes whose state "
+                         "train_model cannot collect: use strategy 'ddp' (it runs the calling script once per process)")
+    kwargs = getattr(trainer.strategy, "_ddp_kwargs", None)
+    if cfg["strategy"] == "auto" and cfg["mode"] == "sngan" and isinstance(trainer.strategy, DDPStrategy) and kwargs is not None:
+        kwargs.setdefault("find_unused_parameters", True)  # "auto" chose DDP (several GPUs): as for "ddp"
 
 
 def _merge_cfg(cfg: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -475,6 +541,8 @@ def train_model(
     cfg: Mapping[str, Any] | None,
     out_dir: str | Path,
     label: str = "",
+    callbacks: Sequence[Callback] = (),
+    resume_from: Callable[[L.Trainer], str | Path | None] | None = None,
 ) -> Path:
     """Train an inference model and write ``out_dir/metrics.csv`` and the generator checkpoint.
 
@@ -490,9 +558,12 @@ def train_model(
             ``cfg["checkpoint_name"]`` (default ``generator.pt``).
         label: the model's name in the per-epoch progress lines (printed instead of
             Lightning's bar when stderr is not a terminal).
+        callbacks: more Lightning callbacks, after this function's own (the stage's resume checkpoint).
+        resume_from: called with the Trainer before ``fit``: a Lightning checkpoint of this run to continue, or None.
 
     Returns:
-        The checkpoint path (load it with :func:`spcomapgan.completion.checkpoint.load_generator`).
+        The checkpoint path (load it with :func:`spcomapgan.completion.checkpoint.load_generator`);
+        a process of global rank > 0 writes nothing there.
     """
     cfg = _merge_cfg(cfg)
     class_names = [str(c) for c in class_names]
@@ -519,27 +590,27 @@ def train_model(
     module = MapCompletionModule(
         n_classes, grid_size, mode=cfg["mode"], lr=cfg["lr"], betas=cfg["betas"], lambda_rec=cfg["lambda_rec"],
         lambda_adv=cfg["lambda_adv"], base_channels=cfg["base_channels"], max_channels=cfg["max_channels"],
-        bottleneck_size=cfg["bottleneck_size"], norm=cfg["norm"], dropout=cfg["dropout"], seed_propagation=cfg["seed_propagation"],
-        spectral_norm=cfg["spectral_norm"], d_base_channels=cfg["d_base_channels"],
+        bottleneck_size=cfg["bottleneck_size"], norm=cfg["norm"], dropout=cfg["dropout"],
+        seed_propagation=cfg["seed_propagation"], spectral_norm=cfg["spectral_norm"], d_base_channels=cfg["d_base_channels"],
         d_max_channels=cfg["d_max_channels"], d_n_layers=cfg["d_n_layers"], lr_d=cfg["lr_d"],
         class_names=class_names, channels_last=cfg["channels_last"],
     )
-    # Lightning counts every optimizer.step() in global_step (two per batch for SNGAN).
-    n_opt = 2 if cfg["mode"] == "sngan" else 1
-    max_steps = -1 if cfg["max_steps"] is None else int(cfg["max_steps"]) * n_opt
     writer = MetricsCSVWriter(out_dir / "metrics.csv")
-    callbacks: list[Callback] = [writer]
+    callbacks = [*([] if cfg["max_steps"] is None else [_StepLimit(cfg["max_steps"])]), writer, *callbacks]
     show_bar = bool(cfg["progress_bar"]) and sys.stderr.isatty()
     if cfg["progress_bar"] and not show_bar:
-        callbacks.append(EpochProgressLine(label=f"train {label}" if label else "train"))
+        callbacks.insert(callbacks.index(writer) + 1, EpochProgressLine(label=f"train {label}" if label else "train"))
     extra = {} if val is not None else {"limit_val_batches": 0}
     with tempfile.TemporaryDirectory(prefix="spcomapgan-lightning-") as tmp:
         trainer = L.Trainer(
             accelerator=cfg["accelerator"],
             devices=cfg["devices"],
+            strategy=_trainer_strategy(cfg),
+            num_nodes=int(cfg["num_nodes"]),
+            use_distributed_sampler=False,  # the data module shares each epoch out itself
             deterministic=cfg["deterministic"],
             max_epochs=-1 if cfg["max_epochs"] is None else int(cfg["max_epochs"]),
-            max_steps=max_steps,
+            max_steps=-1,  # cfg max_steps: _StepLimit
             logger=False,
             enable_checkpointing=False,
             enable_progress_bar=show_bar,
@@ -551,15 +622,18 @@ def train_model(
             default_root_dir=tmp,
             callbacks=callbacks,
         )
-        trainer.fit(module, datamodule=dm)
+        _check_strategy(trainer, cfg)
+        trainer.fit(module, datamodule=dm, ckpt_path=resume_from and resume_from(trainer), weights_only=True)
         if val is not None and writer.rows and writer.rows[-1][5] == "":
-            # training ended without validating the final weights (max_steps mid-epoch,
-            # check_val_every_n_epoch > 1): validate once more for the last row
+            # training ended without validating the final weights (check_val_every_n_epoch > 1):
+            # validate once more for the last row
             trainer.validate(module, datamodule=dm, verbose=False)
-            writer.fill_last_val(module.last_val)
+        writer.fill_last_val(module.last_val if val is not None else {})  # (re)writes: a resumed run may add no row
+    if not trainer.is_global_zero:
+        return out_dir / cfg["checkpoint_name"]
 
     generator = module.generator.to("cpu").eval()
-    training = {k: v for k, v in cfg.items() if k not in _OPERATIONAL}
+    training = {k: v for k, v in cfg.items() if k not in _OPERATIONAL and _RECORDED_IF_SET.get(k, ...) != v}
     training.update(epochs_run=int(trainer.current_epoch), batches_run=int(module.batches_seen))
     meta = {
         "class_names": class_names,
