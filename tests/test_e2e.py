@@ -109,7 +109,9 @@ def test_second_repro_does_nothing_and_a_param_reruns_only_its_stages(smoke_repo
     assert "train@unet:" in status and "train@sngan:" not in status and "rasterise:" not in status, status
     out = run(["dvc", "repro"], smoke_repo)
     ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
-    assert ran == {"train@unet", "inference_models", "report"}, out  # the semantic stages use the SNGAN generators
+    # the semantic stages use the SNGAN generators; check_params reruns on any change of params.yaml,
+    # but its output is constant, so nothing else reruns because of it
+    assert ran == {"check_params", "train@unet", "inference_models", "report"}, out
     curve = (smoke_repo / "reports/train/unet/metrics.csv").read_text().strip().splitlines()
     assert len(curve) == 2, "one epoch, one row below the header"
 
@@ -161,4 +163,4 @@ def test_changing_infer_reruns_only_inference_and_table(smoke_repo):
          "infer.spcomapgan_mrf.n_mrf_sweeps=4"], smoke_repo)
     out = run(["dvc", "repro"], smoke_repo)
     ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
-    assert ran == {"infer", "semantic_mapping", "report"}, out
+    assert ran == {"check_params", "infer", "semantic_mapping", "report"}, out
