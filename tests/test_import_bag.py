@@ -362,8 +362,8 @@ def test_features_topic_positions_and_map(tmp_path):
     assert np.array_equal(read_map(out / "map.yaml").occupancy, _small_map().occupancy)
     again = tmp_path / "again"  # the same bytes on a second import (no timestamps, no folder names)
     assert run(bag, "--out", again, "--features-topic", "features") == 0
-    assert sorted(p.name for p in again.iterdir()) == ["features.npy", "map.pgm", "map.yaml", "observations.csv",
-                                                      "session.json"]
+    assert sorted(p.name for p in again.iterdir()) == [".spcomapgan-output.json", "features.npy", "map.pgm", "map.yaml",
+                                                      "observations.csv", "session.json"]
     assert all((again / p.name).read_bytes() == p.read_bytes() for p in out.iterdir())
     # --map instead of the topic: copied as given; a rerun replaces an earlier import-bag output whole
     (out / "stale.txt").write_text("x")
@@ -523,7 +523,7 @@ def test_empty_bag_missing_path_and_occupied_out(tmp_path, capsys):
     busy.mkdir()
     (busy / "notes.txt").write_text("mine")
     assert run(bag, "--out", busy, "--features-topic", "/features") == 2
-    assert "not an earlier import-bag output" in one_error_line(capsys.readouterr().err)
+    assert "not an earlier output of import-bag" in one_error_line(capsys.readouterr().err)
     assert (busy / "notes.txt").read_text() == "mine" and len(list(busy.iterdir())) == 1
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temporary folder left
 

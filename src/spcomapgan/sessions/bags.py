@@ -78,6 +78,7 @@ from spcomapgan.sessions.bag_tracks import (
 )
 from spcomapgan.sessions.mapserver import read_map, write_map
 from spcomapgan.sessions.session import Origin, Session, write_csv_session
+from spcomapgan.sessions.outdir import check_out_dir, owned_dir
 
 __all__ = ["MARKER", "BagError", "ImportOptions", "import_bags"]
 
@@ -353,21 +354,16 @@ def _place(bag: _Bag, rows: _Rows, topic: str, opts: ImportOptions) -> dict[str,
 # --------------------------------------------------------------------------- the import
 
 
-def _check_out(out: Path) -> None:
-    if not out.exists():
-        return
-    if not out.is_dir():
-        raise ValueError(f"--out {out}: exists and is not a folder")
-    if not any(out.iterdir()):
-        return
+def _earlier_import(out: Path) -> bool:
+    """A folder written by import-bag before the output marker existed: its session.json says so."""
     try:
-        created = json.loads((out / "session.json").read_text()).get("created_by")
+        return json.loads((out / "session.json").read_text()).get("created_by") == MARKER
     except (OSError, ValueError, AttributeError):
-        created = None
-    if created != MARKER:
-        raise ValueError(f"--out {out}: the folder exists, is not empty and is not an earlier import-bag output "
-                         f"(no session.json with created_by '{MARKER}'); choose a new folder or remove it")
+        return False
 
+
+def _check_out(out: Path) -> None:
+    check_out_dir(out, commands=("import-bag",), owned_by=_earlier_import)
 
 
 def import_bags(bags, out, options: ImportOptions | None = None, show_progress: bool = True) -> dict[str, Any]:
@@ -483,7 +479,7 @@ def import_bags(bags, out, options: ImportOptions | None = None, show_progress: 
         meta["map"] = {"source": "topic", "topic": topic, "bag": str(map_from.path), "stamp_ns": map_from.map_stamp,
                        "width": int(image.shape[1]), "height": int(image.shape[0]), "resolution": res,
                        "origin": list(origin), "image": "map.pgm"}
-    with io.atomic_dir(out) as tmp:
+    with owned_dir(out, "import-bag") as tmp:  # replaces out in one rename
         write_csv_session(tmp, session)
         if opts.map_yaml is not None:
             meta["map"] = copy_map(Path(opts.map_yaml), tmp)

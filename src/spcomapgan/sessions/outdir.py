@@ -1,6 +1,6 @@
 """Output folders the session commands own: checked before any work, swapped in whole.
 
-``map-session``, ``complete`` and ``evaluate`` write a whole folder ``OUT``. They build it in a
+``map-session``, ``complete``, ``evaluate`` and ``import-bag`` write a whole folder ``OUT``. They build it in a
 temporary sibling and swap it into place with one rename (:func:`spcomapgan.core.io.replace_dir`),
 so a crash or a kill leaves the previous result or the new one, never a mix; ``query --where``
 and ``export`` add files to an existing result, each file atomically.
@@ -16,7 +16,7 @@ import contextlib
 import json
 import os
 from pathlib import Path
-from typing import Iterator, Sequence
+from typing import Callable, Iterator, Sequence
 
 from spcomapgan.core import io
 
@@ -38,21 +38,23 @@ def _nearest_existing(out: Path) -> Path:
 
 
 def check_out_dir(out_dir: str | Path, commands: Sequence[str] = MAP_COMMANDS, legacy: Sequence[str] = (),
-                  flag: str = "--out") -> None:
+                  flag: str = "--out", owned_by: Callable[[Path], bool] | None = None) -> None:
     """Refuse, before any work, an ``OUT`` whose files are not ours to replace, or that cannot be written.
 
     ``OUT`` may be absent (its nearest existing parent must be a writable folder), an empty
     folder, or an earlier output of one of ``commands`` (its :data:`MARKER` says which; a folder
     holding every file of ``legacy`` counts too: outputs written before the marker existed).
     The folder and its parent must be writable (the swap renames in the parent and empties the old
-    folder). Raises ``ValueError`` naming the folder.
+    folder; ``owned_by(out)``, when given, recognises such outputs in a command's own way).
+    Raises ``ValueError`` naming the folder.
     """
     out = Path(out_dir)
     existing = _nearest_existing(out)
     if not existing.is_dir():
         raise ValueError(f"{flag} {out}: {existing} exists and is not a folder")
     if existing == out:
-        owned = _marker_command(out) in commands or (legacy and all((out / n).is_file() for n in legacy))
+        owned = (_marker_command(out) in commands or (legacy and all((out / n).is_file() for n in legacy))
+                 or (owned_by is not None and owned_by(out)))
         if not owned and any(out.iterdir()):
             raise ValueError(f"{flag} {out}: the folder exists, is not empty and is not an earlier output of "
                              f"{' or '.join(commands)} (no {MARKER}); choose a new folder or empty it")
