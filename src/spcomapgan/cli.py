@@ -1,8 +1,9 @@
 """The ``spcomapgan`` command line: ``compose``, ``map-session``, ``query``, ``evaluate``, ``complete``, ``export``,
 ``import-bag``.
 
-The session commands import :mod:`spcomapgan.sessions.mapping` (and so torch, about 1.7 s)
-when they run, marked ``# lazy``, so that ``compose`` starts in a fraction of that.
+Each command imports what it needs when it runs (marked ``# lazy``): ``compose``, ``query`` and ``export``
+import none of torch, Lightning and scikit-learn (``tests/test_cli_startup.py`` checks) and start in
+0.5-0.8 s; ``map-session``, ``evaluate`` and ``complete`` import torch (about 1 s) for the generator.
 """
 
 from __future__ import annotations
@@ -143,7 +144,8 @@ def _read_positions(path: Path):
 
 
 def _cmd_query(args: argparse.Namespace) -> int:
-    from spcomapgan.sessions.mapping import SemanticMap, where_word  # lazy
+    from spcomapgan.sessions.query import where_word  # lazy (no torch / scikit-learn: not sessions.mapping)
+    from spcomapgan.sessions.semantic_map import SemanticMap  # lazy
 
     if (args.positions is None) == (args.where is None):
         raise ValueError("query: give exactly one of --positions POSITIONS_CSV or --where WORD")

@@ -31,7 +31,7 @@ cell the class, the posterior entropy and the word distribution ``p(word | cell)
 whole session vocabulary, plus ``source`` ``(H, W)``: the grid cell behind every map pixel.
 :func:`write_outputs` writes it (figures, region tables, the ROS semantic layer, the npz) to
 ``OUT_DIR``; ``query`` loads it back (``SemanticMap.load``, ``SemanticMap.words_at``,
-:func:`where_word`).
+:func:`~spcomapgan.sessions.query.where_word`: a light module, no torch or scikit-learn).
 
 **Word distributions and entropy** come from the sampler interface
 (:mod:`spcomapgan.concepts.base`: ``word_probs()``, ``cell_entropy()``). SpCoMapGAN (and +
@@ -52,7 +52,6 @@ from __future__ import annotations
 
 import logging
 import math
-import re
 import time
 import warnings
 from pathlib import Path
@@ -69,18 +68,18 @@ from spcomapgan.concepts.base import ConceptSampler
 from spcomapgan.concepts.registry import SAMPLERS, build_sampler
 from spcomapgan.core import io
 from spcomapgan.core.checks import single_thread_blas
-from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.core.render import UNKNOWN_BGR, WALL_BGR, caption, colour_map, with_legend
+from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED
+from spcomapgan.core.render import caption, colour_map, with_legend
 from spcomapgan.core.vocabulary import default_place_words, normalise_place_words
-from spcomapgan.observe.counts import aggregate, bag_of_words, to_counts
 from spcomapgan.sessions.files import file_sha256
 from spcomapgan.sessions.mapserver import read_map, write_map
 from spcomapgan.sessions.nav2 import write_keepout, write_navigation_layer
-from spcomapgan.sessions.outdir import check_out_dir, check_writable_result, owned_dir
+from spcomapgan.sessions.outdir import check_out_dir, owned_dir
+from spcomapgan.sessions.query import display_scale, heat_png
+from spcomapgan.sessions.query import where_word  # noqa: F401  (re-exported: query --where)
 from spcomapgan.sessions.semantic_map import (
     NPZ_NAME,
     SemanticMap,
-    most_probable_regions,
     fit_frame,
     full_resolution_source,
     place_observations,
@@ -100,6 +99,8 @@ def session_counts(image_cells, features, word_cells, utterances, grid_size: int
     (:func:`~spcomapgan.observe.counts.to_counts`); words are a bag of words fitted on these
     utterances unless ``vocabulary`` is given.
     """
+    from spcomapgan.observe.counts import aggregate, bag_of_words, to_counts  # lazy: scikit-learn (~0.6 s)
+
     image_cells = np.asarray(image_cells, dtype=np.int64)
     word_cells = np.asarray(word_cells, dtype=np.int64)
     features = np.asarray(features, dtype=np.float64)
@@ -264,12 +265,6 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
     )
 
 
-def display_scale(window: tuple[slice, slice], target_px: int = 640) -> int:
-    """Integer upscaling that brings the longer side of ``window`` near ``target_px`` pixels."""
-    side = max(window[0].stop - window[0].start, window[1].stop - window[1].start)
-    return max(1, int(round(target_px / max(1, side))))
-
-
 def semantic_map_png(smap: SemanticMap, region: np.ndarray, rows: list[dict[str, Any]], title: str) -> np.ndarray:
     """The colour figure: a colour per class, walls dark, region ids at their centroids, legend."""
     win = smap.window
@@ -284,36 +279,6 @@ def semantic_map_png(smap: SemanticMap, region: np.ndarray, rows: list[dict[str,
     present = sorted({int(k) for k in np.unique(smap.cell_labels) if k >= 0})
     names = [n if i in present else f"({n})" for i, n in enumerate(smap.class_names)]
     return with_legend(caption(img, title), names)
-
-
-def heat_png(smap: SemanticMap, values: np.ndarray, title: str, vmax: float | None = None,
-             markers: Sequence[tuple[float, float, str]] = ()) -> np.ndarray:
-    """A heat map of per-pixel ``values`` (``(H, W)``, NaN = none) over the crop, walls dark, scale bar;
-    ``markers``: ``(x, y, text)`` in metres, drawn as a cross with its text."""
-    win = smap.window
-    s = display_scale(win)
-    v = values[win].astype(np.float64)
-    occ = smap.occupancy[win]
-    top = float(np.nanmax(v)) if vmax is None and np.isfinite(v).any() else float(vmax or 1.0)
-    top = top if top > 0 else 1.0
-    u8 = np.clip(np.nan_to_num(v / top, nan=0.0) * 255, 0, 255).astype(np.uint8)
-    img = cv2.applyColorMap(u8, cv2.COLORMAP_VIRIDIS)
-    img[~np.isfinite(v)] = (255, 255, 255)
-    img[occ == UNKNOWN] = UNKNOWN_BGR
-    img[occ == OCCUPIED] = WALL_BGR
-    img = cv2.resize(img, None, fx=s, fy=s, interpolation=cv2.INTER_NEAREST)
-    geo = smap.map_geometry()
-    for x, y, text in markers:
-        pr, pc = geo.world_to_pixel(np.array([[x, y]]))
-        py, px = (int(pr[0]) - win[0].start) * s + s // 2, (int(pc[0]) - win[1].start) * s + s // 2
-        cv2.drawMarker(img, (px, py), (0, 0, 255), cv2.MARKER_CROSS, 14, 2)
-        cv2.putText(img, text, (px + 8, py - 6), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 255), 1, cv2.LINE_AA)
-    bar = np.full((28, img.shape[1], 3), 255, np.uint8)
-    ramp = cv2.applyColorMap(np.linspace(0, 255, max(2, img.shape[1] - 120)).astype(np.uint8)[None], cv2.COLORMAP_VIRIDIS)
-    bar[4:16, 60 : 60 + ramp.shape[1]] = ramp[0][None]
-    cv2.putText(bar, "0", (40, 15), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(bar, f"{top:.3g}", (64 + ramp.shape[1], 15), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
-    return np.vstack([caption(img, title), bar])
 
 
 def _region_tables(rows: list[dict[str, Any]], min_area: float, top: int, title: str) -> tuple[list, list, str]:
@@ -428,23 +393,3 @@ def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcom
         bar.update(1)
     smap.meta["total_seconds"] = round(time.perf_counter() - t0, 3)
     return smap
-
-
-def where_word(out_dir: str | Path, word: str) -> tuple[Path, list[dict[str, Any]]]:
-    """``spcomapgan query --where WORD``: the heat map ``where_<WORD>.png`` of ``p(WORD | position)``
-    and the regions where the word is most probable (``p`` at least half the best region's),
-    best first; each row carries ``p`` besides the region fields. ``out_dir`` must be writable
-    (checked before the work); the PNG is written atomically."""
-    smap = SemanticMap.load(out_dir)  # names a folder that holds no map
-    check_writable_result(out_dir)
-    j = smap.word_index(word)
-    _, rows = smap.regions()
-    chosen = [{**r, "p": p} for r, p in most_probable_regions(rows, [smap.vocabulary[j]], smap.region_settings[0])[0]]
-    p_px = np.where(smap.source >= 0, smap.word_probs[np.maximum(smap.source, 0), j], np.nan)
-    img = heat_png(smap, p_px, f"p({smap.vocabulary[j]} | position); regions " +
-                   ", ".join(str(r["region"]) for r in chosen),
-                   markers=[(r["centroid_x"], r["centroid_y"], str(r["region"])) for r in chosen])
-    safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", smap.vocabulary[j]) or "word"
-    path = Path(out_dir) / f"where_{safe}.png"
-    io.write_png(path, img)
-    return path, chosen

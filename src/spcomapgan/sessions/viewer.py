@@ -14,7 +14,7 @@ map is drawn on a canvas from JSON embedded in the page. It shows
   entropy (nats), class, place name, region, and the pixel centre's map-frame ``x, y`` in
   metres;
 * the session vocabulary as a list: choosing a word draws ``p(word | position)`` as
-  :func:`~spcomapgan.sessions.mapping.where_word` does (viridis, ``0`` to the crop's
+  :func:`~spcomapgan.sessions.query.where_word` does (viridis, ``0`` to the crop's
   maximum) and lists the regions where the word is most probable (the rule of
   ``query --where``: ``p(word | region)`` at least half the best listed region's), marked
   on the map.
@@ -77,7 +77,7 @@ def _rgb(bgr) -> list[int]:
 def where_regions(rows: list[dict[str, Any]], vocabulary: list[str], min_area: float) -> list[list[list]]:
     """Per word of ``vocabulary``: ``[[region id, p], ...]`` (``p`` to 4 decimals), the regions
     :func:`~spcomapgan.sessions.semantic_map.most_probable_regions` names, as
-    :func:`~spcomapgan.sessions.mapping.where_word` does. ``rows``: :meth:`SemanticMap.regions`' rows."""
+    :func:`~spcomapgan.sessions.query.where_word` does. ``rows``: :meth:`SemanticMap.regions`' rows."""
     return [[[int(r["region"]), round(float(p), 4)] for r, p in per_word]
             for per_word in most_probable_regions(rows, vocabulary, min_area)]
 
