@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Time a full default `dvc repro` from a fresh clone, stage by stage.
+#
+#   benchmarks/repro_time.sh [REPOSITORY [WORKDIR]]
+#
+# Clones REPOSITORY (default: this checkout's committed HEAD) into WORKDIR (default: a new
+# temporary folder), runs `dvc repro` there with an empty cache (so every stage runs), and prints
+# one row per stage (wall seconds from "Running stage" to the next), the total, the machine's
+# cores and load before and after, and whether every output equals the committed dvc.lock's.
+# The clone is kept (its path is printed); the log is WORKDIR/repro.log. Run it on an idle
+# machine: anything beside it slows the trainings (two torch jobs on 2 cores: ~10x).
+set -euo pipefail
+
+here="$(cd "$(dirname "$0")/.." && pwd)"
+repo="${1:-$here}"
+work="${2:-$(mktemp -d -t spcomapgan-repro-XXXXXX)}"
+mkdir -p "$work"
+git clone -q "$repo" "$work/repo"
+cd "$work/repo"
+cp dvc.lock "$work/dvc.lock.committed"
+echo "clone: $work/repo (commit $(git rev-parse --short HEAD)), $(nproc) cores"
+echo "load before: $(uptime)"
+
+python - "$work" <<'PY'
+import subprocess, sys, time, yaml
+from pathlib import Path
+
+work = Path(sys.argv[1])
+t0 = time.monotonic()
+starts, order = {}, []
+with open(work / "repro.log", "w") as log:
+    proc = subprocess.Popen(["dvc", "repro"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
+    for line in proc.stdout:
+        log.write(line)
+        if line.startswith("Running stage '"):
+            name = line.split("'")[1]
+            starts[name] = time.monotonic()
+            order.append(name)
+    rc = proc.wait()
+end = time.monotonic()
+bounds = [starts[n] for n in order] + [end]
+print(f"\n| stage | wall s |\n|---|---:|")
+for i, name in enumerate(order):
+    print(f"| {name} | {bounds[i + 1] - bounds[i]:.1f} |")
+print(f"| **total** (dvc repro, {len(order)} stages) | **{end - t0:.1f}** ({(end - t0) / 60:.1f} min) |")
+if rc != 0:
+    sys.exit(f"dvc repro failed (exit {rc}); see {work / 'repro.log'}")
+
+committed = yaml.safe_load((work / "dvc.lock.committed").read_text())["stages"]
+fresh = yaml.safe_load(Path("dvc.lock").read_text())["stages"]
+differ = [f"{stage}: {out['path']}" for stage, entry in fresh.items() for out in entry.get("outs", [])
+          if {o["path"]: o.get("md5") for o in committed.get(stage, {}).get("outs", [])}.get(out["path"]) != out.get("md5")]
+print("\noutputs equal to the committed dvc.lock: " + ("all" if not differ else f"no, {len(differ)} differ: " + "; ".join(differ)))
+PY
+echo "load after: $(uptime)"
