@@ -22,14 +22,16 @@ echo "clone: $work/repo (commit $(git rev-parse --short HEAD)), $(nproc) cores"
 echo "load before: $(uptime)"
 
 python - "$work" <<'PY'
-import subprocess, sys, time, yaml
+import os, subprocess, sys, time, yaml
 from pathlib import Path
 
 work = Path(sys.argv[1])
 t0 = time.monotonic()
 starts, order = {}, []
 with open(work / "repro.log", "w") as log:
-    proc = subprocess.Popen(["dvc", "repro"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
+    # unbuffered: DVC's "Running stage" lines must arrive when printed, not when the pipe's buffer fills
+    proc = subprocess.Popen(["dvc", "repro"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1,
+                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
     for line in proc.stdout:
         log.write(line)
         if line.startswith("Running stage '"):
