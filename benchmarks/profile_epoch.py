@@ -1,0 +1,185 @@
+"""Where one training epoch's time goes, per model: a cProfile of ``train_model``, not run by CI.
+
+    python benchmarks/profile_epoch.py [--raster data/raster] [--maps 2000] [--models sngan unet] [--threads 2]
+
+Trains each model for one epoch exactly as the train stage does
+(:func:`spcomapgan.completion.training.train_model` with the model's settings from
+``params.yaml``, the data loader in the main process) on the first ``--maps`` training maps of
+the raster store (synthetic homes when there is none), under cProfile, and prints the
+epoch's wall time split into:
+
+- data: condition sampling (``sample_condition_labels`` / ``path_condition_labels``), open-plan
+  walls, augmentation and the rest of ``TrainConditionDataset.sample``, encoding to tensors;
+- seed propagation (``propagate_seeds``, inside the generator's forward pass);
+- generator and discriminator forward passes, backward passes, the Adam updates;
+- validation (its data, its forward passes and metrics), logging and callbacks;
+- the rest: Lightning's loop, hooks and everything not above.
+
+cProfile slows Python-heavy parts more than torch's kernels, so the unprofiled epoch time is
+printed too (measured first, same data and seed): read the shares, not the absolute seconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import logging
+import os
+import pstats
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from train_throughput import synthetic_maps  # noqa: E402  (a sibling benchmark's synthetic homes)
+
+from spcomapgan.completion.training import train_model  # noqa: E402
+from spcomapgan.core.config import load_params  # noqa: E402
+from spcomapgan.raster.shards import load_classes, load_split  # noqa: E402
+
+# (label, file suffix, function name): cumulative time of that function
+FUNCTIONS = {
+    "conditions": [("completion/conditions.py", "sample_condition_labels"),
+                   ("completion/conditions.py", "path_condition_labels")],
+    "open_plan": [("completion/open_plan.py", "open_interior_walls")],
+    "sample": [("completion/datamodule.py", "sample")],
+    "encode": [("completion/datamodule.py", "_item")],
+    "val_data": [("completion/datamodule.py", "condition")],
+    "backward": [("torch/autograd/__init__.py", "backward")],
+    "adam": [("torch/optim/adam.py", "adam")],
+    "validation_step": [("completion/training.py", "validation_step")],
+    "val_epoch_end": [("completion/training.py", "on_validation_epoch_end")],
+    "logging": [("lightning/pytorch/core/module.py", "log"), ("completion/training.py", "on_train_epoch_end"),
+                ("completion/training.py", "on_validation_epoch_end")],
+}
+
+
+def _cumulative(stats: pstats.Stats, wanted) -> float:
+    total = 0.0
+    for (filename, _, name), (_, _, _, cum, _) in stats.stats.items():
+        if any(filename.endswith(f) and name == n for f, n in wanted):
+            total += cum
+    return total
+
+
+class _ForwardTimers:
+    """Wall time of the generator's forward passes and of seed propagation, split into training
+    (autograd on) and validation (no_grad): cProfile cannot tell the two callers apart."""
+
+    def __init__(self) -> None:
+        from spcomapgan.completion import networks
+
+        self.networks = networks
+        self.seconds = {("generator", True): 0.0, ("generator", False): 0.0, ("seeds", True): 0.0, ("seeds", False): 0.0}
+
+    def _wrap(self, fn, key):
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                self.seconds[(key, torch.is_grad_enabled())] += time.perf_counter() - t0
+        return timed
+
+    def __enter__(self) -> "_ForwardTimers":
+        n = self.networks
+        self._saved = (n.UNetGenerator.forward, n.propagate_seeds)
+        n.UNetGenerator.forward = self._wrap(n.UNetGenerator.forward, "generator")
+        n.propagate_seeds = self._wrap(n.propagate_seeds, "seeds")  # looked up by name inside forward
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.networks.UNetGenerator.forward, self.networks.propagate_seeds = self._saved
+
+
+def _discriminator_forward(stats: pstats.Stats) -> float:
+    import inspect
+
+    from spcomapgan.completion import networks
+
+    line = inspect.getsourcelines(networks.PatchDiscriminator.forward)[1]
+    return sum(cum for (filename, first, name), (_, _, _, cum, _) in stats.stats.items()
+               if filename.endswith("completion/networks.py") and name == "forward" and first == line)
+
+
+def _data(args) -> tuple[dict, dict, list[str]]:
+    raster = Path(args.raster)
+    if (raster / "classes.json").is_file():
+        classes = load_classes(raster)
+        return load_split(raster, "train", limit=args.maps), load_split(raster, "val", limit=args.val_maps), classes
+    print(f"no raster store at {raster}: synthetic homes")
+    classes = [f"class{i}" for i in range(10)]
+    return (synthetic_maps(args.maps, 64, len(classes), seed=0), synthetic_maps(args.val_maps, 64, len(classes), seed=1),
+            classes)
+
+
+def _run(train, val, classes, cfg, label) -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        train_model(train, val, classes, cfg, tmp, label=label)
+        return time.perf_counter() - t0
+
+
+def profile_model(name: str, cfg: dict, train, val, classes) -> None:
+    plain = _run(train, val, classes, cfg, name)
+    profiler = cProfile.Profile()
+    with _ForwardTimers() as timers:
+        profiler.enable()
+        profiled = _run(train, val, classes, cfg, name)
+        profiler.disable()
+    stats = pstats.Stats(profiler)
+    c = {k: _cumulative(stats, v) for k, v in FUNCTIONS.items()}
+    t = timers.seconds
+    rows = [
+        ("data: condition sampling", c["conditions"]),
+        ("data: open-plan walls", c["open_plan"]),
+        ("data: augmentation and the rest of sample()", c["sample"] - c["conditions"] - c["open_plan"]),
+        ("data: encoding to tensors", c["encode"]),
+        ("seed propagation (training forward passes)", t[("seeds", True)]),
+        ("generator forward (training, without seed propagation)", t[("generator", True)] - t[("seeds", True)]),
+        ("discriminator forward", _discriminator_forward(stats)),
+        ("backward passes", c["backward"]),
+        ("Adam updates", c["adam"]),
+        ("validation: its conditions", c["val_data"]),
+        ("validation: steps (generator incl. seed propagation, metrics)", c["validation_step"]),
+        ("logging and callbacks", c["logging"]),
+    ]
+    accounted = sum(v for _, v in rows)
+    rows.append(("Lightning loop, hooks, everything else", profiled - accounted))
+    n_maps = len(train["occupancy"])
+    print(f"\n{name} ({cfg.get('mode')}), one epoch of {n_maps} maps + {len(val['occupancy'])} validation maps: "
+          f"{plain:.1f} s unprofiled ({n_maps / plain:.0f} maps/s with validation), {profiled:.1f} s under cProfile")
+    print("| part | s (profiled) | share |\n|---|---:|---:|")
+    for label, v in rows:
+        print(f"| {label} | {v:.2f} | {100 * v / profiled:.1f} % |")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--raster", default="data/raster")
+    p.add_argument("--params", default="params.yaml")
+    p.add_argument("--maps", type=int, default=2000, help="training maps in the epoch")
+    p.add_argument("--val-maps", type=int, default=100)
+    p.add_argument("--models", nargs="+", default=["sngan", "unet"], help="keys of params.yaml's train section")
+    p.add_argument("--threads", type=int, default=min(2, os.cpu_count() or 1))
+    args = p.parse_args()
+    warnings.filterwarnings("ignore")
+    logging.getLogger("lightning").setLevel(logging.ERROR)
+    logging.getLogger("lightning.pytorch").setLevel(logging.ERROR)
+    torch.set_num_threads(args.threads)
+    train, val, classes = _data(args)
+    models = load_params(args.params)["train"]
+    print(f"torch {torch.__version__}, {os.cpu_count()} CPUs, torch threads {torch.get_num_threads()}, "
+          f"load {os.getloadavg()[0]:.2f}")
+    for name in args.models:
+        cfg = {k: v for k, v in models[name].items() if k != "val_plans"}
+        cfg.update(max_epochs=1, max_steps=None, num_threads=args.threads, resume=False)
+        profile_model(name, cfg, train, val, classes)
+
+
+if __name__ == "__main__":
+    main()
