@@ -7,6 +7,7 @@ so a failing check leaves ``data/raster`` and the reports of the last good run i
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -16,8 +17,13 @@ import pytest
 from conftest import ROOT
 
 
+# dvc exp run commits in the copy: a clean CI machine may have no git identity
+GIT_IDENTITY = {"GIT_AUTHOR_NAME": "test", "GIT_AUTHOR_EMAIL": "test@example.invalid",
+                "GIT_COMMITTER_NAME": "test", "GIT_COMMITTER_EMAIL": "test@example.invalid"}
+
+
 def _run(args, cwd, check=True):
-    proc = subprocess.run(args, cwd=cwd, capture_output=True, text=True, timeout=900)
+    proc = subprocess.run(args, cwd=cwd, capture_output=True, text=True, timeout=900, env={**os.environ, **GIT_IDENTITY})
     if check and proc.returncode != 0:
         raise AssertionError(f"{' '.join(map(str, args))} failed:\n{proc.stdout}\n{proc.stderr}")
     return proc
@@ -41,7 +47,7 @@ def project(tmp_path_factory):
     _run([sys.executable, "-m", "dvc", "config", "hydra.enabled", "true"], repo)
     _run([sys.executable, "-m", "dvc", "repro", "rasterise"], repo)
     _run(["git", "add", "-A"], repo)
-    _run(["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "smoke"], repo)
+    _run(["git", "commit", "-q", "-m", "smoke"], repo)
     return repo
 
 
