@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -21,3 +22,15 @@ def shared_dataset(name: str) -> Path:
 @pytest.fixture
 def repo_root() -> Path:
     return ROOT
+
+
+def refuse_writes_to(monkeypatch, folder: Path) -> None:
+    """``folder`` read-only as ``os.access`` sees it: the check a user who is not root meets (root writes anywhere)."""
+    real = os.access
+
+    def access(path, mode, *a, **k):
+        if os.path.realpath(path) == os.path.realpath(folder) and mode & os.W_OK:
+            return False
+        return real(path, mode, *a, **k)
+
+    monkeypatch.setattr(os, "access", access)

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import csv
 import io
-import os
 import shutil
 import types
 import warnings
@@ -33,7 +32,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import ROOT
+from conftest import ROOT, refuse_writes_to
 from test_session_mapping import smoke_checkpoint_path, two_room_map, two_room_session
 
 from spcomapgan.cli import main
@@ -186,14 +185,7 @@ def feature(record, column, value, fmt="npy", drop_last=False):
 
 def _refuse_writes(ctx, folder: Path) -> None:
     """``folder`` read-only: for real (chmod), and as os.access sees it (root writes anywhere)."""
-    real = os.access
-
-    def access(path, mode, *a, **k):
-        if os.path.realpath(path) == os.path.realpath(folder) and mode & os.W_OK:
-            return False
-        return real(path, mode, *a, **k)
-
-    ctx.monkeypatch.setattr(os, "access", access)
+    refuse_writes_to(ctx.monkeypatch, folder)
     folder.chmod(0o555)
     ctx.request.addfinalizer(lambda: folder.chmod(0o755))
 

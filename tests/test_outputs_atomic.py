@@ -17,7 +17,7 @@ import sys
 import textwrap
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, refuse_writes_to
 from test_cli_session import SMOKE, map_session, one_error_line, synthetic_home  # noqa: F401  (fixture)
 from test_session_mapping import smoke_checkpoint_path
 
@@ -88,22 +88,11 @@ def test_out_is_replaced_only_when_ours(synthetic_home, checkpoint, tmp_path, ca
     assert sorted(p.name for p in theirs.iterdir()) == ["session.json"]
 
 
-def _refuse_writes_to(monkeypatch, folder):
-    real = os.access
-
-    def access(path, mode, *a, **k):
-        if os.path.realpath(path) == os.path.realpath(folder) and mode & os.W_OK:
-            return False
-        return real(path, mode, *a, **k)
-
-    monkeypatch.setattr(outdir.os, "access", access)
-
-
 def test_unwritable_out_is_named_before_any_work(synthetic_home, checkpoint, tmp_path, capsys, monkeypatch):  # noqa: F811
     out = tmp_path / "out"
     assert map_session(synthetic_home.session, synthetic_home.map, checkpoint, out) == 0
     before = _files(out)
-    _refuse_writes_to(monkeypatch, out)  # as a read-only folder looks to a user who is not root
+    refuse_writes_to(monkeypatch, out)  # as a read-only folder looks to a user who is not root
     capsys.readouterr()
     cases = [
         (["query", str(out), "--where", "kitchen"], "the folder is not writable"),
@@ -118,7 +107,7 @@ def test_unwritable_out_is_named_before_any_work(synthetic_home, checkpoint, tmp
     assert _files(out) == before
     parent = tmp_path / "locked"
     parent.mkdir()
-    _refuse_writes_to(monkeypatch, parent)
+    refuse_writes_to(monkeypatch, parent)
     assert map_session(synthetic_home.session, synthetic_home.map, checkpoint, parent / "new") == 2
     assert f"{parent} is not writable" in one_error_line(capsys.readouterr().err)
 
