@@ -1,11 +1,11 @@
 """The CLI imports only what a command needs (issue #14 item 6).
 
 Each command runs in a fresh interpreter through :func:`spcomapgan.cli.main`, which then prints the heavy
-packages left in ``sys.modules``: ``compose``, ``query`` (both forms) and ``export`` must import none of
-torch, Lightning and scikit-learn (``query`` took about 2.5 s with them, 0.5 s without); ``map-session``
-needs torch (the generator) and scikit-learn (the bag of words) but not Lightning. The map they answer
-from is a real map-session output: the synthetic two-room home (``synthetic_home`` of
-``test_cli_session.py``) mapped with the smoke checkpoint.
+packages left in ``sys.modules``: ``compose``, ``query`` (both forms), ``export`` and ``map-session`` must
+import none of torch, Lightning and scikit-learn (``query`` took about 2.5 s with them, 0.5 s without;
+``map-session`` runs the generator in numpy, ``sessions/numpy_unet.py``, and counts words without
+``CountVectorizer``, ``observe/counting.py``). The map they answer from is a real map-session output: the
+synthetic two-room home (``synthetic_home`` of ``test_cli_session.py``) mapped with the smoke checkpoint.
 """
 
 from __future__ import annotations
@@ -54,10 +54,10 @@ def mapped(synthetic_home, tmp_path_factory):  # noqa: F811  (the fixture import
     return out, positions, heavy
 
 
-def test_map_session_imports_no_lightning(mapped):
-    _, _, heavy = mapped
-    assert not {"lightning", "lightning_fabric", "pytorch_lightning"} & set(heavy), heavy
-    assert {"torch", "sklearn"} <= set(heavy)  # the generator; the bag of words (CountVectorizer)
+def test_map_session_imports_no_torch_lightning_sklearn(mapped):
+    out, _, heavy = mapped
+    assert heavy == [], f"spcomapgan map-session imported {heavy}"
+    assert (out / "semantic_map.npz").is_file()  # the command did its work
 
 
 @pytest.mark.parametrize("command", ["compose", "query --positions", "query --where", "export",

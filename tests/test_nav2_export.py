@@ -379,3 +379,32 @@ def test_room1dk5_map_session_and_export(checkpoint, tmp_path, capsys):
     assert main(["export", str(out), "--keepout", "toilet,bathroom"]) == 0
     assert f"({len(doc['regions'])} regions)" in capsys.readouterr().out
     assert {n: (out / n).read_bytes() for n in made} == made  # export gives map-session's bytes
+
+
+# =========================================================================== the yaml emitter
+
+
+def _dump(doc, dumper) -> str:
+    return yaml.dump(doc, Dumper=dumper, sort_keys=False, default_flow_style=None, allow_unicode=True, width=1 << 20)
+
+
+@pytest.mark.skipif(nav2._CDumper is None, reason="PyYAML without libyaml: only the Python emitter is used")
+def test_libyaml_writes_the_bytes_of_the_python_emitter():
+    """``_yaml_text`` uses libyaml's emitter for a document without the characters it writes otherwise
+    (``_PYTHON_EMITTER_ONLY``): on random documents of that kind the two give the same text, and a
+    document with such a character goes through the Python emitter."""
+    import random
+
+    rng = random.Random(0)
+    allowed = [chr(c) for c in range(0xd800) if c != 0x85] + [chr(c) for c in range(0xe000, 0x10000)]
+    common = list("abcdefghij klmnop'\"-_:#,.[]{}!?&*|>%@`0129\t\n") + ["true", "null", "~", "yes", "1e3", "- ", " #"]
+    for _ in range(3000):
+        pool = common if rng.random() < 0.6 else allowed
+        word = "".join(rng.choice(pool) for _ in range(rng.randint(0, 6)))
+        doc = {"regions": [{"class": word, "place_name": word[::-1], "words": nav2._Flow([{"word": word, "p": rng.random()}]),
+                            "polygons": [nav2._Flow([[rng.uniform(-1e3, 1e3), rng.choice([0.0, -0.0, 1e-7, 1e20])]])]}]}
+        assert _dump(doc, nav2._CDumper) == _dump(doc, nav2._Dumper), repr(word)
+    for odd in ("\x85", "caf\U0001d400", "\U0001f600"):
+        doc = {"regions": [{"class": odd}]}
+        assert _dump(doc, nav2._CDumper) != _dump(doc, nav2._Dumper)
+        assert nav2._yaml_text(doc, "") == _dump(doc, nav2._Dumper)

@@ -168,8 +168,8 @@ def cell_pixel_labels(frame: GridFrame, pixel_labels: np.ndarray) -> list[set[in
     lab = pixel_labels.ravel()
     keep = (cells >= 0) & (lab > 0)
     out: list[set[int]] = [set() for _ in range(frame.grid_size ** 2)]
-    for c, l in np.unique(np.stack([cells[keep], lab[keep]], axis=1), axis=0):
-        out[int(c)].add(int(l))
+    for c, label in np.unique(np.stack([cells[keep], lab[keep]], axis=1), axis=0):
+        out[int(c)].add(int(label))
     return out
 
 

@@ -1,9 +1,10 @@
 """The ``spcomapgan`` command line: ``compose``, ``map-session``, ``query``, ``evaluate``, ``complete``, ``export``,
 ``import-bag``.
 
-Each command imports what it needs when it runs (marked ``# lazy``): ``compose``, ``query`` and ``export``
-import none of torch, Lightning and scikit-learn (``tests/test_cli_startup.py`` checks) and start in
-0.5-0.8 s; ``map-session``, ``evaluate`` and ``complete`` import torch (about 1 s) for the generator.
+Each command imports what it needs when it runs (marked ``# lazy``): ``compose``, ``query``, ``export`` and
+``map-session`` import none of torch, Lightning and scikit-learn (``tests/test_cli_startup.py`` checks; ``map-session``
+runs the generator in numpy, ``sessions/numpy_unet.py``, and falls back to torch only for a checkpoint its reader
+does not accept); ``evaluate`` and ``complete`` import torch (about 1-2.5 s) for the generator.
 """
 
 from __future__ import annotations
@@ -106,11 +107,11 @@ def _keepout_classes(text: str | None, checkpoint: Path) -> list[str] | None:
     """``--keepout`` of map-session: the class names, checked against the checkpoint's classes."""
     if text is None:
         return None
-    from spcomapgan.completion.checkpoint import load_generator  # lazy
+    from spcomapgan.sessions.checkpoint_reader import load_session_generator  # lazy
     from spcomapgan.sessions.nav2 import keepout_indices, parse_classes  # lazy
 
     names = parse_classes(text)
-    keepout_indices(names, load_generator(checkpoint)[1]["class_names"])
+    keepout_indices(names, load_session_generator(checkpoint)[1]["class_names"])
     return names
 
 
@@ -238,11 +239,12 @@ def _cmd_import_bag(args: argparse.Namespace) -> int:
 
 
 def _sampler_name(value: str) -> str:
-    """``--method``: a sampler of the registry (checked only when map-session runs)."""
-    from spcomapgan.concepts.registry import SAMPLERS  # lazy
+    """``--method``: a sampler of the registry (checked only when map-session runs; its names without torch)."""
+    from spcomapgan.concepts.numpy_registry import NUMPY_SAMPLERS  # lazy
 
-    if value not in SAMPLERS:
-        raise argparse.ArgumentTypeError(f"invalid choice: {value!r} (choose from {', '.join(map(repr, SAMPLERS))})")
+    if value not in NUMPY_SAMPLERS:
+        raise argparse.ArgumentTypeError(f"invalid choice: {value!r} (choose from "
+                                         f"{', '.join(map(repr, NUMPY_SAMPLERS))})")
     return value
 
 

@@ -4,7 +4,9 @@ Each ``infer.<method>`` section of the configuration names its sampler (``sample
 holds that sampler's hyperparameters (plus ``generator:``, the trained model it completes
 maps with, for a sampler that ``needs_generator``). Adding a method is one class
 implementing :class:`~spcomapgan.concepts.base.ConceptSampler`, one line of
-:data:`SAMPLERS` and one configuration section.
+:data:`~spcomapgan.concepts.numpy_registry.NUMPY_SAMPLERS` (the names, torch-free) and one
+configuration section. :data:`SAMPLERS` takes those names and classes, the GAN samplers as
+their torch-generator classes (:mod:`spcomapgan.concepts.spcomapgan`).
 """
 
 from __future__ import annotations
@@ -12,28 +14,27 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from spcomapgan.concepts import numpy_registry
 from spcomapgan.concepts.base import ConceptSampler
-from spcomapgan.concepts.spcoa import SpCoA
+from spcomapgan.concepts.numpy_registry import NUMPY_SAMPLERS
 from spcomapgan.concepts.spcomapgan import SpCoMapGAN, SpCoMapGANMRF
-from spcomapgan.concepts.spcomapping import SpCoMapping
+from spcomapgan.concepts.spcomapgan_loop import SpCoMapGANLoop, SpCoMapGANMRFLoop
 
 __all__ = ["SAMPLERS", "build_sampler", "sampler_class"]
 
-SAMPLERS: dict[str, type[ConceptSampler]] = {
-    "spcomapgan": SpCoMapGAN,
-    "spcomapgan_mrf": SpCoMapGANMRF,
-    "spcomapping": SpCoMapping,
-    "spcoa": SpCoA,
+_WITH_TORCH_GENERATOR: dict[type[ConceptSampler], type[ConceptSampler]] = {
+    SpCoMapGANLoop: SpCoMapGAN,
+    SpCoMapGANMRFLoop: SpCoMapGANMRF,
 }
+
+SAMPLERS: dict[str, type[ConceptSampler]] = {name: _WITH_TORCH_GENERATOR.get(cls, cls)
+                                             for name, cls in NUMPY_SAMPLERS.items()}
 """Sampler name (the ``sampler:`` key of an ``infer.<method>`` section) -> its class."""
 
 
 def sampler_class(name: str, where: str = "sampler") -> type[ConceptSampler]:
     """The class registered as ``name``; ``where`` names the setting in the error."""
-    try:
-        return SAMPLERS[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"{where}: unknown sampler '{name}' (expected one of {', '.join(SAMPLERS)})") from None
+    return numpy_registry.sampler_class(name, where, SAMPLERS)
 
 
 def build_sampler(method: str, infer_cfg: Mapping[str, Any], generators: Mapping[str, Any], class_names: list[str],
@@ -44,10 +45,4 @@ def build_sampler(method: str, infer_cfg: Mapping[str, Any], generators: Mapping
     read only for samplers that ``needs_generator``; those also get ``place_words`` (one
     list per class) and ``class_names``. ``seed`` is the sampler's ``random_state``.
     """
-    spec = dict(infer_cfg[method])
-    kind = spec.pop("sampler")
-    generator_name = spec.pop("generator", None)
-    cls = sampler_class(kind, f"infer.{method}.sampler")
-    if cls.needs_generator:
-        return cls(generators[generator_name], place_words, class_names=class_names, random_state=seed, **spec)
-    return cls(random_state=seed, **spec)
+    return numpy_registry.build_sampler(method, infer_cfg, generators, class_names, place_words, seed, SAMPLERS)

@@ -10,7 +10,10 @@ names, objects and local names. Everyone silent gives a ``(T, 0)`` matrix, not a
 **Counts.** :func:`to_counts` is SpCoMapping's convention ``floor(100 * p)`` (a ``1e-9``
 tolerance keeps ``0.29 * 100`` at 29). :func:`aggregate` sums counts per cell into ``F``
 (``G*G x K``) and ``S`` (``G*G x V``); :func:`aggregate_observations` does all three for one
-home's :class:`~spcomapgan.observe.observations.Observations`.
+home's :class:`~spcomapgan.observe.observations.Observations`. :func:`to_counts` and
+:func:`aggregate` live in :mod:`spcomapgan.observe.counting` (no scikit-learn), which also counts
+the bag of words' tokens without ``CountVectorizer`` (``count_words``, the same counts) for
+``map-session``.
 """
 
 from __future__ import annotations
@@ -21,13 +24,11 @@ import numpy as np
 from scipy import sparse
 from sklearn.feature_extraction.text import CountVectorizer, TfidfTransformer
 
-from spcomapgan.core.checks import check_features, float_param, int_param
-from spcomapgan.core.grid import FREE
-from spcomapgan.observe.checks import square_grid, str_tuple
+from spcomapgan.observe.counting import MAX_COUNT, aggregate, to_counts, word_columns
 from spcomapgan.observe.observations import Observations
-from spcomapgan.observe.words import TEMPLATE_STOP_WORDS, TOKEN_PATTERN, normalise_text
+from spcomapgan.observe.words import TOKEN_PATTERN, normalise_text
 
-__all__ = ["aggregate", "aggregate_observations", "bag_of_words", "to_counts"]
+__all__ = ["MAX_COUNT", "aggregate", "aggregate_observations", "bag_of_words", "to_counts"]
 
 
 def _words_of(obs_or_words) -> list[str]:
@@ -59,20 +60,8 @@ def bag_of_words(obs_or_words, vocabulary: Sequence[str] | None = None, tfidf: b
     words = _words_of(obs_or_words)
     if len(words) == 0:
         raise ValueError("words: empty list of utterances (no observation steps)")
-    if vocabulary is not None:
-        vocabulary = list(str_tuple("vocabulary", vocabulary)) if len(vocabulary) else []
-        vocabulary = [normalise_text(v) for v in vocabulary]
-        if len(set(vocabulary)) != len(vocabulary):
-            raise ValueError("vocabulary: entries must be unique (after lower-casing)")
-        stops = None
-    elif stop_words == "templates":
-        stops = sorted(TEMPLATE_STOP_WORDS)
-    elif stop_words is None or stop_words == "english":
-        stops = stop_words
-    elif isinstance(stop_words, str):
-        raise ValueError(f"stop_words: expected 'templates', 'english', a list or None, got {stop_words!r}")
-    else:
-        stops = sorted(normalise_text(s) for s in str_tuple("stop_words", stop_words)) if len(stop_words) else None
+    vocabulary, stop_set = word_columns(vocabulary, stop_words)
+    stops = None if stop_set is None else sorted(stop_set)
     T = len(words)
     if vocabulary is not None and not vocabulary:
         X = sparse.csr_matrix((T, 0), dtype=np.int64)
@@ -94,70 +83,6 @@ def bag_of_words(obs_or_words, vocabulary: Sequence[str] | None = None, tfidf: b
     elif tfidf:
         X = X.astype(np.float64)
     return (X if sparse_output else X.toarray()), vocab
-
-
-# the largest count to_counts gives: integers up to 2**53 are exact in float64, and sums of many
-# such counts per cell still fit int64 (a larger product used to wrap around to negative counts)
-MAX_COUNT = float(2**53)
-
-
-def to_counts(prob_vectors, scale: float = 100) -> np.ndarray:
-    """SpCoMapping's feature counts ``floor(p * scale)`` as int64 (``1e-9`` tolerance).
-
-    ``p * scale`` above :data:`MAX_COUNT` is a ``ValueError`` (naming the row and column), not
-    an integer overflow.
-    """
-    p = check_features("prob_vectors", prob_vectors)
-    scale = float_param("scale", scale, 0.0)
-    scaled = p.astype(np.float64) * scale
-    too_big = scaled > MAX_COUNT
-    if too_big.any():
-        r, c = np.argwhere(too_big)[0]
-        raise ValueError(f"prob_vectors: row {r + 1}, value {c + 1}: {p[r, c]:g} x scale {scale:g} is too large to "
-                         f"count (at most {MAX_COUNT:.3g}); features are probabilities or scores")
-    return np.floor(scaled + 1e-9).astype(np.int64)
-
-
-def aggregate(cells, feature_counts, word_counts, grid_size: int, occupancy=None):
-    """Per-cell sums ``(F (G*G, K), S (G*G, V), observed (G*G,) bool)`` of per-step counts.
-
-    ``cells``: ``(T,)`` flat indices; ``feature_counts``: ``(T, K)``; ``word_counts``:
-    ``(T, V)`` dense or scipy-sparse (sparse in, sparse CSR out) or ``None`` (``V = 0``).
-    With ``occupancy`` every cell must be ``FREE``. One sparse indicator product, no loop.
-    """
-    G = int_param("grid_size", grid_size, 1)
-    cells = np.asarray(cells)
-    if cells.ndim != 1 or not (np.issubdtype(cells.dtype, np.integer) or cells.size == 0):
-        raise ValueError(f"cells: expected a 1-D integer array, got shape {cells.shape} dtype {cells.dtype}")
-    cells = cells.astype(np.int64)
-    T = cells.size
-    if T and (cells.min() < 0 or cells.max() >= G * G):
-        raise ValueError(f"cells: flat indices must lie in [0, {G * G}) for grid_size {G}")
-    if occupancy is not None:
-        occupancy = square_grid("occupancy", occupancy)
-        if occupancy.shape[0] != G:
-            raise ValueError(f"occupancy: grid size {occupancy.shape[0]} differs from grid_size {G}")
-        bad = occupancy.reshape(-1)[cells] != FREE
-        if bad.any():
-            raise ValueError(f"cells: {int(bad.sum())} steps lie on non-free cells")
-    fc = check_features("feature_counts", feature_counts, n_rows=T)
-    M = sparse.csr_matrix((np.ones(T, dtype=fc.dtype if fc.dtype.kind in "iu" else np.float64),
-                           (cells, np.arange(T))), shape=(G * G, T))
-    F = np.asarray(M @ fc)
-    if word_counts is None:
-        S = np.zeros((G * G, 0), dtype=np.int64)
-    elif sparse.issparse(word_counts):
-        wc = sparse.csr_matrix(word_counts)
-        if wc.shape[0] != T:
-            raise ValueError(f"word_counts: {wc.shape[0]} rows, expected {T} (one per step)")
-        if wc.nnz and (not np.isfinite(wc.data).all() or (wc.data < 0).any()):
-            raise ValueError("word_counts: contains NaN, infinite or negative values")
-        S = sparse.csr_matrix(M.astype(wc.dtype) @ wc)
-    else:
-        wc = check_features("word_counts", word_counts, n_rows=T)
-        S = np.asarray(M.astype(wc.dtype) @ wc)
-    observed = np.bincount(cells, minlength=G * G) > 0
-    return F, S, observed
 
 
 def aggregate_observations(obs: Observations, vocabulary: Sequence[str] | None = None, scale: float = 100,

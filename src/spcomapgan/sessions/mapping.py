@@ -19,7 +19,12 @@ metres). The models work on a ``G x G`` grid, so the map is
    (or ones outside the crop) are dropped with a warning and a count;
 4. the chosen method runs (:func:`fit_method`): a sampler of
    :data:`~spcomapgan.concepts.registry.SAMPLERS` with the hyperparameters of its namesake
-   section ``infer.<method>``;
+   section ``infer.<method>``. ``map-session`` runs the generator in numpy
+   (:class:`~spcomapgan.sessions.numpy_unet.NumpyUNet`, read by
+   :func:`~spcomapgan.sessions.checkpoint_reader.load_session_generator`) in the samplers'
+   torch-free loops (:data:`~spcomapgan.concepts.numpy_registry.NUMPY_SAMPLERS`), so it imports
+   neither torch nor scikit-learn; a torch generator (``realspace``, ``validation``) runs through
+   the registry as before;
 5. the grid result is **mapped back** to the full map
    (:func:`~spcomapgan.sessions.semantic_map.full_resolution_source`):
    every free map pixel of the crop takes the grid cell it lies in when that cell is free,
@@ -59,18 +64,19 @@ from typing import Any, Mapping, Sequence
 
 import cv2
 import numpy as np
-import torch
 from scipy import sparse
 from tqdm import tqdm
 
-from spcomapgan.completion.checkpoint import load_generator
+from spcomapgan.concepts import numpy_registry
 from spcomapgan.concepts.base import ConceptSampler
-from spcomapgan.concepts.registry import SAMPLERS, build_sampler
+from spcomapgan.concepts.numpy_registry import NUMPY_SAMPLERS
 from spcomapgan.core import io
 from spcomapgan.core.checks import single_thread_blas
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED
 from spcomapgan.core.render import caption, colour_map, with_legend
 from spcomapgan.core.vocabulary import default_place_words, normalise_place_words
+from spcomapgan.observe.counting import aggregate, count_words, to_counts
+from spcomapgan.sessions.checkpoint_reader import load_session_generator
 from spcomapgan.sessions.files import file_sha256
 from spcomapgan.sessions.mapserver import read_map, write_map
 from spcomapgan.sessions.nav2 import write_keepout, write_navigation_layer
@@ -84,6 +90,7 @@ from spcomapgan.sessions.semantic_map import (
     full_resolution_source,
     place_observations,
 )
+from spcomapgan.sessions.numpy_unet import NumpyUNet
 from spcomapgan.sessions.session import read_session
 from spcomapgan.sessions.viewer import HTML_NAME, write_semantic_map_html
 
@@ -96,11 +103,10 @@ def session_counts(image_cells, features, word_cells, utterances, grid_size: int
     ``image_cells`` ``(N,)`` / ``features`` ``(N, K)`` and ``word_cells`` ``(M,)`` /
     ``utterances`` (``M`` strings); rows with cell ``-1`` (dropped) and all-zero feature
     rows (no image) are left out. Features are probabilities turned into counts
-    (:func:`~spcomapgan.observe.counts.to_counts`); words are a bag of words fitted on these
-    utterances unless ``vocabulary`` is given.
+    (:func:`~spcomapgan.observe.counting.to_counts`); words are a bag of words fitted on these
+    utterances unless ``vocabulary`` is given (:func:`~spcomapgan.observe.counting.count_words`:
+    ``bag_of_words``'s counts without scikit-learn).
     """
-    from spcomapgan.observe.counts import aggregate, bag_of_words, to_counts  # lazy: scikit-learn (~0.6 s)
-
     image_cells = np.asarray(image_cells, dtype=np.int64)
     word_cells = np.asarray(word_cells, dtype=np.int64)
     features = np.asarray(features, dtype=np.float64)
@@ -109,7 +115,7 @@ def session_counts(image_cells, features, word_cells, utterances, grid_size: int
     said = [utterances[i] for i in np.flatnonzero(keep_w)]
     if not said:
         raise ValueError("the session has no utterance on the map: a semantic map needs words")
-    wc, vocab = bag_of_words(said, vocabulary=vocabulary, stop_words=stop_words, sparse_output=True)
+    wc, vocab = count_words(said, vocabulary=vocabulary, stop_words=stop_words)
     if not vocab:
         raise ValueError("the session's utterances hold no word (after stop words): a semantic map needs words")
     fc = to_counts(features[keep_i], count_scale) if keep_i.any() else np.zeros((0, features.shape[1]), np.int64)
@@ -145,23 +151,37 @@ def class_place_words(class_names: Sequence[str], aliases: Mapping[str, Sequence
 
 def check_method(method: str, infer_cfg: Mapping[str, Any]) -> None:
     """Raise unless ``method`` names a registered sampler with a section in ``infer_cfg``."""
-    if method not in SAMPLERS:
-        raise ValueError(f"method: expected one of {list(SAMPLERS)}, got {method!r}")
+    if method not in NUMPY_SAMPLERS:
+        raise ValueError(f"method: expected one of {list(NUMPY_SAMPLERS)}, got {method!r}")
     if method not in infer_cfg:
         raise ValueError(f"infer.{method}: no such section in the configuration")
 
 
-def fit_method(method: str, infer_cfg: Mapping[str, Any], generator, class_names: list[str],
-               place_words: list[list[str]], occupancy, F, S, observed, vocabulary, seed: int) -> ConceptSampler:
-    """Build and fit ``method`` with the hyperparameters of ``infer_cfg[method]``.
-
-    ``generator`` completes the maps of a sampler that ``needs_generator`` (whatever model its
-    section names); the others ignore it.
-    """
-    check_method(method, infer_cfg)
+def build_session_sampler(method: str, infer_cfg: Mapping[str, Any], generator, class_names: list[str],
+                          place_words: list[list[str]], seed: int) -> ConceptSampler:
+    """An unfitted sampler for ``method`` from ``infer_cfg[method]``: the torch-free
+    :data:`~spcomapgan.concepts.numpy_registry.NUMPY_SAMPLERS`' when the sampler needs no generator
+    or ``generator`` is a :class:`NumpyUNet`, else (a torch generator) the registry's, which
+    imports torch."""
     spec = dict(infer_cfg[method])
     generators = {spec.get("generator"): generator}
-    model = build_sampler(method, {method: spec}, generators, class_names, place_words, int(seed))
+    cls = numpy_registry.sampler_class(spec["sampler"], f"infer.{method}.sampler")
+    if cls.needs_generator and not isinstance(generator, NumpyUNet):
+        from spcomapgan.concepts.registry import build_sampler  # lazy: torch, for a torch generator
+
+        return build_sampler(method, {method: spec}, generators, class_names, place_words, int(seed))
+    return numpy_registry.build_sampler(method, {method: spec}, generators, class_names, place_words, int(seed))
+
+
+def fit_method(method: str, infer_cfg: Mapping[str, Any], generator, class_names: list[str],
+               place_words: list[list[str]], occupancy, F, S, observed, vocabulary, seed: int) -> ConceptSampler:
+    """Build (:func:`build_session_sampler`) and fit ``method`` with the hyperparameters of ``infer_cfg[method]``.
+
+    ``generator`` completes the maps of a sampler that ``needs_generator`` (whatever model its
+    section names): a :class:`NumpyUNet` or a torch generator; the others ignore it.
+    """
+    check_method(method, infer_cfg)
+    model = build_session_sampler(method, infer_cfg, generator, class_names, place_words, seed)
     with single_thread_blas():
         model.fit(occupancy, F, S, observed, vocabulary=vocabulary)
     return model
@@ -367,8 +387,8 @@ def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcom
     (:mod:`spcomapgan.sessions.outdir`); ``keepout`` names classes for a Nav2 keep-out mask
     written with the rest.
     """
-    if method not in SAMPLERS:
-        raise ValueError(f"--method: expected one of {', '.join(SAMPLERS)}, got {method!r}")
+    if method not in NUMPY_SAMPLERS:
+        raise ValueError(f"--method: expected one of {', '.join(NUMPY_SAMPLERS)}, got {method!r}")
     if infer_cfg is None:
         raise ValueError("infer_cfg: the method hyperparameters (the `infer` section of the configuration)")
     check_out_dir(out_dir, legacy=(NPZ_NAME, "session.json"))
@@ -376,8 +396,7 @@ def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcom
     with tqdm(total=5, desc="read session", unit="step", disable=not show_progress) as bar:
         session = read_session(session_dir, trials)
         occ_map = read_map(map_yaml)
-        generator, ck_meta = load_generator(checkpoint)
-        torch.set_num_threads(int(infer_cfg.get("torch_threads", 1)))
+        generator, ck_meta = load_session_generator(checkpoint, int(infer_cfg.get("torch_threads", 1)))
         bar.update(1)
         smap = build_semantic_map(session, occ_map, generator, ck_meta["class_names"], method, infer_cfg,
                                   session_cfg, seed, progress=bar)

@@ -48,7 +48,8 @@ Shapes and units: masks are ``(H, W)`` uint8, row 0 the top of the map; ring ver
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import re
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -58,7 +59,7 @@ import yaml
 from scipy import ndimage
 
 from spcomapgan.core import io
-from spcomapgan.sessions.mapserver import write_map
+from spcomapgan.sessions.mapserver import OccupancyMap, write_map
 from spcomapgan.sessions.outdir import check_writable_result
 from spcomapgan.sessions.semantic_map import SemanticMap
 
@@ -184,9 +185,9 @@ def _signed_area(ring: np.ndarray) -> float:
     return 0.5 * float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum())
 
 
-def _corners_to_world(smap: SemanticMap, corners: np.ndarray) -> np.ndarray:
-    """``(N, 2)`` map-frame metres of pixel corners ``[x, y]`` (column, row of the corner grid)."""
-    geo = smap.map_geometry()
+def _corners_to_world(geo: OccupancyMap, corners: np.ndarray) -> np.ndarray:
+    """``(N, 2)`` map-frame metres of pixel corners ``[x, y]`` (column, row of the corner grid) on the
+    map of ``geo`` (:meth:`SemanticMap.map_geometry`)."""
     # corner (y, x) is where pixel (y - 0.5, x - 0.5) would have its centre
     xy = geo.pixel_to_world(corners[:, 1] - 0.5, corners[:, 0] - 0.5)
     return np.round(xy, DECIMALS) + 0.0  # + 0.0: no negative zeros in the yaml
@@ -232,9 +233,11 @@ def region_polygons(smap: SemanticMap, region_mask: np.ndarray,
     return _pieces(smap, region_mask[r0 : rows.max() + 1, c0 : cols.max() + 1], r0, c0, tolerance_px)
 
 
-def _pieces(smap: SemanticMap, crop: np.ndarray, r0: int, c0: int, tolerance_px: float) -> list[dict[str, Any]]:
+def _pieces(smap: SemanticMap, crop: np.ndarray, r0: int, c0: int, tolerance_px: float,
+            geo: OccupancyMap | None = None) -> list[dict[str, Any]]:
     """:func:`region_polygons` of the region's pixels ``crop`` ``(h, w)`` bool, whose pixel
-    ``(0, 0)`` is map pixel ``(r0, c0)``."""
+    ``(0, 0)`` is map pixel ``(r0, c0)``; ``geo``: ``smap.map_geometry()`` when the caller has it."""
+    geo = smap.map_geometry() if geo is None else geo
     # rounding the metres moves an edge by at most 0.71 * 10**-DECIMALS m: keep the centres farther
     margin_px = max(MARGIN_PX, 2 * 10.0 ** -DECIMALS / smap.resolution)
     shift = np.array([c0, r0], dtype=np.int64)
@@ -242,11 +245,11 @@ def _pieces(smap: SemanticMap, crop: np.ndarray, r0: int, c0: int, tolerance_px:
     for outer, holes, cells in _exact_rings(crop):
         rows, cols = cells[:, 0] + r0, cells[:, 1] + c0
         ring, eps = _fitted_ring(outer + shift, rows, cols, False, tolerance_px, margin_px)
-        ring = _corners_to_world(smap, ring)
+        ring = _corners_to_world(geo, ring)
         fitted_holes = []
         for h in holes:
             hring, heps = _fitted_ring(h + shift, rows, cols, True, tolerance_px, margin_px)
-            fitted_holes.append(_oriented(_corners_to_world(smap, hring), counter_clockwise=False))
+            fitted_holes.append(_oriented(_corners_to_world(geo, hring), counter_clockwise=False))
             eps = max(eps, heps)
         parts.append({"outer": _oriented(ring, counter_clockwise=True), "holes": fitted_holes,
                       "cells": int(cells.shape[0]), "tolerance_px": eps})
@@ -260,11 +263,27 @@ class _Flow(list):
     """A list written on one (wrapped) line: ``[[x, y], ...]``."""
 
 
+def _represent_flow(dumper, value):
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", value, flow_style=True)
+
+
 class _Dumper(yaml.SafeDumper):
     pass
 
 
-_Dumper.add_representer(_Flow, lambda d, v: d.represent_sequence("tag:yaml.org,2002:seq", v, flow_style=True))
+_Dumper.add_representer(_Flow, _represent_flow)
+
+_CDumper = None  # the same document through libyaml's emitter (several times faster), when PyYAML has it
+if getattr(yaml, "__with_libyaml__", False):
+    class _CDumper(yaml.CSafeDumper):
+        pass
+
+    _CDumper.add_representer(_Flow, _represent_flow)
+
+# characters libyaml writes otherwise than PyYAML's own emitter (escaped instead of verbatim): a
+# document with any of them goes through the Python emitter, so the bytes never depend on libyaml
+# (tests/test_nav2_export.py compares the two emitters on random documents)
+_PYTHON_EMITTER_ONLY = re.compile("[\x85\U00010000-\U0010ffff]")
 
 
 def _xy_list(ring: np.ndarray) -> _Flow:
@@ -292,11 +311,12 @@ def regions_document(smap: SemanticMap, region: np.ndarray | None = None, rows: 
     H, W = smap.occupancy.shape
     top = smap.region_settings[1]
     slices = ndimage.find_objects(np.maximum(region, 0))
+    geo = smap.map_geometry()  # once: building it checks every map pixel
     out_rows = []
     for r in rows:
         rid = int(r["region"])
         sl = slices[rid - 1] if rid - 1 < len(slices) else None
-        parts = [] if sl is None else _pieces(smap, region[sl] == rid, sl[0].start, sl[1].start, tolerance_px)
+        parts = [] if sl is None else _pieces(smap, region[sl] == rid, sl[0].start, sl[1].start, tolerance_px, geo)
         poly_area = sum(_signed_area(p["outer"]) + sum(_signed_area(h) for h in p["holes"]) for p in parts)
         out_rows.append({
             "id": rid,
@@ -346,9 +366,23 @@ _REGIONS_HEADER = """\
 """
 
 
+def _strings(node) -> Iterator[str]:
+    """Every string of a document of dicts, lists and scalars (keys too)."""
+    if isinstance(node, str):
+        yield node
+    elif isinstance(node, dict):
+        for key, value in node.items():
+            yield from _strings(key)
+            yield from _strings(value)
+    elif isinstance(node, (list, tuple)):
+        for value in node:
+            yield from _strings(value)
+
+
 def _yaml_text(doc: dict[str, Any], header: str) -> str:
-    return header + yaml.dump(doc, Dumper=_Dumper, sort_keys=False, default_flow_style=None, allow_unicode=True,
-                              width=1 << 20)  # one line per ring
+    fast = _CDumper is not None and not any(_PYTHON_EMITTER_ONLY.search(s) for s in _strings(doc))
+    return header + yaml.dump(doc, Dumper=_CDumper if fast else _Dumper, sort_keys=False, default_flow_style=None,
+                              allow_unicode=True, width=1 << 20)  # one line per ring
 
 
 def zone_mask(smap: SemanticMap) -> tuple[np.ndarray, dict[str, Any]]:
