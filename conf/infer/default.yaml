@@ -19,6 +19,9 @@ methods:
 count_scale: 100
 tfidf: false
 torch_threads: 1
+# worker processes fitting the test runs, one run per task (-1: every core, -2: all but one,
+# 1: none); the outputs are byte-identical for any value
+n_jobs: -1
 # SpCoMapGAN's hyperparameters are not tuned: the values below are fixed defaults. Every method
 # names a class only from words heard in the home (name_fallback: false); the data set's class
 # words would be the ground truth the table scores against.

@@ -15,6 +15,9 @@ infer:
 # a run's criterion: the mean of these stats (a NaN score counts as 0); a point's: the mean over runs
 criterion: [word_acc, ari]
 tour: greedy
+# worker processes fitting the val runs, one run per task (-1: every core, -2: all but one,
+# 1: none); the outputs are byte-identical for any value
+n_jobs: -1
 # far-cell radius of the word_acc_far / ari_far scores (usable as criterion stats)
 far_radius_m: ${semantic_mapping.far_radius_m}
 methods:

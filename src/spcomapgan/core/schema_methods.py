@@ -9,7 +9,7 @@ from typing import Annotated, Any, ClassVar, Literal
 from pydantic import ConfigDict, Field
 
 from spcomapgan.core.schema_base import (
-    DEFAULT_TOUR, INITS, SAMPLERS, SEMANTIC_STATS, Bool, Concentration, Float, Labels, Loc, Name, NameMap,
+    DEFAULT_TOUR, INITS, SAMPLERS, SEMANTIC_STATS, Bool, Concentration, Float, Int, Labels, Loc, Name, NameMap,
     NonNegFloat, NonNegInt, Params, PosFloat, PosInt, Problem, PsiValue, Str, check, dispatch,
 )
 
@@ -130,6 +130,12 @@ def method_problems(section: Any, loc: Loc, need_generator: bool = True) -> list
     return problems
 
 
+def n_jobs_problems(n_jobs: int | None):
+    """A section's ``n_jobs`` (as ``rasterise.n_jobs``): a count >= 1 or a negative count of cores."""
+    if n_jobs == 0:
+        yield ("n_jobs",), "expected a count >= 1, or -1 for every core (-2 all but one, ...), got 0"
+
+
 class InferParams(Params):
     """``infer`` (conf/infer/default.yaml): the semantic-mapping methods; every other key is a method
     section (:func:`method_problems`)."""
@@ -140,11 +146,13 @@ class InferParams(Params):
     count_scale: PosFloat = 100
     tfidf: Bool = False
     torch_threads: PosInt = 1
+    n_jobs: Int | None = None  # worker processes: -1 every core, -2 all but one, ... (core.parallel.resolve_n_jobs)
 
     def sections(self) -> dict[str, Any]:
         return dict(self.model_extra or {})
 
     def checks(self):
+        yield from n_jobs_problems(self.n_jobs)
         for name, section in self.sections().items():
             yield from method_problems(section, (name,))
         for name in self.methods if self.every_method_has_a_section else ():
@@ -182,8 +190,10 @@ class TuneParams(Params):
     far_radius_m: NonNegFloat = 1.0
     methods: Annotated[dict[Name, TunedMethod], Field(min_length=1)]
     sensitivity: Sensitivity | None = None
+    n_jobs: Int | None = None  # worker processes, as infer.n_jobs
 
     def checks(self):
+        yield from n_jobs_problems(self.n_jobs)
         if len(set(self.criterion)) != len(self.criterion):
             yield ("criterion",), f"stats repeat in {self.criterion}"
         bases = self.infer.sections()

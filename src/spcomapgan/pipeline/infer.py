@@ -13,6 +13,11 @@ Each method's sampler comes from :mod:`spcomapgan.concepts.registry`, built from
 ``tune`` stage chose on the validation homes (``data/tuned/best.json``, ``{method: {param:
 value}}``) merged over it (:func:`resolve_tuned`). :func:`fit_run` (one method on one run and
 part) and :func:`run_seed` (its sampler seed) are shared with the ``tune`` stage.
+
+``infer.n_jobs`` worker processes (:func:`spcomapgan.core.parallel.run_tasks`; ``-1`` every core,
+``1`` none) fit the runs, one test run (both parts, every method) per task, each worker loading
+the generators and the homes once; the results are put together in run order, so the npz files
+are byte-identical for any ``n_jobs``.
 """
 
 from __future__ import annotations
@@ -33,6 +38,7 @@ from spcomapgan.concepts.base import ConceptSampler
 from spcomapgan.concepts.registry import build_sampler
 from spcomapgan.core import io
 from spcomapgan.core.checks import single_thread_blas
+from spcomapgan.core.parallel import resolve_n_jobs, run_tasks
 from spcomapgan.observe.counts import aggregate_observations
 from spcomapgan.observe.observations import Observations
 from spcomapgan.pipeline.observe import PARTS, load_observations, observation_condition
@@ -104,7 +110,8 @@ def fit_run(method: str, infer_cfg: Mapping[str, Any], generators: Mapping[str, 
     already through :func:`resolve_tuned`: a section still saying ``tuned: true`` is a
     ``ValueError``); ``generators``: :func:`load_generators`; ``place_words``: one word list per
     class; ``occupancy``: the home's ``(G, G)`` grid; ``counts``: :func:`run_counts` of the
-    run's observations (one part, :func:`~spcomapgan.pipeline.observe.load_observations`); ``seed``: the sampler's ``random_state`` (:func:`run_seed`).
+    run's observations (one part, :func:`~spcomapgan.pipeline.observe.load_observations`); ``seed``: the
+    sampler's ``random_state`` (:func:`run_seed`).
     """
     section = dict(infer_cfg[method])
     if section.pop("tuned", False):
@@ -116,42 +123,69 @@ def fit_run(method: str, infer_cfg: Mapping[str, Any], generators: Mapping[str, 
     return model
 
 
-def run_infer(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations", raster_dir: str | Path = "data/raster",
-              models_dir: str | Path = "data/models", out_dir: str | Path = "data/semantic_maps",
-              tuned_path: str | Path = "data/tuned/best.json") -> dict[str, float]:
-    """Every method on every test run x part; returns seconds per run per method."""
-    obs_dir, models_dir = Path(obs_dir), Path(models_dir)
-    cfg = resolve_tuned(cfg, tuned_path)
+def _infer_context(cfg: Mapping[str, Any], obs_dir: Path, raster_dir: str | Path, models_dir: Path) -> dict[str, Any]:
+    """What fitting a test run needs (``cfg``: the ``infer`` section through :func:`resolve_tuned`),
+    loaded once per process: the stage's own, and each worker's on its first run."""
     classes = load_classes(raster_dir)
     homes = load_split(raster_dir, "test")
-    runs = pd.read_csv(obs_dir / "runs.csv")
-    runs = runs[runs["split"] == "test"]
     words_meta = json.loads((obs_dir / "place_words.json").read_text())
     if words_meta["classes"] != classes:
         raise ValueError(f"{obs_dir}/place_words.json was written for classes {words_meta['classes']}, "
                          f"not {classes}: rerun the observe stage")
-    place_words = [[w] for w in words_meta["place_words"]]
     G = homes["occupancy"].shape[-1]
     torch.set_num_threads(int(cfg.get("torch_threads", 1)))
-    generators = load_generators(cfg, models_dir, classes, G)
+    return {"cfg": cfg, "obs_dir": obs_dir, "classes": classes, "occupancy": homes["occupancy"], "G": G,
+            "place_words": [[w] for w in words_meta["place_words"]],
+            "generators": load_generators(cfg, models_dir, classes, G)}
+
+
+def _infer_run(ctx: Mapping[str, Any], row: Mapping[str, Any]) -> list[tuple]:
+    """Every method on one test run (a ``runs.csv`` record), per part of :data:`PARTS`:
+    ``(observed mask, (home, seed, tour, condition), {method: ((labels, names, entropy), seconds)})``."""
+    cfg, G, place_words = ctx["cfg"], ctx["G"], ctx["place_words"]
+    home, seed, tour = int(row["home"]), int(row["seed"]), str(row["tour"])
+    occ = ctx["occupancy"][home]
+    out = []
+    with single_thread_blas():  # in the stage's process and in a worker alike
+        for k, part in enumerate(PARTS):
+            obs = load_observations(ctx["obs_dir"], row, G, part)
+            counts = run_counts(obs, cfg)
+            sampler_seed = run_seed(seed, home, k)
+            fits = {}
+            for method in cfg["methods"]:
+                t0 = time.perf_counter()
+                model = fit_run(method, cfg, ctx["generators"], ctx["classes"], place_words, occ, counts, sampler_seed)
+                fits[method] = (method_outputs(model, place_words), time.perf_counter() - t0)
+            out.append((obs.observed_mask, (home, seed, tour, observation_condition(tour, part)), fits))
+    return out
+
+
+def run_infer(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations", raster_dir: str | Path = "data/raster",
+              models_dir: str | Path = "data/models", out_dir: str | Path = "data/semantic_maps",
+              tuned_path: str | Path = "data/tuned/best.json") -> dict[str, float]:
+    """Every method on every test run x part; returns seconds per run per method (summed over the
+    processes that fitted them). ``cfg['n_jobs']`` (default 1; :func:`spcomapgan.core.parallel.resolve_n_jobs`)
+    worker processes fit the runs, one run (both parts, every method) per task; the outputs do not depend on it."""
+    obs_dir, models_dir = Path(obs_dir), Path(models_dir)
+    n_jobs = resolve_n_jobs(cfg.get("n_jobs", 1), "infer.n_jobs")
+    cfg = resolve_tuned(cfg, tuned_path)
+    runs = pd.read_csv(obs_dir / "runs.csv")
+    runs = runs[runs["split"] == "test"].to_dict("records")
+    build_args = (cfg, obs_dir, raster_dir, models_dir)
+    ctx = _infer_context(*build_args)  # here too: its errors come before any worker starts
     methods = list(cfg["methods"])
     results: dict[str, dict[str, list]] = {m: {"pred": [], "names": [], "ent": []} for m in methods}
     seconds = dict.fromkeys(methods, 0.0)
     meta, observed_maps = [], []
-    for _, row in tqdm(list(runs.iterrows()), desc="infer", unit="run"):
-        home, seed, tour = int(row["home"]), int(row["seed"]), str(row["tour"])
-        occ = homes["occupancy"][home]
-        for k, part in enumerate(PARTS):
-            obs = load_observations(obs_dir, row, G, part)
-            observed_maps.append(obs.observed_mask)
-            counts = run_counts(obs, cfg)
-            meta.append((home, seed, tour, observation_condition(tour, part)))
-            sampler_seed = run_seed(seed, home, k)
+    with tqdm(total=len(runs), desc="infer", unit="run") as bar:
+        done = run_tasks(_infer_run, runs, n_jobs, _infer_context, build_args, ctx, on_result=lambda _: bar.update())
+    for parts in done:
+        for observed, run_meta, fits in parts:
+            observed_maps.append(observed)
+            meta.append(run_meta)
             for method in methods:
-                t0 = time.perf_counter()
-                model = fit_run(method, cfg, generators, classes, place_words, occ, counts, sampler_seed)
-                labels, names, ent = method_outputs(model, place_words)
-                seconds[method] += time.perf_counter() - t0
+                (labels, names, ent), secs = fits[method]
+                seconds[method] += secs
                 results[method]["pred"].append(labels)
                 results[method]["names"].append(names)
                 results[method]["ent"].append(ent)

@@ -9,7 +9,10 @@ split of ``data/raster`` (the ground truth) and the generators a tuned base sect
 :func:`spcomapgan.evaluation.semantic_mapping.score_run`, and the best point kept
 (:func:`spcomapgan.evaluation.tuning.choose_best`). Writes ``data/tuned/best.json`` and
 ``reports/tune/{grid.csv, per_run.csv, table.md, metrics.json, sensitivity.png}``
-(formats: :mod:`spcomapgan.evaluation.tuning`).
+(formats: :mod:`spcomapgan.evaluation.tuning`). ``tune.n_jobs`` worker processes
+(:func:`spcomapgan.core.parallel.run_tasks`; ``-1`` every core, ``1`` none) fit, one val run
+(both parts, every grid point) per task; the rows are put together in run order, so the outputs
+are byte-identical for any ``n_jobs``.
 """
 
 from __future__ import annotations
@@ -22,8 +25,11 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import torch
 from tqdm import tqdm
 
+from spcomapgan.core.checks import single_thread_blas
+from spcomapgan.core.parallel import resolve_n_jobs, run_tasks
 from spcomapgan.evaluation.semantic_mapping import STATS, score_run
 from spcomapgan.evaluation.tuning import (
     FIT_COLUMNS,
@@ -60,45 +66,43 @@ def val_runs(runs: pd.DataFrame, tour: str, where: str = "runs.csv") -> pd.DataF
     return rows.sort_values(["home", "seed"], kind="mergesort").reset_index(drop=True)
 
 
-def run_tune(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations", raster_dir: str | Path = "data/raster",
-             models_dir: str | Path = "data/models", out_dir: str | Path = "data/tuned",
-             reports_dir: str | Path = "reports/tune") -> dict[str, Any]:
-    """Fit, score and choose; returns :func:`spcomapgan.evaluation.tuning.flat_metrics` plus
-    ``seconds`` (the wall time) and ``fits`` (the number of fitted runs)."""
-    t0 = time.perf_counter()
-    spec = check_tune_config(cfg)
-    infer = dict(cfg["infer"])
-    obs_dir = Path(obs_dir)
+def _tune_context(spec: Mapping[str, Any], infer: Mapping[str, Any], points: list, obs_dir: Path,
+                  raster_dir: str | Path, models_dir: str | Path, n_homes: int) -> dict[str, Any]:
+    """What fitting and scoring a val run needs, loaded once per process (the stage's own, and each
+    worker's on its first run): the first ``n_homes`` val homes, the place words, the generators."""
     classes = load_classes(raster_dir)
-    runs = val_runs(pd.read_csv(obs_dir / "runs.csv"), spec["tour"], str(obs_dir / "runs.csv"))
-    homes = load_split(raster_dir, VAL_SPLIT, limit=int(runs["home"].max()) + 1)
+    homes = load_split(raster_dir, VAL_SPLIT, limit=n_homes)
     words_meta = json.loads((obs_dir / "place_words.json").read_text())
     if words_meta["classes"] != classes:
         raise ValueError(f"{obs_dir}/place_words.json was written for classes {words_meta['classes']}, "
                          f"not {classes}: rerun the observe stage")
     true_names = list(words_meta["place_words"])
-    place_words = [[w] for w in true_names]
     G = homes["occupancy"].shape[-1]
-    points = [(name, i, tuned_section(infer, name, m["base"], p))
-              for name, m in spec["methods"].items() for i, p in enumerate(grid_points(m["grid"]))]
     sections = {f"{name}/{i}": section for name, i, section in points}  # every generator any point names
-    generators = load_generators({**sections, "methods": list(sections)}, Path(models_dir), classes, G)
+    torch.set_num_threads(int(infer.get("torch_threads", 1)))
+    return {"spec": spec, "infer": infer, "points": points, "obs_dir": obs_dir, "classes": classes, "homes": homes,
+            "true_names": true_names, "place_words": [[w] for w in true_names], "G": G,
+            "generators": load_generators({**sections, "methods": list(sections)}, Path(models_dir), classes, G)}
 
+
+def _tune_run(ctx: Mapping[str, Any], run: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Every grid point fitted and scored on one val run (a ``runs.csv`` record) x part: its rows of ``per_run.csv``."""
+    spec, infer, homes, obs_dir = ctx["spec"], ctx["infer"], ctx["homes"], ctx["obs_dir"]
+    classes, place_words, true_names, generators = ctx["classes"], ctx["place_words"], ctx["true_names"], ctx["generators"]
+    h = int(run["home"])
+    if h >= len(homes["plan_ids"]) or str(homes["plan_ids"][h]) != str(run["plan_id"]):
+        raise ValueError(f"{obs_dir}/runs.csv: val home {h} is plan {run['plan_id']!r}, but the raster "
+                         f"store's val split disagrees: rerun the observe stage")
+    occ, truth, step = homes["occupancy"][h], homes["labels"][h], float(homes["metres_per_cell"][h])
     rows = []
-    bar = tqdm(total=len(runs) * len(PARTS) * len(points), desc="tune", unit="fit")
-    for run in runs.to_dict("records"):
-        h = int(run["home"])
-        if h >= len(homes["plan_ids"]) or str(homes["plan_ids"][h]) != str(run["plan_id"]):
-            raise ValueError(f"{obs_dir}/runs.csv: val home {h} is plan {run['plan_id']!r}, but the raster "
-                             f"store's val split disagrees: rerun the observe stage")
-        occ, truth, step = homes["occupancy"][h], homes["labels"][h], float(homes["metres_per_cell"][h])
+    with single_thread_blas():  # in the stage's process and in a worker alike
         for k, part in enumerate(PARTS):
-            obs = load_observations(obs_dir, run, G, part)
+            obs = load_observations(obs_dir, run, ctx["G"], part)
             observed = obs.observed_mask
             counts = run_counts(obs, infer)
             condition = observation_condition(spec["tour"], part)
             seed = run_seed(int(run["seed"]), h, k)  # the same sampler seed for every grid point
-            for name, i, section in points:
+            for name, i, section in ctx["points"]:
                 model = fit_run(name, {**infer, name: section}, generators, classes, place_words, occ, counts, seed)
                 pred_labels, pred_names, _ = method_outputs(model, place_words)
                 scores = score_run(occ, truth, pred_labels, pred_names, true_names, observed=observed,
@@ -107,9 +111,31 @@ def run_tune(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations", 
                 rows.append({"method": name, "point": i, "condition": condition, "home": h,
                              "plan_id": str(run["plan_id"]), "seed": int(run["seed"]),
                              **{s: float(scores[s]) for s in STATS}, "criterion": crit, "n_nan": n_nan})
-                bar.update()
-    bar.close()
-    per_fit = pd.DataFrame(rows, columns=FIT_COLUMNS)
+    return rows
+
+
+def run_tune(cfg: Mapping[str, Any], obs_dir: str | Path = "data/observations", raster_dir: str | Path = "data/raster",
+             models_dir: str | Path = "data/models", out_dir: str | Path = "data/tuned",
+             reports_dir: str | Path = "reports/tune") -> dict[str, Any]:
+    """Fit, score and choose; returns :func:`spcomapgan.evaluation.tuning.flat_metrics` plus
+    ``seconds`` (the wall time) and ``fits`` (the number of fitted runs). ``cfg['n_jobs']`` (default 1;
+    :func:`spcomapgan.core.parallel.resolve_n_jobs`) worker processes fit, one val run (both parts,
+    every grid point) per task; the outputs do not depend on it."""
+    t0 = time.perf_counter()
+    spec = check_tune_config(cfg)
+    n_jobs = resolve_n_jobs(cfg.get("n_jobs", 1), "tune.n_jobs")
+    infer = dict(cfg["infer"])
+    obs_dir = Path(obs_dir)
+    runs = val_runs(pd.read_csv(obs_dir / "runs.csv"), spec["tour"], str(obs_dir / "runs.csv"))
+    points = [(name, i, tuned_section(infer, name, m["base"], p))
+              for name, m in spec["methods"].items() for i, p in enumerate(grid_points(m["grid"]))]
+    build_args = (spec, infer, points, obs_dir, raster_dir, models_dir, int(runs["home"].max()) + 1)
+    ctx = _tune_context(*build_args)  # here too: its errors come before any worker starts
+
+    with tqdm(total=len(runs) * len(PARTS) * len(points), desc="tune", unit="fit") as bar:
+        done = run_tasks(_tune_run, runs.to_dict("records"), n_jobs, _tune_context, build_args, ctx,
+                         on_result=lambda rows: bar.update(len(rows)))
+    per_fit = pd.DataFrame([row for rows in done for row in rows], columns=FIT_COLUMNS)
     n_nan = int(per_fit["n_nan"].sum())
     if n_nan:
         log.warning("tune: %d NaN scores (empty evaluation sets) counted as 0 in the criterion", n_nan)

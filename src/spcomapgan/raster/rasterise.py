@@ -35,7 +35,6 @@ import gzip
 import itertools
 import json
 import multiprocessing
-import os
 import warnings
 from collections import deque
 from concurrent.futures import ProcessPoolExecutor
@@ -49,6 +48,7 @@ from tqdm import tqdm
 
 from spcomapgan.core import io
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
+from spcomapgan.core.parallel import resolve_n_jobs as _resolve_n_jobs
 from spcomapgan.plans.model import Plan, PlanError, polygon_area
 from spcomapgan.plans.sources import SPLITS
 
@@ -259,18 +259,9 @@ _CHUNKS_PER_WORKER = 3
 
 
 def resolve_n_jobs(n_jobs: Any) -> int:
-    """Worker processes for ``rasterise.n_jobs``: ``n >= 1`` as given, ``-1`` every core, ``-2`` all but one, ..."""
-    if n_jobs is None:
-        return 1
-    if isinstance(n_jobs, bool) or not isinstance(n_jobs, (int, np.integer)) or n_jobs == 0:
-        raise ValueError(f"rasterise.n_jobs: expected an integer >= 1, or -1 for every core, got {n_jobs!r}")
-    if n_jobs > 0:
-        return int(n_jobs)
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        cores = os.cpu_count() or 1
-    return max(1, cores + 1 + int(n_jobs))
+    """Worker processes for ``rasterise.n_jobs`` (:func:`spcomapgan.core.parallel.resolve_n_jobs`):
+    ``n >= 1`` as given, ``-1`` every core, ``-2`` all but one, ..."""
+    return _resolve_n_jobs(n_jobs, "rasterise.n_jobs")
 
 
 def rasterise_splits(plans_dir: str | Path, cfg: Mapping[str, Any], out_dir: str | Path) -> dict[str, Any]:
