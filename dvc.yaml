@@ -59,6 +59,7 @@ stages:
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/parallel.py
       - src/spcomapgan/core/render.py
       - src/spcomapgan/core/schema.py
       - src/spcomapgan/core/schema_base.py
@@ -131,6 +132,7 @@ stages:
     do:
       cmd: python stages/train.py ${key}
       deps:
+        - src/spcomapgan/completion/callbacks.py
         - src/spcomapgan/completion/checkpoint.py
         - src/spcomapgan/completion/conditions.py
         - src/spcomapgan/completion/datamodule.py
@@ -153,6 +155,8 @@ stages:
         - stages/train.py
         - data/raster
         - data/params_checked.txt  # the check_params stage passed
+        # the model whose generator starts this one (train.<model>.warm_start), or data/params_checked.txt
+        - ${item.warm_start_dep}
       params:
         - train.${key}
       outs:
@@ -254,11 +258,13 @@ stages:
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
+      - src/spcomapgan/concepts/numpy_registry.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py
       - src/spcomapgan/concepts/simple.py
       - src/spcomapgan/concepts/spcoa.py
       - src/spcomapgan/concepts/spcomapgan.py
+      - src/spcomapgan/concepts/spcomapgan_loop.py
       - src/spcomapgan/concepts/spcomapping.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
@@ -266,6 +272,7 @@ stages:
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/metrics.py
+      - src/spcomapgan/core/parallel.py
       - src/spcomapgan/core/render.py
       - src/spcomapgan/core/schema.py
       - src/spcomapgan/core/schema_base.py
@@ -276,6 +283,7 @@ stages:
       - src/spcomapgan/evaluation/tables.py
       - src/spcomapgan/evaluation/tuning.py
       - src/spcomapgan/observe/checks.py
+      - src/spcomapgan/observe/counting.py
       - src/spcomapgan/observe/counts.py
       - src/spcomapgan/observe/features.py
       - src/spcomapgan/observe/observations.py
@@ -315,23 +323,27 @@ stages:
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
+      - src/spcomapgan/concepts/numpy_registry.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py
       - src/spcomapgan/concepts/simple.py
       - src/spcomapgan/concepts/spcoa.py
       - src/spcomapgan/concepts/spcomapgan.py
+      - src/spcomapgan/concepts/spcomapgan_loop.py
       - src/spcomapgan/concepts/spcomapping.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/parallel.py
       - src/spcomapgan/core/schema.py
       - src/spcomapgan/core/schema_base.py
       - src/spcomapgan/core/schema_cross.py
       - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/core/vocabulary.py
       - src/spcomapgan/observe/checks.py
+      - src/spcomapgan/observe/counting.py
       - src/spcomapgan/observe/counts.py
       - src/spcomapgan/observe/features.py
       - src/spcomapgan/observe/observations.py

@@ -30,7 +30,7 @@ conditions:
 train:
   sngan:
     seed: 0
-    max_epochs: 4
+    max_epochs: 2
     max_steps: null
     accelerator: auto
     devices: auto
@@ -69,10 +69,15 @@ train:
     val_noise: null
     val_missing: false
     val_plans: 100
+    lr_schedule: cosine
+    warm_start: unet
+    warm_start_dep: data/models/unet
+    precision: auto
+    num_workers: 0
     mode: sngan
   sngan_noise:
     seed: 0
-    max_epochs: 4
+    max_epochs: 2
     max_steps: null
     accelerator: auto
     devices: auto
@@ -111,10 +116,15 @@ train:
     val_noise: null
     val_missing: false
     val_plans: 100
+    lr_schedule: cosine
+    warm_start: unet_noise
+    warm_start_dep: data/models/unet_noise
+    precision: auto
+    num_workers: 0
     mode: sngan
   unet:
     seed: 0
-    max_epochs: 8
+    max_epochs: 5
     max_steps: null
     accelerator: auto
     devices: auto
@@ -122,7 +132,7 @@ train:
     num_nodes: 1
     resume: true
     num_threads: null
-    lr: 0.0002
+    lr: 0.001
     lr_d: null
     betas: [0.5, 0.999]
     lambda_rec: 10.0
@@ -153,10 +163,15 @@ train:
     val_noise: null
     val_missing: false
     val_plans: 100
+    lr_schedule: cosine
+    warm_start: null
+    warm_start_dep: data/params_checked.txt
+    precision: auto
+    num_workers: 0
     mode: unet
   unet_noise:
     seed: 0
-    max_epochs: 8
+    max_epochs: 5
     max_steps: null
     accelerator: auto
     devices: auto
@@ -164,7 +179,7 @@ train:
     num_nodes: 1
     resume: true
     num_threads: null
-    lr: 0.0002
+    lr: 0.001
     lr_d: null
     betas: [0.5, 0.999]
     lambda_rec: 10.0
@@ -195,10 +210,15 @@ train:
     val_noise: null
     val_missing: false
     val_plans: 100
+    lr_schedule: cosine
+    warm_start: null
+    warm_start_dep: data/params_checked.txt
+    precision: auto
+    num_workers: 0
     mode: unet
   sngan_paper:
     seed: 0
-    max_epochs: 4
+    max_epochs: 6
     max_steps: null
     accelerator: auto
     devices: auto
@@ -206,7 +226,7 @@ train:
     num_nodes: 1
     resume: true
     num_threads: null
-    lr: 0.0002
+    lr: 0.001
     lr_d: null
     betas: [0.5, 0.999]
     lambda_rec: 10.0
@@ -237,10 +257,15 @@ train:
     val_noise: null
     val_missing: false
     val_plans: 100
+    lr_schedule: cosine
+    warm_start: null
+    warm_start_dep: data/params_checked.txt
+    precision: auto
+    num_workers: 0
     mode: sngan
   sngan_path:
     seed: 0
-    max_epochs: 4
+    max_epochs: 2
     max_steps: null
     accelerator: auto
     devices: auto
@@ -279,10 +304,15 @@ train:
     val_noise: null
     val_missing: false
     val_plans: 100
+    lr_schedule: cosine
+    warm_start: unet
+    warm_start_dep: data/models/unet
+    precision: auto
+    num_workers: 0
     mode: sngan
   sngan_open:
     seed: 0
-    max_epochs: 4
+    max_epochs: 2
     max_steps: null
     accelerator: auto
     devices: auto
@@ -323,6 +353,11 @@ train:
     val_noise: null
     val_missing: false
     val_plans: 100
+    lr_schedule: cosine
+    warm_start: unet
+    warm_start_dep: data/models/unet
+    precision: auto
+    num_workers: 0
     mode: sngan
 inference_models:
   methods: {sngan: SNGAN, sngan_noise: SNGAN (noise), unet: U-net, unet_noise: U-net (noise), sngan_paper: SNGAN
@@ -356,6 +391,7 @@ infer:
   count_scale: 100
   tfidf: false
   torch_threads: 1
+  n_jobs: -1
   spcomapgan: {sampler: spcomapgan, generator: sngan, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100, n_cycles: 10,
     name_fallback: false}
   spcomapgan_noise: {sampler: spcomapgan, generator: sngan_noise, alpha: 1.0, chi: 1.0, beta: 0.1, burn_in: 100,
@@ -389,6 +425,7 @@ tune:
     spcoa: {sampler: spcoa, n_concepts: 10, n_positions: 10, alpha: 1.0, chi: 1.0, beta: 0.1, n_sweeps: 100}
   criterion: [word_acc, ari]
   tour: greedy
+  n_jobs: -1
   far_radius_m: 1.0
   methods:
     spcomapping_tuned:

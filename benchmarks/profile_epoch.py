@@ -1,16 +1,20 @@
 """Where one training epoch's time goes, per model: a cProfile of ``train_model``, not run by CI.
 
     python benchmarks/profile_epoch.py [--raster data/raster] [--maps 2000] [--models sngan unet] [--threads 2]
+                                       [--before] [--num-workers 0] [--precision 32-true]
 
 Trains each model for one epoch exactly as the train stage does
 (:func:`spcomapgan.completion.training.train_model` with the model's settings from
-``params.yaml``, the data loader in the main process) on the first ``--maps`` training maps of
-the raster store (synthetic homes when there is none), under cProfile, and prints the
-epoch's wall time split into:
+``params.yaml``; the data loader in the main process unless ``--num-workers``) on the first
+``--maps`` training maps of the raster store (synthetic homes when there is none), under
+cProfile, and prints the epoch's wall time split into:
 
 - data: condition sampling (``sample_condition_labels`` / ``path_condition_labels``), open-plan
-  walls, augmentation and the rest of ``TrainConditionDataset.sample``, encoding to tensors;
-- seed propagation (``propagate_seeds``, inside the generator's forward pass);
+  walls, augmentation and the rest of ``TrainConditionDataset.sample``, encoding to tensors, and
+  the seed propagation of each batch (``SeedFeatureCollate``); with ``--num-workers`` > 0 these
+  run in worker processes, which cProfile does not see (the epoch's time shows what they saved);
+- seed propagation inside the generator's forward pass (``--before``: the code before issue #14
+  computed it there, every training step; ``seeds_in_loader: false``);
 - generator and discriminator forward passes, backward passes, the Adam updates;
 - validation (its data, its forward passes and metrics), logging and callbacks;
 - the rest: Lightning's loop, hooks and everything not above.
@@ -48,6 +52,7 @@ FUNCTIONS = {
     "open_plan": [("completion/open_plan.py", "open_interior_walls")],
     "sample": [("completion/datamodule.py", "sample")],
     "encode": [("completion/datamodule.py", "_item")],
+    "collate": [("completion/datamodule.py", "__call__")],
     "val_data": [("completion/datamodule.py", "condition")],
     "backward": [("torch/autograd/__init__.py", "backward")],
     "adam": [("torch/optim/adam.py", "adam")],
@@ -95,6 +100,11 @@ class _ForwardTimers:
     def __exit__(self, *exc) -> None:
         self.networks.UNetGenerator.forward, self.networks.propagate_seeds = self._saved
 
+    def in_forward(self, grad: bool) -> float:
+        """Seed propagation inside the generator's forward passes (the collate's calls go through
+        the datamodule's own reference, so they are not counted here)."""
+        return self.seconds[("seeds", grad)]
+
 
 def _discriminator_forward(stats: pstats.Stats) -> float:
     import inspect
@@ -139,7 +149,8 @@ def profile_model(name: str, cfg: dict, train, val, classes) -> None:
         ("data: open-plan walls", c["open_plan"]),
         ("data: augmentation and the rest of sample()", c["sample"] - c["conditions"] - c["open_plan"]),
         ("data: encoding to tensors", c["encode"]),
-        ("seed propagation (training forward passes)", t[("seeds", True)]),
+        ("data: seed propagation of the batches (collate)", c["collate"]),
+        ("seed propagation in the training forward passes", timers.in_forward(True)),
         ("generator forward (training, without seed propagation)", t[("generator", True)] - t[("seeds", True)]),
         ("discriminator forward", _discriminator_forward(stats)),
         ("backward passes", c["backward"]),
@@ -151,7 +162,9 @@ def profile_model(name: str, cfg: dict, train, val, classes) -> None:
     accounted = sum(v for _, v in rows)
     rows.append(("Lightning loop, hooks, everything else", profiled - accounted))
     n_maps = len(train["occupancy"])
-    print(f"\n{name} ({cfg.get('mode')}), one epoch of {n_maps} maps + {len(val['occupancy'])} validation maps: "
+    setting = (f"seed propagation {'by the data loader' if cfg.get('seeds_in_loader', True) else 'in the forward pass'}, "
+               f"num_workers {cfg.get('num_workers', 0)}, precision {cfg.get('precision', '32-true')}")
+    print(f"\n{name} ({cfg.get('mode')}; {setting}), one epoch of {n_maps} maps + {len(val['occupancy'])} validation maps: "
           f"{plain:.1f} s unprofiled ({n_maps / plain:.0f} maps/s with validation), {profiled:.1f} s under cProfile")
     print("| part | s (profiled) | share |\n|---|---:|---:|")
     for label, v in rows:
@@ -166,6 +179,10 @@ def main() -> None:
     p.add_argument("--val-maps", type=int, default=100)
     p.add_argument("--models", nargs="+", default=["sngan", "unet"], help="keys of params.yaml's train section")
     p.add_argument("--threads", type=int, default=min(2, os.cpu_count() or 1))
+    p.add_argument("--before", action="store_true",
+                   help="also profile the settings before issue #14 (seed propagation in the forward pass, fp32, no workers)")
+    p.add_argument("--num-workers", type=int, default=None, help="DataLoader workers (default: params.yaml's)")
+    p.add_argument("--precision", default=None, help="32-true, bf16-mixed or auto (default: params.yaml's)")
     args = p.parse_args()
     warnings.filterwarnings("ignore")
     logging.getLogger("lightning").setLevel(logging.ERROR)
@@ -178,6 +195,10 @@ def main() -> None:
     for name in args.models:
         cfg = {k: v for k, v in models[name].items() if k != "val_plans"}
         cfg.update(max_epochs=1, max_steps=None, num_threads=args.threads, resume=False)
+        cfg.update({k: v for k, v in (("num_workers", args.num_workers), ("precision", args.precision)) if v is not None})
+        if args.before:
+            profile_model(name, {**cfg, "seeds_in_loader": False, "num_workers": 0, "precision": "32-true"},
+                          train, val, classes)
         profile_model(name, cfg, train, val, classes)
 
 

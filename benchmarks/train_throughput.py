@@ -28,9 +28,9 @@ import warnings
 import lightning as L
 import numpy as np
 import torch
-from torch.utils.data import DataLoader, Dataset
+from torch.utils.data import DataLoader, Dataset, default_collate
 
-from spcomapgan.completion.datamodule import ConditionDataModule
+from spcomapgan.completion.datamodule import ConditionDataModule, SeedFeatureCollate
 from spcomapgan.completion.networks import count_parameters
 from spcomapgan.completion.training import DEFAULTS, MapCompletionModule
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
@@ -68,26 +68,26 @@ def synthetic_maps(n: int, grid: int, n_classes: int, seed: int = 0) -> dict[str
 
 
 class _FixedBatches(Dataset):
-    """Serves the same pre-encoded items over and over (no data cost)."""
+    """Serves the same pre-collated batches over and over (no data cost; ``seeds`` already in them)."""
 
-    def __init__(self, items: list[dict[str, torch.Tensor]], length: int) -> None:
-        self.items = items
+    def __init__(self, batches: list[dict[str, torch.Tensor]], length: int) -> None:
+        self.batches = batches
         self.length = length
 
     def __len__(self) -> int:
         return self.length
 
     def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
-        return self.items[i % len(self.items)]
+        return self.batches[i % len(self.batches)]
 
 
 class _FixedModule(L.LightningDataModule):
-    def __init__(self, dataset: Dataset, batch_size: int) -> None:
+    def __init__(self, dataset: Dataset) -> None:
         super().__init__()
-        self.dataset, self.batch_size = dataset, batch_size
+        self.dataset = dataset
 
     def train_dataloader(self) -> DataLoader:
-        return DataLoader(self.dataset, batch_size=self.batch_size, shuffle=False)
+        return DataLoader(self.dataset, batch_size=None, shuffle=False)
 
 
 class _Timer(L.Callback):
@@ -147,14 +147,61 @@ def _module(args, mode: str) -> MapCompletionModule:
     )
 
 
-def _fit(module: MapCompletionModule, datamodule, n_batches: int, callback) -> None:
-    n_opt = 2 if module.mode == "sngan" else 1
+def _fit(module: MapCompletionModule, datamodule, n_batches: int, callback, precision: str = "32-true") -> None:
     trainer = L.Trainer(
-        accelerator="cpu", devices=1, max_steps=n_batches * n_opt, max_epochs=-1, logger=False,
+        accelerator="cpu", devices=1, max_epochs=1, logger=False, precision=precision,
         enable_checkpointing=False, enable_progress_bar=False, enable_model_summary=False,
-        num_sanity_val_steps=0, limit_val_batches=0, callbacks=[callback], deterministic=True,
+        num_sanity_val_steps=0, limit_val_batches=0, limit_train_batches=n_batches,
+        callbacks=[callback], deterministic=True,
     )
     trainer.fit(module, datamodule=datamodule)
+
+
+def dense_conv_rate(threads: int, seconds: float = 1.0) -> float:
+    """GFLOP/s of a 64 -> 128-channel 4x4 stride-2 convolution on (32, 64, 64, 64) inputs, channels-last
+    fp32, forward only: the machine's dense-convolution rate, printed beside the step rates."""
+    conv = torch.nn.Conv2d(64, 128, 4, 2, 1).to(memory_format=torch.channels_last)
+    x = torch.randn(32, 64, 64, 64).contiguous(memory_format=torch.channels_last)
+    flops = 2 * 32 * 128 * 32 * 32 * 64 * 16
+    with torch.no_grad():
+        conv(x)
+        n, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            conv(x)
+            n += 1
+    return n * flops / (time.perf_counter() - t0) / 1e9
+
+
+def step_flops(module: MapCompletionModule, batch: dict[str, torch.Tensor]) -> float:
+    """FLOPs of one training step's network work per map (forward + backward of G, and of D for SNGAN),
+    counted by torch's flop counter on the fp32 modules."""
+    from torch.utils.flop_counter import FlopCounterMode
+
+    x, target = batch["input"], batch["target"]
+    with FlopCounterMode(display=False) as counter:
+        logits = module.generator(x, batch.get("seeds"))
+        loss = torch.nn.functional.cross_entropy(logits, target, ignore_index=-1)
+        if module.discriminator is not None:
+            real, fake = module._real_fake(logits, target)
+            pairs = torch.cat([torch.cat([x, real], 1), torch.cat([x, fake.detach()], 1)], 0)
+            loss = loss + module.discriminator(pairs).mean() + module.discriminator(torch.cat([x, fake], 1)).mean()
+        loss.backward()
+    module.zero_grad(set_to_none=True)
+    return counter.get_total_flops() / x.shape[0]
+
+
+def _batches(dm: ConditionDataModule, n: int, with_seeds: bool) -> list[dict[str, torch.Tensor]]:
+    collate = SeedFeatureCollate(dm.n_classes) if with_seeds else default_collate
+    bs = dm.batch_size
+    return [collate([dm.train_set[(0, (k * bs + i) % len(dm.train_set))] for i in range(bs)]) for k in range(n)]
+
+
+#: (label, seeds in the batch, precision): the settings compared side by side; the first is the old default
+SETTINGS = (
+    ("before: flood in the step, fp32", False, "32-true"),
+    ("flood in the data pipeline, fp32", True, "32-true"),
+    ("flood in the data pipeline, bf16-mixed", True, "bf16-mixed"),
+)
 
 
 def main() -> None:
@@ -165,12 +212,16 @@ def main() -> None:
     p.add_argument("--threads", type=int, default=min(2, os.cpu_count() or 1))
     p.add_argument("--steps", type=int, default=20, help="timed batches per measurement")
     p.add_argument("--warmup", type=int, default=3)
+    p.add_argument("--repeats", type=int, default=2, help="rounds over the settings (interleaved, for a fair comparison)")
     p.add_argument("--base-channels", type=int, default=DEFAULTS["base_channels"])
     p.add_argument("--max-channels", type=int, default=DEFAULTS["max_channels"])
     p.add_argument("--d-base-channels", type=int, default=DEFAULTS["d_base_channels"])
     p.add_argument("--d-max-channels", type=int, default=DEFAULTS["d_max_channels"])
     p.add_argument("--d-n-layers", type=int, default=DEFAULTS["d_n_layers"])
-    p.add_argument("--skip-end-to-end", action="store_true")
+    p.add_argument("--workers", type=int, nargs="*", default=[0, 1, 2],
+                   help="num_workers settings for the end-to-end runs (none: skip them)")
+    p.add_argument("--e2e-precision", nargs="+", default=["32-true", "bf16-mixed"],
+                   help="precisions of the end-to-end runs")
     p.add_argument("--seed-propagation", action=argparse.BooleanOptionalAction, default=True,
                    help="feed the generator the wall-aware seed propagation (the default models do)")
     args = p.parse_args()
@@ -184,10 +235,13 @@ def main() -> None:
     n_batches = args.warmup + args.steps
     n_maps = max(64, args.batch_size * 4)
     arrays = synthetic_maps(n_maps, args.grid, args.classes, seed=0)
-    dm = ConditionDataModule(arrays, None, args.classes, batch_size=args.batch_size, seed=0)
+    dm = ConditionDataModule(arrays, None, args.classes, batch_size=args.batch_size, seed=0,
+                             seed_features=args.seed_propagation)
+    dm.setup()
 
     print(f"torch {torch.__version__}, lightning {L.__version__}, {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} CPUs, torch threads {torch.get_num_threads()}")
+          f"{os.cpu_count()} CPUs, torch threads {torch.get_num_threads()}, load average {os.getloadavg()[0]:.2f}, "
+          f"native bf16: {torch.cpu._is_avx512_bf16_supported() or torch.cpu._is_amx_tile_supported()}")
     probe = _module(args, "sngan")
     print(f"G = {args.grid}, L = {args.classes}, batch size {args.batch_size}, "
           f"seed propagation {'on' if args.seed_propagation else 'off'}")
@@ -195,39 +249,57 @@ def main() -> None:
           f"-> {count_parameters(probe.generator):,} parameters")
     print(f"discriminator: base {args.d_base_channels}, max {args.d_max_channels}, n_layers {args.d_n_layers} "
           f"-> {count_parameters(probe.discriminator):,} parameters")
+    conv_before = dense_conv_rate(args.threads)
+    print(f"dense convolution (fp32, channels-last): {conv_before:.1f} GFLOP/s")
 
-    # data pipeline alone
-    loader = dm.train_dataloader()
-    t0, seen = time.perf_counter(), 0
-    for epoch in range(1000):
-        dm.set_epoch(epoch)
-        for batch in loader:
-            seen += batch["input"].shape[0]
-        if time.perf_counter() - t0 > 2.0:
-            break
-    data_rate = seen / (time.perf_counter() - t0)
-    print(f"data   (conditions + augmentation + encoding): {data_rate:8.1f} maps/s")
+    # data pipeline alone (conditions, augmentation, encoding, and the flood when it is in the pipeline)
+    for label, seeds in (("without the flood", False), ("with the flood (seeds)", True)):
+        dm.collate = SeedFeatureCollate(dm.n_classes) if seeds else default_collate
+        loader = dm.train_dataloader()
+        t0, seen = time.perf_counter(), 0
+        for epoch in range(1000):
+            dm.set_epoch(epoch)
+            for batch in loader:
+                seen += batch["input"].shape[0]
+            if time.perf_counter() - t0 > 2.0:
+                break
+        print(f"data   {label:24s}: {seen / (time.perf_counter() - t0):8.1f} maps/s (one process)")
+    dm.collate = SeedFeatureCollate(dm.n_classes) if args.seed_propagation else default_collate
 
-    items = [dm.train_set[(0, i)] for i in range(args.batch_size)]
-    fixed = _FixedModule(_FixedBatches(items, n_batches * args.batch_size), args.batch_size)
-    results = {}
-    for mode in ("sngan", "unet"):
-        timer = _Timer(args.warmup)
-        _fit(_module(args, mode), fixed, n_batches, timer)
-        med, mean = timer.maps_per_s()
-        results[mode] = med
-        print(f"step   {mode:5s} (network + optimiser + Lightning):   {med:8.1f} maps/s median "
-              f"({1000 * args.batch_size / med:.0f} ms/batch), {mean:.1f} mean")
-    if not args.skip_end_to_end:
+    pre = {seeds: _batches(dm, 4, seeds) for seeds in (False, True)}
+    flops = {mode: step_flops(_module(args, mode), pre[True][0]) for mode in ("sngan", "unet")}
+    rates: dict[tuple[str, str], list[float]] = {}
+    for _ in range(args.repeats):  # interleaved: load changes hit every setting alike
         for mode in ("sngan", "unet"):
-            timer = _WallTimer(args.warmup)
-            _fit(_module(args, mode), dm, n_batches, timer)
-            med, mean = timer.maps_per_s()
-            print(f"e2e    {mode:5s} (with the data pipeline):       {med:8.1f} maps/s median, {mean:.1f} mean")
-    goal = 100.0
-    verdict = "meets" if results["sngan"] >= goal else "misses"
-    print(f"SNGAN training step at G = {args.grid}: {results['sngan']:.1f} maps/s median "
-          f"({verdict} the {goal:.0f} maps/s goal)")
+            for label, seeds, precision in SETTINGS:
+                timer = _Timer(args.warmup)
+                fixed = _FixedModule(_FixedBatches(pre[seeds], n_batches))
+                _fit(_module(args, mode), fixed, n_batches, timer, precision)
+                rates.setdefault((mode, label), []).append(timer.maps_per_s()[0])
+    conv_after = dense_conv_rate(args.threads)
+    conv = (conv_before + conv_after) / 2
+    print(f"dense convolution again: {conv_after:.1f} GFLOP/s (mean {conv:.1f}: the reference for the fractions)")
+    print(f"\nstep (network + optimiser + Lightning, pre-built batches), median of {args.repeats} rounds x {args.steps} batches:")
+    for mode in ("sngan", "unet"):
+        base = None
+        print(f"  {mode}: {flops[mode] / 1e9:.3f} GFLOP per map (forward + backward)")
+        for label, _, _ in SETTINGS:
+            r = float(np.median(rates[(mode, label)]))
+            base = base or r
+            print(f"    {label:42s} {r:7.1f} maps/s  {r / base:4.2f}x  "
+                  f"{r * flops[mode] / 1e9:6.1f} GFLOP/s = {r * flops[mode] / 1e9 / conv:5.1%} of the dense rate")
+    if args.workers:
+        e2e_arrays = synthetic_maps(args.batch_size * n_batches, args.grid, args.classes, seed=1)  # one epoch
+        print("\nend to end (data pipeline + step; the flood in the data pipeline; DataLoader workers as given):")
+        for mode in ("sngan", "unet"):
+            for precision in args.e2e_precision:
+                for workers in args.workers:
+                    dm_w = ConditionDataModule(e2e_arrays, None, args.classes, batch_size=args.batch_size, seed=0,
+                                               seed_features=args.seed_propagation, num_workers=workers)
+                    timer = _WallTimer(args.warmup)
+                    _fit(_module(args, mode), dm_w, n_batches, timer, precision)
+                    med, mean = timer.maps_per_s()
+                    print(f"    {mode:5s} {precision:10s} num_workers={workers}: {med:7.1f} maps/s median, {mean:.1f} mean")
 
 
 if __name__ == "__main__":

@@ -43,3 +43,12 @@ def test_configured_paths_are_stage_deps(tmp_path, overrides, stage, expected):
     for other, paths in deps.items():  # and only the stage that reads them
         if other != stage:
             assert not ({p for p in expected if not p.startswith("src/")} & paths), other
+
+
+def test_warm_starts_are_stage_deps(tmp_path):
+    """A model that starts from another depends on that model's folder (dvc repro orders them and a
+    retrained U-net retrains the SNGANs started from it); a model trained from scratch does not."""
+    deps = _stage_deps(tmp_path, [])
+    models = {name.split("@", 1)[1]: paths for name, paths in deps.items() if name.startswith("train@")}
+    assert "data/models/unet" in models["sngan"] and "data/models/unet_noise" in models["sngan_noise"]
+    assert not any(p.startswith("data/models/") for p in models["unet"] | models["sngan_paper"])

@@ -103,16 +103,17 @@ def test_no_method_sees_the_ground_truth(smoke_repo, tmp_path):
 def test_second_repro_does_nothing_and_a_param_reruns_only_its_stages(smoke_repo):
     out = run(["dvc", "status"], smoke_repo)
     assert "up to date" in out, out
-    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "train.unet.max_epochs=1"],
+    # sngan_paper: no other model starts from it (the U-nets start the other SNGANs)
+    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "train.sngan_paper.max_epochs=1"],
         smoke_repo)
     status = run(["dvc", "status"], smoke_repo)
-    assert "train@unet:" in status and "train@sngan:" not in status and "rasterise:" not in status, status
+    assert "train@sngan_paper:" in status and "train@sngan:" not in status and "rasterise:" not in status, status
     out = run(["dvc", "repro"], smoke_repo)
     ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
-    # the semantic stages use the SNGAN generators; check_params reruns on any change of params.yaml,
+    # the semantic stages use other generators; check_params reruns on any change of params.yaml,
     # but its output is constant, so nothing else reruns because of it
-    assert ran == {"check_params", "train@unet", "inference_models", "report"}, out
-    curve = (smoke_repo / "reports/train/unet/metrics.csv").read_text().strip().splitlines()
+    assert ran == {"check_params", "train@sngan_paper", "inference_models", "report"}, out
+    curve = (smoke_repo / "reports/train/sngan_paper/metrics.csv").read_text().strip().splitlines()
     assert len(curve) == 2, "one epoch, one row below the header"
 
 

@@ -84,6 +84,9 @@ BAD_OVERRIDES = [
     ("tune.tour=detourr", "tune.tour: 'detourr' is not a tour of observe.tours"),
     ("inference_models.headline.baseline=nn_walls", "inference_models.headline.baseline: 'nn_walls' is not a row"),
     ("rasterise.n_jobs=0", "rasterise.n_jobs: expected a count >= 1, or -1 for every core"),
+    ("infer.n_jobs=0", "infer.n_jobs: expected a count >= 1, or -1 for every core"),
+    ("tune.n_jobs=0", "tune.n_jobs: expected a count >= 1, or -1 for every core"),
+    ("infer.n_jobs=1.5", "infer.n_jobs: expected an integer, got 1.5"),
 ]
 
 
@@ -120,14 +123,16 @@ def test_bad_values_and_cross_checks_name_the_full_key(params, key, value, expec
 
 
 def test_the_new_keys_are_optional_and_checked(params):
-    """rasterise.n_jobs and train.<model>.strategy / num_nodes / resume: accepted when present or absent."""
+    """rasterise / infer / tune .n_jobs and train.<model>.strategy / num_nodes / resume: accepted when present or absent."""
     p = copy.deepcopy(params)
-    p["rasterise"].pop("n_jobs", None)
+    for s in ("rasterise", "infer", "tune"):
+        p[s].pop("n_jobs", None)
     for m in p["train"].values():
         for k in ("strategy", "num_nodes", "resume"):
             m.pop(k, None)
     validate_params(p)
-    p["rasterise"]["n_jobs"] = -2
+    p["rasterise"]["n_jobs"] = p["infer"]["n_jobs"] = -2
+    p["tune"]["n_jobs"] = 3
     p["train"]["sngan"].update(strategy="ddp", num_nodes=2, resume=False, devices=4)
     validate_params(p)
 

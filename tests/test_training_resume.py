@@ -79,7 +79,7 @@ def _restore_torch_threads():
 
 def smoke_cfg(**kw):
     cfg = dict(compose(ROOT / "conf", ["experiment=smoke"])["train"][MODEL])
-    cfg.update(max_epochs=3, progress_bar=False, num_threads=1)
+    cfg.update(max_epochs=3, progress_bar=False, num_threads=1, warm_start=None)  # trained alone, from scratch
     cfg.update(kw)
     return cfg
 

@@ -21,6 +21,8 @@ train:
     d_max_channels: 16
     batch_size: 8
     val_plans: 6
+    # the pinned smoke metrics must not depend on whether this CPU has bf16 units
+    precision: 32-true
   sngan_noise: *smoke_model
   unet: *smoke_model
   unet_noise: *smoke_model

@@ -1,6 +1,8 @@
 # Shared defaults of every inference model; each model file below overrides what differs.
 seed: 0
-max_epochs: 4
+# the SNGANs: 2 epochs of adversarial fine-tuning from a U-net (warm_start); the U-nets and
+# the paper-protocol SNGAN train from scratch for 5 and 6 (docs/method.md#training-schedules)
+max_epochs: 2
 # training batches; null = no step limit
 max_steps: null
 accelerator: auto
@@ -52,3 +54,17 @@ val_noise: null
 val_missing: false
 # validation plans (a subset keeps validation cheap)
 val_plans: 100
+# [choice, beyond the paper] the learning-rate schedule (docs/method.md#training-schedules):
+# constant, or cosine (both rates follow a half cosine to 0 over the run's batches)
+lr_schedule: cosine
+# another model (a key of train) whose trained generator starts this one, and the folder DVC
+# watches for it: data/models/<warm_start> (data/params_checked.txt, a dep anyway, without one)
+warm_start: null
+warm_start_dep: data/params_checked.txt
+# lightning.Trainer(precision=): 32-true, bf16-mixed, or auto (bf16-mixed where the CPU or GPU
+# has native bf16 units: ~1.5x faster steps there, the same validation plateau; the weights then
+# depend on the machine: pin 32-true or bf16-mixed for byte-identical models across machines)
+precision: auto
+# DataLoader worker processes for conditions, augmentation and seed propagation (0: in the
+# training process); the batches do not depend on it
+num_workers: 0

@@ -6,6 +6,9 @@ defaults:
   - base
   - _self_
 mode: sngan
+# starts from the U-net, as sngan
+warm_start: unet
+warm_start_dep: data/models/unet
 p_path: 0.5
 p_open: 0.3
 p_open_all: 0.3

@@ -5,4 +5,7 @@ defaults:
   - base
   - _self_
 mode: sngan
+# starts from the U-net, as sngan
+warm_start: unet
+warm_start_dep: data/models/unet
 p_path: 0.5

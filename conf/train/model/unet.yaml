@@ -2,5 +2,6 @@ defaults:
   - base
   - _self_
 mode: unet
-# the U-net step is about twice as fast as the SNGAN step: same wall-clock budget
-max_epochs: 8
+# from scratch; the SNGANs with seed propagation start from it (docs/method.md#training-schedules)
+lr: 1.0e-3
+max_epochs: 5

@@ -3,4 +3,6 @@ defaults:
   - _self_
 mode: unet
 noise: 0.10
-max_epochs: 8
+# from scratch, as unet (a warm start from unet dipped on the noisy validation conditions)
+lr: 1.0e-3
+max_epochs: 5

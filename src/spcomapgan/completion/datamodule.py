@@ -34,7 +34,13 @@ Validation uses one fixed condition per map (``SeedSequence([seed, 1, i])``; rat
 
 Items are dicts: ``input`` float32 ``(L+3, G, G)`` (see
 :func:`spcomapgan.completion.conditions.encode_batch`), ``target`` int64 ``(G, G)`` (class on
-labelled free cells, -1 elsewhere), ``occupancy`` int64 ``(G, G)``.
+labelled free cells, -1 elsewhere), ``occupancy`` int64 ``(G, G)``. With ``seed_features`` the
+batches also carry ``seeds`` float32 ``(N, L+1, G, G)``: the wall-aware seed propagation of the
+inputs (:func:`spcomapgan.completion.networks.propagate_seeds`), computed batch-wise by the
+loader's collate function -- in the DataLoader's worker processes when ``num_workers > 0`` --
+so the training step never waits on the numpy flood. Every item is a pure function of
+``(seed, epoch, index)`` and a batch of its items, so the batches (and the trained weights) are
+the same for any ``num_workers``; the workers hold no random state of their own.
 """
 
 from __future__ import annotations
@@ -45,17 +51,21 @@ from typing import Any
 import lightning as L
 import numpy as np
 import torch
-from torch.utils.data import DataLoader, Dataset, Sampler
+from torch.utils.data import DataLoader, Dataset, Sampler, default_collate
 
 from spcomapgan.completion.conditions import (
     encode_batch,
     path_condition_labels,
     sample_condition_labels,
 )
+from spcomapgan.completion.networks import propagate_seeds
 from spcomapgan.completion.open_plan import open_interior_walls
 from spcomapgan.core.grid import FREE, NO_LABEL
 
-__all__ = ["ConditionDataModule", "EpochSampler", "TrainConditionDataset", "ValConditionDataset", "check_arrays"]
+__all__ = [
+    "ConditionDataModule", "EpochSampler", "SeedFeatureCollate", "TrainConditionDataset", "ValConditionDataset",
+    "check_arrays",
+]
 
 _TRAIN, _VAL, _SHUFFLE = 0, 1, 2  # SeedSequence namespaces
 
@@ -103,6 +113,19 @@ def _item(occupancy: np.ndarray, labels: np.ndarray, cond: np.ndarray, n_classes
         "target": torch.from_numpy(_target(occupancy, labels)),
         "occupancy": torch.from_numpy(occupancy.astype(np.int64)),
     }
+
+
+class SeedFeatureCollate:
+    """``default_collate`` plus ``batch["seeds"] = propagate_seeds(batch["input"], n_classes)``
+    (a picklable callable: it runs in the DataLoader's worker processes)."""
+
+    def __init__(self, n_classes: int) -> None:
+        self.n_classes = int(n_classes)
+
+    def __call__(self, items: list[dict[str, torch.Tensor]]) -> dict[str, torch.Tensor]:
+        batch = default_collate(items)
+        batch["seeds"] = propagate_seeds(batch["input"], self.n_classes)
+        return batch
 
 
 class EpochSampler(Sampler):
@@ -274,7 +297,8 @@ class ConditionDataModule(L.LightningDataModule):
             in :meth:`setup`). ``val_arrays`` may be ``None`` (no validation).
         n_classes: ``L``.
         batch_size, val_batch_size (default ``batch_size``), num_workers, drop_last:
-            data-loader settings.
+            data-loader settings (workers persist across epochs).
+        seed_features: batches carry ``seeds``, the inputs' seed propagation (module docstring).
         seed, rho, noise, p_missing, p_path, path_steps, path_radius, augment, p_open,
             p_open_all, open_zones: training conditions (module docstring).
         rho_min: when set, each training map's assignment rate is drawn uniformly from
@@ -307,6 +331,7 @@ class ConditionDataModule(L.LightningDataModule):
         val_batch_size: int | None = None,
         num_workers: int = 0,
         drop_last: bool = False,
+        seed_features: bool = False,
     ) -> None:
         super().__init__()
         if int(batch_size) < 1:
@@ -327,8 +352,11 @@ class ConditionDataModule(L.LightningDataModule):
             noise=noise if val_noise is None else val_noise,
             missing=val_missing,
         )
+        if int(num_workers) < 0:
+            raise ValueError(f"num_workers must be >= 0, got {num_workers}")
         self.num_workers = int(num_workers)
         self.drop_last = bool(drop_last)
+        self.collate = SeedFeatureCollate(self.n_classes) if seed_features else default_collate
         self.train_set: TrainConditionDataset | None = None
         self.val_set: ValConditionDataset | None = None
         self._sampler: EpochSampler | None = None
@@ -341,7 +369,7 @@ class ConditionDataModule(L.LightningDataModule):
         keys = (
             "batch_size", "seed", "rho", "noise", "p_missing", "p_path", "path_steps", "path_radius", "augment",
             "rho_min", "p_open", "p_open_all", "open_zones", "val_rho", "val_noise", "val_missing", "val_batch_size",
-            "num_workers", "drop_last",
+            "num_workers", "drop_last", "seed_features",
         )
         return cls(train_arrays, val_arrays, n_classes, **{k: cfg[k] for k in keys if k in cfg})
 
@@ -380,11 +408,13 @@ class ConditionDataModule(L.LightningDataModule):
             sampler=self._sampler,
             num_workers=self.num_workers,
             drop_last=self.drop_last and len(self.train_set) > self.batch_size,
-            persistent_workers=False,
+            collate_fn=self.collate,
+            persistent_workers=self.num_workers > 0,
         )
 
     def val_dataloader(self) -> DataLoader:
         self.setup()
         if self.val_set is None:
             return []
-        return DataLoader(self.val_set, batch_size=self.val_batch_size, shuffle=False, num_workers=self.num_workers)
+        return DataLoader(self.val_set, batch_size=self.val_batch_size, shuffle=False, num_workers=self.num_workers,
+                          collate_fn=self.collate, persistent_workers=self.num_workers > 0)

@@ -206,8 +206,13 @@ class UNetGenerator(nn.Module):
             ups.append(nn.Sequential(*layers))
         self.ups = nn.ModuleList(ups)
 
-    def forward(self, inputs: torch.Tensor) -> torch.Tensor:
-        """Class logits ``(N, L, G, G)`` for a condition batch ``(N, in_channels, G, G)``."""
+    def forward(self, inputs: torch.Tensor, seed_features: torch.Tensor | None = None) -> torch.Tensor:
+        """Class logits ``(N, L, G, G)`` for a condition batch ``(N, in_channels, G, G)``.
+
+        ``seed_features``: :func:`propagate_seeds` of ``inputs`` ``(N, L + 1, G, G)``, when the caller
+        has it already (the training data pipeline computes it in its workers); ``None``: computed here.
+        Ignored without ``seed_propagation``.
+        """
         if inputs.ndim != 4 or inputs.shape[1] != self.in_channels:
             if self.in_channels == self.n_classes + 3:
                 check_condition(inputs, self.n_classes, self.grid_size)
@@ -223,7 +228,12 @@ class UNetGenerator(nn.Module):
         skips = []
         h = inputs
         if self.seed_propagation:
-            h = torch.cat([inputs, propagate_seeds(inputs, self.n_classes)], dim=1)
+            if seed_features is None:
+                seed_features = propagate_seeds(inputs, self.n_classes)
+            elif seed_features.shape != (inputs.shape[0], self.n_classes + 1, *inputs.shape[2:]):
+                raise ValueError(f"seed_features must have shape (N, L+1, G, G) = "
+                                 f"{(inputs.shape[0], self.n_classes + 1, *inputs.shape[2:])}, got {tuple(seed_features.shape)}")
+            h = torch.cat([inputs, seed_features.to(inputs.dtype)], dim=1)
         for down in self.downs:
             h = down(h)
             skips.append(h)

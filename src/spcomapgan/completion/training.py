@@ -35,7 +35,6 @@ from __future__ import annotations
 import math
 import sys
 import tempfile
-import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -49,7 +48,8 @@ from lightning.pytorch.callbacks import Callback
 from lightning.pytorch.strategies import DDPStrategy
 from lightning.pytorch.strategies.launchers import _MultiProcessingLauncher
 
-from spcomapgan.completion.checkpoint import save_checkpoint
+from spcomapgan.completion.callbacks import METRIC_COLUMNS, EpochProgressLine, MetricsCSVWriter, StepLimit
+from spcomapgan.completion.checkpoint import load_generator, save_checkpoint
 from spcomapgan.completion.datamodule import ConditionDataModule, check_arrays
 from spcomapgan.completion.open_plan import zone_of_class
 from spcomapgan.completion.networks import (
@@ -60,7 +60,6 @@ from spcomapgan.completion.networks import (
     known_mask,
 )
 from spcomapgan.core.grid import NO_LABEL
-from spcomapgan.core.io import write_csv
 from spcomapgan.core.metrics import ari as ari_score
 from spcomapgan.core.metrics import cell_accuracy
 
@@ -75,6 +74,8 @@ __all__ = [
 ]
 
 MODES = ("sngan", "unet")
+LR_SCHEDULES = ("constant", "cosine")
+PRECISIONS = ("auto", "32-true", "bf16-mixed")
 
 # Network sizes chosen for >= 100 maps/s of SNGAN training at G = 64 on 2 CPU cores
 # (benchmarks/train_throughput.py).
@@ -84,17 +85,6 @@ DEFAULT_D_BASE_CHANNELS = 16
 DEFAULT_D_MAX_CHANNELS = 128
 DEFAULT_D_N_LAYERS = 3
 
-#: Columns of ``metrics.csv``, in order. ``step``: training batches (generator updates) so far.
-METRIC_COLUMNS = (
-    "epoch",
-    "step",
-    "train_loss_g",
-    "train_loss_d",
-    "train_loss_rec",
-    "val_acc",
-    "val_ari",
-    "val_loss_rec",
-)
 
 #: Keys :func:`train_model` reads from ``cfg`` and their defaults.
 DEFAULTS: dict[str, Any] = {
@@ -113,11 +103,14 @@ DEFAULTS: dict[str, Any] = {
     "progress_bar": True,  # Lightning's bar on a terminal; one line per epoch when stderr is a file or pipe
     "log_every_n_steps": 10,
     "num_threads": None,  # torch.set_num_threads; None leaves torch's default
+    "precision": "32-true",  # lightning.Trainer(precision=...); "auto": bf16-mixed where the hardware has bf16 units
     "checkpoint_name": "generator.pt",
     # optimisation
     "lr": 2e-4,
     "lr_d": None,  # discriminator learning rate; None: lr
     "betas": (0.5, 0.999),
+    "lr_schedule": "constant",  # or "cosine": both rates follow a half cosine to 0 over the run's batches
+    "warm_start": None,  # the name of the model whose generator weights start this one (train_model's init_generator)
     "lambda_rec": 10.0,
     "lambda_adv": 1.0,
     # networks
@@ -136,6 +129,7 @@ DEFAULTS: dict[str, Any] = {
     "batch_size": 32,
     "val_batch_size": None,
     "num_workers": 0,
+    "seeds_in_loader": True,  # seed propagation by the data loader (False: in the forward pass, as before #14)
     "drop_last": False,
     "rho": 0.10,
     "rho_min": None,
@@ -155,9 +149,10 @@ DEFAULTS: dict[str, Any] = {
 }
 
 # cfg keys that do not change the trained weights (left out of the checkpoint's metadata)
-_OPERATIONAL = {"progress_bar", "log_every_n_steps", "num_threads", "num_workers", "checkpoint_name", "val_batch_size", "resume"}
+_OPERATIONAL = {"progress_bar", "log_every_n_steps", "num_threads", "num_workers", "seeds_in_loader", "checkpoint_name",
+                "val_batch_size", "resume"}
 # in the metadata only when set otherwise: single-process checkpoints keep their bytes of before these keys
-_RECORDED_IF_SET = {"strategy": "auto", "num_nodes": 1}
+_RECORDED_IF_SET = {"strategy": "auto", "num_nodes": 1, "precision": "32-true", "lr_schedule": "constant", "warm_start": None}
 
 
 def _float(x: torch.Tensor) -> float:
@@ -179,6 +174,9 @@ class MapCompletionModule(L.LightningModule):
             (:class:`~spcomapgan.completion.networks.PatchDiscriminator`; SNGAN only).
         class_names: kept for reference.
         channels_last: keep the weights in channels-last memory format (faster on CPU).
+        lr_schedule: ``"constant"`` or ``"cosine"``: every batch, both learning rates are scaled by
+            ``(1 + cos(pi * t / total_steps)) / 2`` after ``t`` batches (``total_steps``: set before
+            fitting, by :func:`train_model` from the epochs or ``max_steps``).
     """
 
     def __init__(
@@ -203,12 +201,15 @@ class MapCompletionModule(L.LightningModule):
         lr_d: float | None = None,
         class_names: Sequence[str] | None = None,
         channels_last: bool = True,
+        lr_schedule: str = "constant",
     ) -> None:
         super().__init__()
         if mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
         if class_names is not None and len(class_names) != n_classes:
             raise ValueError(f"{len(class_names)} class names for n_classes = {n_classes}")
+        if lr_schedule not in LR_SCHEDULES:
+            raise ValueError(f"lr_schedule must be one of {LR_SCHEDULES}, got {lr_schedule!r}")
         betas = tuple(float(b) for b in betas)
         self.save_hyperparameters(ignore=["class_names"])
         self.class_names = None if class_names is None else list(class_names)
@@ -220,6 +221,8 @@ class MapCompletionModule(L.LightningModule):
         self.betas = betas
         self.lambda_rec = float(lambda_rec)
         self.lambda_adv = float(lambda_adv)
+        self.lr_schedule = lr_schedule
+        self.total_steps: int | None = None
         self.generator = UNetGenerator(
             n_classes + 3, n_classes, grid_size,
             base_channels=base_channels, max_channels=max_channels, spectral_norm=spectral_norm,
@@ -249,15 +252,30 @@ class MapCompletionModule(L.LightningModule):
 
     # ------------------------------------------------------------------ model
 
-    def forward(self, inputs: torch.Tensor) -> torch.Tensor:
-        return self.generator(inputs)
+    def forward(self, inputs: torch.Tensor, seed_features: torch.Tensor | None = None) -> torch.Tensor:
+        return self.generator(inputs, seed_features)
+
+    def lr_factor(self, step: int) -> float:
+        """The learning-rate multiplier after ``step`` training batches."""
+        if self.lr_schedule == "constant":
+            return 1.0
+        if not self.total_steps:
+            raise RuntimeError("lr_schedule 'cosine' needs total_steps (set by train_model before fitting)")
+        return 0.5 * (1.0 + math.cos(math.pi * min(step, self.total_steps) / self.total_steps))
 
     def configure_optimizers(self):
-        opt_g = torch.optim.Adam(self.generator.parameters(), lr=self.lr, betas=self.betas)
-        if self.discriminator is None:
-            return opt_g
-        opt_d = torch.optim.Adam(self.discriminator.parameters(), lr=self.lr_d, betas=self.betas)
-        return [opt_g, opt_d]
+        opts = [torch.optim.Adam(self.generator.parameters(), lr=self.lr, betas=self.betas)]
+        if self.discriminator is not None:
+            opts.append(torch.optim.Adam(self.discriminator.parameters(), lr=self.lr_d, betas=self.betas))
+        if self.lr_schedule == "constant":
+            return opts if len(opts) > 1 else opts[0]
+        # stepped once per batch in training_step (manual optimisation); in Lightning's checkpoints
+        return opts, [torch.optim.lr_scheduler.LambdaLR(o, self.lr_factor) for o in opts]
+
+    def _step_schedules(self) -> None:
+        schedulers = self.lr_schedulers()
+        for sch in schedulers if isinstance(schedulers, list) else [] if schedulers is None else [schedulers]:
+            sch.step()
 
     def reconstruction_loss(self, logits: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         """Mean cross-entropy over labelled free cells (``target >= 0``); 0 when a batch has none."""
@@ -290,7 +308,7 @@ class MapCompletionModule(L.LightningModule):
         n = x.shape[0]
         opts = self.optimizers()
         opts = opts if isinstance(opts, (list, tuple)) else [opts]
-        logits = self.generator(x)
+        logits = self.generator(x, batch.get("seeds"))
         rec = self.reconstruction_loss(logits, target)
         logs: dict[str, torch.Tensor] = {"train/loss_rec": rec.detach()}
 
@@ -328,6 +346,7 @@ class MapCompletionModule(L.LightningModule):
                     p.requires_grad_(True)
             logs["train/loss_d"] = loss_d.detach()
         logs["train/loss_g"] = loss_g.detach()
+        self._step_schedules()
 
         self.batches_seen += 1
         for key, value in logs.items():
@@ -362,7 +381,7 @@ class MapCompletionModule(L.LightningModule):
 
     def validation_step(self, batch: Mapping[str, torch.Tensor], batch_idx: int) -> None:
         x, target, occ = batch["input"], batch["target"], batch["occupancy"]
-        logits = self.generator(x)
+        logits = self.generator(x, batch.get("seeds"))
         n_lab = int((target >= 0).sum())
         if n_lab:
             rec = F.cross_entropy(logits, target, ignore_index=NO_LABEL, reduction="sum")
@@ -393,118 +412,6 @@ class MapCompletionModule(L.LightningModule):
             self.log(key, value, prog_bar=key != "val/loss_rec", sync_dist=True)
 
 
-class MetricsCSVWriter(Callback):
-    """Writes ``path`` (columns :data:`METRIC_COLUMNS`) after every training epoch, atomically.
-
-    Empty fields: ``train_loss_d`` in U-net mode; validation columns in epochs
-    without validation.
-    """
-
-    def __init__(self, path: str | Path) -> None:
-        self.path = Path(path)
-        self.rows: list[list[Any]] = []
-        self._val_seen = -1
-
-    def on_validation_epoch_end(self, trainer: L.Trainer, pl_module: MapCompletionModule) -> None:
-        if not trainer.sanity_checking:
-            self._val_seen = trainer.current_epoch
-
-    def on_train_epoch_end(self, trainer: L.Trainer, pl_module: MapCompletionModule) -> None:
-        if trainer.sanity_checking:
-            return
-        if trainer.world_size > 1:  # before EpochProgressLine (later in the list) reads them too
-            pl_module.gather_train_sums()
-        if not trainer.is_global_zero:
-            return
-        train = pl_module.train_means()
-        val = pl_module.last_val if self._val_seen == trainer.current_epoch else {}
-
-        def cell(d: Mapping[str, float], key: str) -> Any:
-            v = d.get(key)
-            return "" if v is None else v
-
-        self.rows.append([
-            trainer.current_epoch,
-            pl_module.batches_seen,
-            cell(train, "train/loss_g"),
-            cell(train, "train/loss_d"),
-            cell(train, "train/loss_rec"),
-            cell(val, "val/acc"),
-            cell(val, "val/ari"),
-            cell(val, "val/loss_rec"),
-        ])
-        write_csv(self.path, METRIC_COLUMNS, self.rows)
-
-    def state_dict(self) -> dict[str, Any]:  # in Lightning checkpoints: a resumed run keeps the earlier rows
-        return {"rows": [list(r) for r in self.rows]}
-
-    def load_state_dict(self, state_dict: dict[str, Any]) -> None:
-        self.rows = [list(r) for r in state_dict.get("rows", [])]
-
-    def fill_last_val(self, val: Mapping[str, float]) -> None:
-        """Put validation results of the final weights into the last row (and rewrite the file)."""
-        if not self.rows:
-            return
-        for col, key in ((5, "val/acc"), (6, "val/ari"), (7, "val/loss_rec")):
-            if key in val:
-                self.rows[-1][col] = val[key]
-        write_csv(self.path, METRIC_COLUMNS, self.rows)
-
-
-class EpochProgressLine(Callback):
-    """One line per training epoch on ``stream``: losses, validation accuracy / ARI, time, maps/s.
-
-    For output sent to a file (CI, ``nohup``, ``dvc exp run --queue``), where Lightning's bar
-    prints nothing readable until the stage ends. Timings go only to the stream, never to an
-    output file, so the run stays byte-deterministic.
-    """
-
-    def __init__(self, stream=None, label: str = "train") -> None:
-        self.stream = stream
-        self.label = label
-        self._t0 = 0.0
-        self._batches0 = 0
-        self._val_epoch = -1
-
-    def on_validation_epoch_end(self, trainer: L.Trainer, pl_module: MapCompletionModule) -> None:
-        if not trainer.sanity_checking:
-            self._val_epoch = trainer.current_epoch
-
-    def on_train_epoch_start(self, trainer: L.Trainer, pl_module: MapCompletionModule) -> None:
-        self._t0 = time.perf_counter()
-        self._batches0 = pl_module.batches_seen
-
-    def on_train_epoch_end(self, trainer: L.Trainer, pl_module: MapCompletionModule) -> None:
-        if trainer.sanity_checking or not trainer.is_global_zero:
-            return
-        seconds = time.perf_counter() - self._t0
-        # whole batches: the last, partial one counts in full (a rate to read, not a measurement)
-        maps = (pl_module.batches_seen - self._batches0) * getattr(trainer.datamodule, "batch_size", 0) * trainer.world_size
-        parts = [f"{self.label}: epoch {trainer.current_epoch + 1}/{trainer.max_epochs}"]
-        parts += [f"{k.split('/')[1]} {v:.4f}" for k, v in pl_module.train_means().items()]
-        if self._val_epoch == trainer.current_epoch:
-            parts += [f"val acc {pl_module.last_val['val/acc']:.4f}", f"val ari {pl_module.last_val['val/ari']:.4f}"]
-        parts.append(f"{seconds:.1f} s" + (f", {maps / seconds:.1f} maps/s" if maps and seconds > 0 else ""))
-        print(" | ".join(parts), file=self.stream or sys.stderr, flush=True)
-
-
-class _StepLimit(Callback):
-    """Ends training after ``max_steps`` batches (``trainer.should_stop``; Lightning then validates).
-
-    Lightning's own ``max_steps`` (optimiser steps: two per SNGAN batch) makes its loops "iteration
-    based", and these resume an end-of-epoch checkpoint by ending that epoch again (a second row,
-    the next epoch's conditions shifted). Checked at the start too: a run resumed after its last batch.
-    """
-
-    def __init__(self, max_steps: int) -> None:
-        self.max_steps = int(max_steps)
-
-    def on_train_start(self, trainer: L.Trainer, pl_module: MapCompletionModule, *_: Any) -> None:
-        trainer.should_stop = trainer.should_stop or pl_module.batches_seen >= self.max_steps
-
-    on_train_batch_end = on_train_start
-
-
 def _trainer_strategy(cfg: Mapping[str, Any]) -> Any:
     # SNGAN: the discriminator step leaves the generator's weights without gradients and the
     # generator step the discriminator's; DDP must not wait for them
@@ -531,7 +438,44 @@ def _merge_cfg(cfg: Mapping[str, Any] | None) -> dict[str, Any]:
         raise ValueError(f"cfg['mode'] must be one of {MODES}, got {out['mode']!r}")
     if out["max_steps"] is None and out["max_epochs"] is None:
         raise ValueError("cfg needs max_epochs or max_steps")
+    if out["precision"] not in PRECISIONS:
+        raise ValueError(f"cfg['precision'] must be one of {PRECISIONS}, got {out['precision']!r}")
     return out
+
+
+def resolve_precision(precision: str, accelerator: str = "auto") -> str:
+    """``lightning.Trainer``'s precision for cfg ``precision``: ``"auto"`` is ``"bf16-mixed"`` on a CUDA
+    device with bf16 or a CPU with native bf16 instructions (AVX512-BF16 or AMX: there bf16
+    convolutions run ~1.5x faster than fp32), else ``"32-true"``; other values pass through."""
+    if precision != "auto":
+        return precision
+    if accelerator in ("auto", "gpu", "cuda") and torch.cuda.is_available():
+        return "bf16-mixed" if torch.cuda.is_bf16_supported() else "32-true"
+    native = torch.cpu._is_avx512_bf16_supported() or torch.cpu._is_amx_tile_supported()
+    return "bf16-mixed" if native else "32-true"
+
+
+def _total_steps(dm: ConditionDataModule, cfg: Mapping[str, Any], world_size: int) -> int:
+    """Training batches of the whole run (per process): the epochs' batches, capped by ``max_steps``."""
+    n = len(dm.train_set)
+    per_epoch = -(-n // world_size)
+    batches = (per_epoch // dm.batch_size if dm.drop_last and n > dm.batch_size else -(-per_epoch // dm.batch_size))
+    total = batches * int(cfg["max_epochs"]) if cfg["max_epochs"] is not None else None
+    if cfg["max_steps"] is not None:
+        total = int(cfg["max_steps"]) if total is None else min(total, int(cfg["max_steps"]))
+    return max(1, total)
+
+
+def _warm_start(module: MapCompletionModule, path: str | Path) -> None:
+    """Load the generator weights of checkpoint ``path`` into ``module`` (the same network settings)."""
+    generator, meta = load_generator(path)
+    if dict(generator.config) != dict(module.generator.config):
+        diff = sorted(k for k in module.generator.config if generator.config.get(k) != module.generator.config[k])
+        raise ValueError(f"warm start {path}: its generator differs in {diff} "
+                         f"({ {k: generator.config.get(k) for k in diff} } vs { {k: module.generator.config[k] for k in diff} })")
+    if list(meta["class_names"]) != list(module.class_names or meta["class_names"]):
+        raise ValueError(f"warm start {path}: trained on classes {meta['class_names']}, not {module.class_names}")
+    module.generator.load_state_dict(generator.state_dict())
 
 
 def train_model(
@@ -543,6 +487,7 @@ def train_model(
     label: str = "",
     callbacks: Sequence[Callback] = (),
     resume_from: Callable[[L.Trainer], str | Path | None] | None = None,
+    init_generator: str | Path | None = None,
 ) -> Path:
     """Train an inference model and write ``out_dir/metrics.csv`` and the generator checkpoint.
 
@@ -560,6 +505,8 @@ def train_model(
             Lightning's bar when stderr is not a terminal).
         callbacks: more Lightning callbacks, after this function's own (the stage's resume checkpoint).
         resume_from: called with the Trainer before ``fit``: a Lightning checkpoint of this run to continue, or None.
+        init_generator: a generator checkpoint (same network settings and classes) whose weights start
+            the generator (warm start: e.g. the SNGAN fine-tuning a CE-trained U-net adversarially).
 
     Returns:
         The checkpoint path (load it with :func:`spcomapgan.completion.checkpoint.load_generator`);
@@ -586,17 +533,21 @@ def train_model(
 
     out_dir.mkdir(parents=True, exist_ok=True)
     zones = zone_of_class(class_names, cfg["open_zones"]) if cfg["p_open"] else None
-    dm = ConditionDataModule.from_cfg(train, val, n_classes, {**cfg, "open_zones": zones})
+    dm = ConditionDataModule.from_cfg(train, val, n_classes,
+                                      {**cfg, "open_zones": zones,
+                                       "seed_features": cfg["seed_propagation"] and cfg["seeds_in_loader"]})
     module = MapCompletionModule(
         n_classes, grid_size, mode=cfg["mode"], lr=cfg["lr"], betas=cfg["betas"], lambda_rec=cfg["lambda_rec"],
         lambda_adv=cfg["lambda_adv"], base_channels=cfg["base_channels"], max_channels=cfg["max_channels"],
         bottleneck_size=cfg["bottleneck_size"], norm=cfg["norm"], dropout=cfg["dropout"],
         seed_propagation=cfg["seed_propagation"], spectral_norm=cfg["spectral_norm"], d_base_channels=cfg["d_base_channels"],
         d_max_channels=cfg["d_max_channels"], d_n_layers=cfg["d_n_layers"], lr_d=cfg["lr_d"],
-        class_names=class_names, channels_last=cfg["channels_last"],
+        class_names=class_names, channels_last=cfg["channels_last"], lr_schedule=cfg["lr_schedule"],
     )
+    if init_generator is not None:
+        _warm_start(module, init_generator)
     writer = MetricsCSVWriter(out_dir / "metrics.csv")
-    callbacks = [*([] if cfg["max_steps"] is None else [_StepLimit(cfg["max_steps"])]), writer, *callbacks]
+    callbacks = [*([] if cfg["max_steps"] is None else [StepLimit(cfg["max_steps"])]), writer, *callbacks]
     show_bar = bool(cfg["progress_bar"]) and sys.stderr.isatty()
     if cfg["progress_bar"] and not show_bar:
         callbacks.insert(callbacks.index(writer) + 1, EpochProgressLine(label=f"train {label}" if label else "train"))
@@ -609,6 +560,7 @@ def train_model(
             num_nodes=int(cfg["num_nodes"]),
             use_distributed_sampler=False,  # the data module shares each epoch out itself
             deterministic=cfg["deterministic"],
+            precision=resolve_precision(cfg["precision"], cfg["accelerator"]),
             max_epochs=-1 if cfg["max_epochs"] is None else int(cfg["max_epochs"]),
             max_steps=-1,  # cfg max_steps: _StepLimit
             logger=False,
@@ -623,7 +575,15 @@ def train_model(
             callbacks=callbacks,
         )
         _check_strategy(trainer, cfg)
-        trainer.fit(module, datamodule=dm, ckpt_path=resume_from and resume_from(trainer), weights_only=True)
+        dm.setup()
+        module.total_steps = _total_steps(dm, cfg, trainer.world_size)
+        ckpt_path = resume_from and resume_from(trainer)
+        if init_generator is not None and val is not None and ckpt_path is None:
+            # the warm start's own accuracy: the curve's first row (epoch -1), so a fine-tuning run shows
+            # where it began (a resumed run has the row in its checkpoint)
+            trainer.validate(module, datamodule=dm, verbose=False)
+            writer.add_start_row(module.last_val)
+        trainer.fit(module, datamodule=dm, ckpt_path=ckpt_path, weights_only=True)
         if val is not None and writer.rows and writer.rows[-1][5] == "":
             # training ended without validating the final weights (check_val_every_n_epoch > 1):
             # validate once more for the last row
@@ -635,6 +595,8 @@ def train_model(
     generator = module.generator.to("cpu").eval()
     training = {k: v for k, v in cfg.items() if k not in _OPERATIONAL and _RECORDED_IF_SET.get(k, ...) != v}
     training.update(epochs_run=int(trainer.current_epoch), batches_run=int(module.batches_seen))
+    if cfg["precision"] == "auto":
+        training["precision"] = f"auto: {resolve_precision('auto', cfg['accelerator'])}"
     meta = {
         "class_names": class_names,
         "mode": cfg["mode"],

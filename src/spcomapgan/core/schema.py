@@ -165,10 +165,14 @@ class ModelSettings(Params):
     progress_bar: Bool = True
     log_every_n_steps: PosInt = 10
     num_threads: PosInt | None = None
+    precision: Literal["auto", "32-true", "bf16-mixed"] = "32-true"
     checkpoint_name: Name = "generator.pt"
     lr: PosFloat = 2e-4
     lr_d: PosFloat | None = None
     betas: Annotated[list[Noise], Field(min_length=2, max_length=2)] = [0.5, 0.999]
+    lr_schedule: Literal["constant", "cosine"] = "constant"
+    warm_start: Name | None = None  # another train key: its generator starts this one
+    warm_start_dep: Str = "data/params_checked.txt"  # dvc.yaml's dep: data/models/<warm_start>
     lambda_rec: NonNegFloat = 10.0
     lambda_adv: NonNegFloat = 1.0
     base_channels: PosInt = 24
@@ -185,6 +189,9 @@ class ModelSettings(Params):
     batch_size: PosInt = 32
     val_batch_size: PosInt | None = None
     num_workers: NonNegInt = 0
+    # operational: the seed propagation in the data pipeline (false: in the generator's forward, the
+    # pre-#14 placement kept for benchmarks/train_throughput.py); the weights are the same
+    seeds_in_loader: Bool = True
     drop_last: Bool = False
     rho: Rate = 0.10
     rho_min: Rate | None = None

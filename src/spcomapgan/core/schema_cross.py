@@ -39,12 +39,41 @@ def _train_problems(v: Mapping[str, Any]) -> Iterator[Problem]:
     for loc, name in named:
         if name is not None and name not in train:
             yield loc, f"'{name}' is not a key of train ({models})"
+    yield from _warm_start_problems(train)
     grid = v["rasterise"].grid_size if v.get("rasterise") else None
     for name, s in train.items() if grid else ():
         if grid < 2 * s.bottleneck_size:
             yield ("train", name, "bottleneck_size"), f"needs rasterise.grid_size >= {2 * s.bottleneck_size}, got {grid}"
         if s.grid_size is not None and s.grid_size != grid:
             yield ("train", name, "grid_size"), f"must equal rasterise.grid_size ({grid}), got {s.grid_size}"
+
+
+def _warm_start_problems(train: Mapping[str, Any]) -> Iterator[Problem]:
+    """``warm_start``: another key of ``train`` with the same generator, no cycle, and the matching DVC dep."""
+    models = ", ".join(train)
+    net = ("base_channels", "max_channels", "bottleneck_size", "norm", "dropout", "seed_propagation", "spectral_norm")
+    for name, s in train.items():
+        loc = ("train", name, "warm_start")
+        want = "data/params_checked.txt" if s.warm_start is None else f"data/models/{s.warm_start}"
+        if s.warm_start_dep != want:
+            yield (("train", name, "warm_start_dep"),
+                   f"must be {want} (the folder dvc.yaml watches for warm_start), got {s.warm_start_dep}")
+        if s.warm_start is None:
+            continue
+        if s.warm_start not in train:
+            yield loc, f"'{s.warm_start}' is not a key of train ({models})"
+            continue
+        other = train[s.warm_start]
+        diff = [k for k in net if getattr(other, k) != getattr(s, k)]
+        if diff:
+            pairs = ", ".join(f"{k}: {getattr(other, k)} vs {getattr(s, k)}" for k in diff)
+            yield loc, f"'{s.warm_start}' has another generator ({pairs})"
+        seen, cur = [name], s.warm_start
+        while cur is not None and cur in train and cur not in seen:
+            seen.append(cur)
+            cur = train[cur].warm_start
+        if cur in seen:
+            yield loc, f"warm starts form a cycle: {' -> '.join(seen + [cur])}"
 
 
 def _rate_problems(v: Mapping[str, Any]) -> Iterator[Problem]:

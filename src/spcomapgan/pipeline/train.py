@@ -48,8 +48,9 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-# keys of a model's params section that the stage uses itself (not passed to train_model)
-_STAGE_KEYS = {"val_plans"}
+# keys of a model's params section that the stage uses itself (not passed to train_model);
+# warm_start_dep: the folder dvc.yaml watches for the warm start (data/models/<warm_start>)
+_STAGE_KEYS = {"val_plans", "warm_start_dep"}
 # keys that cannot change what a run computes (left out of the fingerprint)
 _NOT_FINGERPRINTED = {"resume", "progress_bar", "log_every_n_steps", "checkpoint_name"}
 #: File name of the resume checkpoint in the resume folder.
@@ -109,11 +110,14 @@ def _code_version() -> str:
 
 
 def training_fingerprint(cfg: Mapping[str, Any], class_names: list[str], train: Mapping[str, np.ndarray],
-                         val: Mapping[str, np.ndarray] | None) -> str:
+                         val: Mapping[str, np.ndarray] | None, init_generator: str | Path | None = None) -> str:
     """sha256 of what a training run computes from: the settings (with train_model's defaults; all
-    but display and resume switches), the class names, the training and validation arrays, the code."""
+    but display and resume switches), the class names, the training and validation arrays, the code
+    and the warm start's checkpoint."""
     settings = {k: v for k, v in {**DEFAULTS, **cfg}.items() if k not in _NOT_FINGERPRINTED}
-    h = hashlib.sha256(json.dumps({"cfg": settings, "classes": list(class_names), "code": _code_version()},
+    init = None if init_generator is None else hashlib.sha256(Path(init_generator).read_bytes()).hexdigest()
+    h = hashlib.sha256(json.dumps({"cfg": settings, "classes": list(class_names), "code": _code_version(),
+                                   **({} if init is None else {"warm_start": init})},
                                   sort_keys=True, default=repr).encode())
     for split, arrays in (("train", train), ("val", val)):
         for key in ("occupancy", "labels", "rooms") if arrays is not None else ():
@@ -260,6 +264,8 @@ def run_train(name: str, cfg: Mapping[str, Any], raster_dir: str | Path = "data/
     """Train inference model ``name``: ``data/models/<name>/generator.pt`` and its training curve.
 
     ``resume_dir``: the resume folder (default ``<out_dir>/../../resume/<name>``: ``data/resume/<name>``).
+    ``cfg["warm_start"]``: another model's name; its ``<out_dir>/../<warm_start>/generator.pt`` starts
+    the generator (docs/method.md#training-schedules).
     """
 
     out_dir = Path(out_dir or f"data/models/{name}")
@@ -270,13 +276,19 @@ def run_train(name: str, cfg: Mapping[str, Any], raster_dir: str | Path = "data/
     val_plans = cfg.get("val_plans")
     val = load_split(raster_dir, "val", limit=None if val_plans is None else int(val_plans))
     model_cfg = {k: v for k, v in cfg.items() if k not in _STAGE_KEYS}
+    init_generator = None
+    if model_cfg.get("warm_start"):
+        init_generator = out_dir.parent / str(model_cfg["warm_start"]) / "generator.pt"
+        if not init_generator.is_file():
+            raise ValueError(f"train.{name}.warm_start: {init_generator} does not exist "
+                             f"(train the model '{model_cfg['warm_start']}' first: dvc repro train@{model_cfg['warm_start']})")
     rank_zero = is_launch_rank_zero()
     multi_node = int(model_cfg.get("num_nodes", DEFAULTS["num_nodes"])) > 1
     enabled = bool(model_cfg.get("resume", DEFAULTS["resume"])) and not multi_node
-    fingerprint = training_fingerprint(model_cfg, classes, train, val) if enabled else ""
+    fingerprint = training_fingerprint(model_cfg, classes, train, val, init_generator) if enabled else ""
     resume = ResumeFolder(resume_dir, name, fingerprint, enabled, rank_zero, {**DEFAULTS, **model_cfg}["max_epochs"])
     resume.prepare("num_nodes > 1" if multi_node else "resume is false")
-    kwargs = dict(label=name, callbacks=resume.callbacks(), resume_from=resume.checkpoint_for)
+    kwargs = dict(label=name, callbacks=resume.callbacks(), resume_from=resume.checkpoint_for, init_generator=init_generator)
     if not rank_zero:
         # another process of a distributed run: trains its share, writes nothing of the stage's
         with tempfile.TemporaryDirectory(prefix=f"spcomapgan-{name}-rank-") as tmp:
