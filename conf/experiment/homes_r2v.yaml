@@ -7,8 +7,8 @@ defaults:
 train:
   sngan: {max_epochs: 12}
   sngan_noise: {max_epochs: 12}
-  sngan_paper: {max_epochs: 30}
+  sngan_paper: {max_epochs: 36}
   sngan_path: {max_epochs: 12}
   sngan_open: {max_epochs: 12}
   unet: {max_epochs: 30}
-  unet_noise: {max_epochs: 30}
+  unet_noise: {max_epochs: 36}

@@ -1,7 +1,7 @@
 # Shared defaults of every inference model; each model file below overrides what differs.
 seed: 0
 # the SNGANs: 2 epochs of adversarial fine-tuning from a U-net (warm_start); the U-nets and
-# the paper-protocol SNGAN train from scratch for 5 and 6 (docs/method.md#training-schedules)
+# the paper-protocol SNGAN train from scratch for 5 or 6 (docs/method.md#training-schedules)
 max_epochs: 2
 # training batches; null = no step limit
 max_steps: null
