@@ -171,7 +171,7 @@ train:
     mode: unet
   unet_noise:
     seed: 0
-    max_epochs: 6
+    max_epochs: 8
     max_steps: null
     accelerator: auto
     devices: auto

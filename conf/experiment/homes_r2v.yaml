@@ -11,4 +11,4 @@ train:
   sngan_path: {max_epochs: 12}
   sngan_open: {max_epochs: 12}
   unet: {max_epochs: 30}
-  unet_noise: {max_epochs: 36}
+  unet_noise: {max_epochs: 48}
