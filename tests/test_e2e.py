@@ -160,7 +160,7 @@ def test_headline_metrics_are_the_dvc_metrics(smoke_repo):
 
 
 def test_changing_infer_reruns_only_inference_and_table(smoke_repo):
-    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "train.unet.max_epochs=1",
+    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "train.sngan_paper.max_epochs=1",
          "infer.spcomapgan_mrf.n_mrf_sweeps=4"], smoke_repo)
     out = run(["dvc", "repro"], smoke_repo)
     ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
