@@ -34,3 +34,16 @@ def refuse_writes_to(monkeypatch, folder: Path) -> None:
         return real(path, mode, *a, **k)
 
     monkeypatch.setattr(os, "access", access)
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _compose_cache(tmp_path_factory):
+    """Keep the commands' composition cache (core.config.compose_cached) out of the user's ~/.cache;
+    subprocesses inherit it through the environment."""
+    old = os.environ.get("SPCOMAPGAN_CACHE_DIR")
+    os.environ["SPCOMAPGAN_CACHE_DIR"] = str(tmp_path_factory.mktemp("spcomapgan-cache"))
+    yield
+    if old is None:
+        os.environ.pop("SPCOMAPGAN_CACHE_DIR", None)
+    else:
+        os.environ["SPCOMAPGAN_CACHE_DIR"] = old

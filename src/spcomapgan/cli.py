@@ -20,7 +20,7 @@ from pathlib import Path
 
 import yaml
 
-from spcomapgan.core.config import compose, dump, load_params, write_params
+from spcomapgan.core.config import compose, compose_cached, dump, load_params, write_params
 from spcomapgan.sessions.files import read_point_rows
 
 # errors a user can fix: printed as one line, exit status 2. The commands raise ValueError /
@@ -64,7 +64,7 @@ def _conf_dir(given: Path | None) -> Path:
 
 
 def _session_config(args: argparse.Namespace) -> tuple[dict, dict]:
-    cfg = compose(_conf_dir(args.conf), args.override or [])
+    cfg = compose_cached(_conf_dir(args.conf), args.override or [])
     session_cfg = dict(cfg["session"])
     if args.aliases is not None:
         try:
@@ -201,7 +201,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 def _cmd_complete(args: argparse.Namespace) -> int:
     from spcomapgan.sessions.complete import describe, run_complete  # lazy
 
-    cfg = compose(_conf_dir(args.conf), args.override or [])
+    cfg = compose_cached(_conf_dir(args.conf), args.override or [])
     cmap = run_complete(args.checkpoint, args.map, args.labels, args.out, session_cfg=cfg["session"])
     if cmap.meta["n_snapped"]:
         print(f"note: {cmap.meta['n_snapped']} labelled point(s) lie on no free grid cell (wall or unknown) and were "

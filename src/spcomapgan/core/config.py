@@ -14,6 +14,9 @@ become one-line ``ValueError``s naming the override.
 from __future__ import annotations
 
 import difflib
+import hashlib
+import importlib.util
+import os
 import re
 from pathlib import Path
 from typing import Any, Sequence
@@ -47,6 +50,63 @@ def compose(conf_dir: str | Path = "conf", overrides: Sequence[str] = (), config
         raise ValueError(_composition_error(exc, overrides, conf_dir, config_name)) from None
     if validate:
         validate_params(params, where="composed parameters" + (f" (overrides {' '.join(overrides)})" if overrides else ""))
+    return params
+
+
+#: where :func:`compose_cached` keeps composed configurations (one small YAML file per key)
+CACHE_ENV = "SPCOMAPGAN_CACHE_DIR"
+
+
+def cache_dir() -> Path:
+    """``$SPCOMAPGAN_CACHE_DIR``, else ``$XDG_CACHE_HOME/spcomapgan``, else ``~/.cache/spcomapgan``."""
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "spcomapgan"
+
+
+def _composition_key(conf_dir: Path, overrides: Sequence[str], config_name: str) -> str:
+    """sha256 of everything a composition depends on: every file under ``conf_dir`` (names and bytes),
+    the overrides and config name, this package's parameter code (this module and the schema) and
+    the installed Hydra and OmegaConf (their ``__init__.py``, which carries the version)."""
+    h = hashlib.sha256(repr((list(overrides), config_name)).encode())
+    code = sorted(Path(__file__).parent.glob("schema*.py")) + [Path(__file__)]
+    for name in ("hydra", "omegaconf"):
+        spec = importlib.util.find_spec(name)
+        code.append(Path(spec.origin) if spec and spec.origin else Path(name))
+    named = [(str(p.relative_to(conf_dir)), p) for p in sorted(conf_dir.rglob("*")) if p.is_file()]
+    for name, path in named + [(p.name, p) for p in code]:
+        h.update(name.encode() + b"\0" + (path.read_bytes() if path.is_file() else b"-") + b"\0")
+    return h.hexdigest()
+
+
+def compose_cached(conf_dir: str | Path = "conf", overrides: Sequence[str] = (),
+                   config_name: str = "config") -> dict[str, Any]:
+    """:func:`compose`, kept in :func:`cache_dir` under a key of everything it depends on.
+
+    Composing and checking take ~0.8-1 s (Hydra's defaults list, pydantic's models), most of a
+    command such as ``map-session``; a cache hit reads one YAML file instead (~10 ms) and gives
+    the same dict (``tests/test_config.py``). Any edit under ``conf_dir``, another override, or
+    another version of the schema, Hydra or OmegaConf is another key. Only successful, checked
+    compositions are stored; a cache that cannot be read or written is skipped silently.
+    """
+    conf_dir = Path(conf_dir)
+    overrides = list(overrides)
+    try:
+        path = cache_dir() / "compose" / f"{_composition_key(conf_dir, overrides, config_name)}.yaml"
+    except OSError:  # an unreadable conf/ file: let compose name it
+        return compose(conf_dir, overrides, config_name)
+    try:
+        cached = yaml.load(path.read_bytes(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+        if isinstance(cached, dict):
+            return cached
+    except (OSError, yaml.YAMLError):
+        pass
+    params = compose(conf_dir, overrides, config_name)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        io.write_text(path, yaml.safe_dump(params, sort_keys=False))
+    except OSError:
+        pass
     return params
 
 
