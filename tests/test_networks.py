@@ -211,3 +211,33 @@ def test_generator_with_seed_propagation_round_trips(tmp_path):
     loaded, meta = load_generator(path, expected_grid_size=16, expected_classes=["a", "b"])
     assert meta["generator"]["seed_propagation"] is True
     assert torch.allclose(loaded(x), out)
+
+
+@pytest.mark.parametrize("kind", ["generator", "discriminator"])
+def test_inference_copy_gives_the_same_outputs_without_spectral_norm_and_leaves_the_module(kind):
+    from spcomapgan.completion.networks import inference_copy
+
+    torch.manual_seed(0)
+    if kind == "generator":
+        net = UNetGenerator(7, 4, 16, base_channels=4, max_channels=16, seed_propagation=True)
+        x = torch.zeros(3, 7, 16, 16)
+        x[:, 6] = 1.0  # free and unlabelled
+        x[:, 6, 2:5, 2:5], x[:, 1, 2:5, 2:5] = 0.0, 1.0  # a seed
+        x[1, 6, 8:, :], x[1, 4, 8:, :] = 0.0, 1.0  # a wall
+    else:
+        net = PatchDiscriminator(11, base_channels=4, n_layers=2, max_channels=16)
+        x = torch.rand(3, 11, 16, 16)
+    net.train()
+    for _ in range(3):  # power iterations: u and v away from their start
+        net(x)
+    state = {k: v.clone() for k, v in net.state_dict().items()}
+    frozen = inference_copy(net)
+    assert net.training and has_spectral_norm(next(m for m in net.modules() if isinstance(m, nn.Conv2d)))
+    assert not any(has_spectral_norm(m) for m in frozen.modules())
+    assert not frozen.training and not any(p.requires_grad for p in frozen.parameters())
+    net.eval()
+    with torch.no_grad():
+        assert torch.equal(frozen(x), net(x))  # bit for bit
+    assert all(torch.equal(state[k], v) for k, v in net.state_dict().items())  # eval forwards change nothing
+    plain = UNetGenerator(7, 4, 16, base_channels=4, max_channels=16, spectral_norm=False)
+    assert inference_copy(plain) is plain  # nothing to fold

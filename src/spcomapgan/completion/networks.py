@@ -47,6 +47,7 @@ __all__ = [
     "predict_labels",
     "count_parameters",
     "has_spectral_norm",
+    "inference_copy",
 ]
 
 _NORMS = ("batch", "instance", "none")
@@ -423,3 +424,28 @@ def has_spectral_norm(module: nn.Module) -> bool:
     if not parametrize.is_parametrized(module, "weight"):
         return False
     return any(type(p).__name__ == "_SpectralNorm" for p in module.parametrizations["weight"])
+
+
+def inference_copy(module: nn.Module) -> nn.Module:
+    """An eval-mode copy of a :class:`UNetGenerator` or :class:`PatchDiscriminator` without gradients
+    and without spectral normalisation, whose weights are those the spectral norm computes in eval
+    mode (``W / sigma`` from the stored power-iteration vectors): the same outputs, bit for bit,
+    without recomputing ``W / sigma`` on every forward pass (a Gibbs loop calls the generator
+    hundreds of times per home). ``module`` is unchanged; another module comes back as it is.
+    """
+    if type(module) not in (UNetGenerator, PatchDiscriminator) or not module.config.get("spectral_norm"):
+        return module
+    was = module.training
+    module.eval()
+    try:
+        with torch.no_grad():
+            state = {k: v for k, v in module.state_dict().items() if ".parametrizations." not in k}
+            for name, sub in module.named_modules():
+                if has_spectral_norm(sub):
+                    state[f"{name}.weight"] = sub.weight.detach().clone()
+    finally:
+        module.train(was)
+    out = type(module)(**{**module.config, "spectral_norm": False})
+    out.load_state_dict(state)
+    param = next(module.parameters())
+    return out.to(device=param.device, dtype=param.dtype).eval().requires_grad_(False)

@@ -10,7 +10,7 @@ import contextlib
 import math
 
 import numpy as np
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 
@@ -27,7 +27,19 @@ def single_thread_blas() -> contextlib.AbstractContextManager:
     spends more time starting threads than multiplying, and results stay bit-identical on
     machines with different core counts.
     """
-    return threadpool_limits(limits=1, user_api="blas")
+    return _blas_controller().limit(limits=1, user_api="blas")
+
+
+_CONTROLLER: list[ThreadpoolController] = []
+
+
+def _blas_controller() -> ThreadpoolController:
+    """One ThreadpoolController per process: finding the loaded BLAS libraries (a scan of the
+    process's shared objects) took ~1 ms, 3 % of the infer stage when done for every fit. It
+    covers the libraries loaded by the first call (numpy's BLAS: the samplers' products)."""
+    if not _CONTROLLER:
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0]
 
 
 def as_rng(random_state, name: str = "random_state") -> np.random.Generator:

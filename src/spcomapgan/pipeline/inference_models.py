@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from spcomapgan.completion.checkpoint import load_generator
-from spcomapgan.completion.networks import predict_labels
+from spcomapgan.completion.networks import inference_copy, predict_labels
 from spcomapgan.completion.test_conditions import load_conditions
 from spcomapgan.core import io
 from spcomapgan.evaluation.inference_models import (
@@ -45,7 +45,7 @@ def run_inference_models(cfg: Mapping[str, Any], raster_dir: str | Path = "data/
         else:
             generator, _ = load_generator(Path(models_dir) / m / "generator.pt", expected_grid_size=G,
                                           expected_classes=classes)
-            predictors[m] = model_predictor(predict_labels, generator, len(classes))
+            predictors[m] = model_predictor(predict_labels, inference_copy(generator), len(classes))
     per_plan = evaluate(arrays, conds, predictors, batch_size=int(cfg["batch_size"]))
     summary = summarise_table(per_plan)
     key = cfg["figure_condition"]
