@@ -73,6 +73,8 @@ train:
     warm_start: unet
     warm_start_dep: data/models/unet
     precision: auto
+    compile: auto
+    drop_last: true
     num_workers: 0
     mode: sngan
   sngan_noise:
@@ -120,6 +122,8 @@ train:
     warm_start: unet_noise
     warm_start_dep: data/models/unet_noise
     precision: auto
+    compile: auto
+    drop_last: true
     num_workers: 0
     mode: sngan
   unet:
@@ -167,11 +171,13 @@ train:
     warm_start: null
     warm_start_dep: data/params_checked.txt
     precision: auto
+    compile: auto
+    drop_last: true
     num_workers: 0
     mode: unet
   unet_noise:
     seed: 0
-    max_epochs: 8
+    max_epochs: 5
     max_steps: null
     accelerator: auto
     devices: auto
@@ -211,9 +217,11 @@ train:
     val_missing: false
     val_plans: 100
     lr_schedule: cosine
-    warm_start: null
-    warm_start_dep: data/params_checked.txt
+    warm_start: unet
+    warm_start_dep: data/models/unet
     precision: auto
+    compile: auto
+    drop_last: true
     num_workers: 0
     mode: unet
   sngan_paper:
@@ -261,6 +269,8 @@ train:
     warm_start: null
     warm_start_dep: data/params_checked.txt
     precision: auto
+    compile: auto
+    drop_last: true
     num_workers: 0
     mode: sngan
   sngan_path:
@@ -308,6 +318,8 @@ train:
     warm_start: unet
     warm_start_dep: data/models/unet
     precision: auto
+    compile: auto
+    drop_last: true
     num_workers: 0
     mode: sngan
   sngan_open:
@@ -357,6 +369,8 @@ train:
     warm_start: unet
     warm_start_dep: data/models/unet
     precision: auto
+    compile: auto
+    drop_last: true
     num_workers: 0
     mode: sngan
 inference_models:

@@ -20,7 +20,9 @@ cProfile, and prints the epoch's wall time split into:
 - the rest: Lightning's loop, hooks and everything not above.
 
 cProfile slows Python-heavy parts more than torch's kernels, so the unprofiled epoch time is
-printed too (measured first, same data and seed): read the shares, not the absolute seconds.
+printed too (measured first, same data and seed): read the shares, not the absolute seconds. A
+compiled model (``compile``) runs once first to fill torch's kernel cache; its compiled forward
+and backward show as single calls (the generator and discriminator rows hold their forwards).
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from train_throughput import synthetic_maps  # noqa: E402  (a sibling benchmark's synthetic homes)
 
-from spcomapgan.completion.training import train_model  # noqa: E402
+from spcomapgan.completion.training import resolve_compile, train_model  # noqa: E402
 from spcomapgan.core.config import load_params  # noqa: E402
 from spcomapgan.raster.shards import load_classes, load_split  # noqa: E402
 
@@ -135,6 +137,9 @@ def _run(train, val, classes, cfg, label) -> float:
 
 
 def profile_model(name: str, cfg: dict, train, val, classes) -> None:
+    compiled = resolve_compile(cfg.get("compile", False), cfg.get("accelerator", "auto"))
+    if compiled:  # compile once first (the kernels go to the on-disk cache): the epochs below time the step
+        print(f"{name}: first run, compiling: {_run(train, val, classes, cfg, name):.1f} s")
     plain = _run(train, val, classes, cfg, name)
     profiler = cProfile.Profile()
     with _ForwardTimers() as timers:
@@ -163,7 +168,8 @@ def profile_model(name: str, cfg: dict, train, val, classes) -> None:
     rows.append(("Lightning loop, hooks, everything else", profiled - accounted))
     n_maps = len(train["occupancy"])
     setting = (f"seed propagation {'by the data loader' if cfg.get('seeds_in_loader', True) else 'in the forward pass'}, "
-               f"num_workers {cfg.get('num_workers', 0)}, precision {cfg.get('precision', '32-true')}")
+               f"num_workers {cfg.get('num_workers', 0)}, precision {cfg.get('precision', '32-true')}, "
+               f"compile {'on' if compiled else 'off'}")
     print(f"\n{name} ({cfg.get('mode')}; {setting}), one epoch of {n_maps} maps + {len(val['occupancy'])} validation maps: "
           f"{plain:.1f} s unprofiled ({n_maps / plain:.0f} maps/s with validation), {profiled:.1f} s under cProfile")
     print("| part | s (profiled) | share |\n|---|---:|---:|")
@@ -180,7 +186,8 @@ def main() -> None:
     p.add_argument("--models", nargs="+", default=["sngan", "unet"], help="keys of params.yaml's train section")
     p.add_argument("--threads", type=int, default=min(2, os.cpu_count() or 1))
     p.add_argument("--before", action="store_true",
-                   help="also profile the settings before issue #14 (seed propagation in the forward pass, fp32, no workers)")
+                   help="also profile the settings before issue #14 (seed propagation in the forward pass, fp32, "
+                        "no workers, not compiled)")
     p.add_argument("--num-workers", type=int, default=None, help="DataLoader workers (default: params.yaml's)")
     p.add_argument("--precision", default=None, help="32-true, bf16-mixed or auto (default: params.yaml's)")
     args = p.parse_args()
@@ -197,7 +204,7 @@ def main() -> None:
         cfg.update(max_epochs=1, max_steps=None, num_threads=args.threads, resume=False)
         cfg.update({k: v for k, v in (("num_workers", args.num_workers), ("precision", args.precision)) if v is not None})
         if args.before:
-            profile_model(name, {**cfg, "seeds_in_loader": False, "num_workers": 0, "precision": "32-true"},
+            profile_model(name, {**cfg, "seeds_in_loader": False, "num_workers": 0, "precision": "32-true", "compile": False},
                           train, val, classes)
         profile_model(name, cfg, train, val, classes)
 

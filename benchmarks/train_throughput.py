@@ -7,7 +7,8 @@ Measures, on synthetic rectangle-partition homes:
 - ``data``: the training data pipeline alone (fresh conditions, augmentation, encoding;
   :class:`spcomapgan.completion.datamodule.ConditionDataModule`, ``num_workers=0``);
 - ``step``: SNGAN and U-net training steps through ``lightning.Trainer`` on
-  pre-built batches (network + optimiser + Lightning overhead, no data cost);
+  pre-built batches (network + optimiser + Lightning overhead, no data cost), the old settings
+  beside today's (seed propagation in the data pipeline, bf16 autocast, ``torch.compile``);
 - ``end-to-end``: SNGAN and U-net training with the real data pipeline.
 
 Times are taken per batch after ``--warmup`` batches; the headline figure is the
@@ -97,12 +98,15 @@ class _Timer(L.Callback):
         self.sizes: list[int] = []
         self._t0 = 0.0
         self._seen = 0
+        self.first = float("nan")
 
     def on_train_batch_start(self, trainer, pl_module, batch, batch_idx) -> None:
         self._t0 = time.perf_counter()
 
     def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx) -> None:
         self._seen += 1  # batches over all epochs
+        if self._seen == 1:
+            self.first = time.perf_counter() - self._t0  # with compile: the compilation
         if self._seen > self.warmup:
             self.times.append(time.perf_counter() - self._t0)
             self.sizes.append(int(batch["input"].shape[0]))
@@ -138,13 +142,18 @@ class _WallTimer(L.Callback):
         return float(np.median(rates)), sum(self.sizes[1:]) / (self.stamps[-1] - self.stamps[0])
 
 
-def _module(args, mode: str) -> MapCompletionModule:
-    return MapCompletionModule(
+def _module(args, mode: str, compile_: bool = False) -> MapCompletionModule:
+    module = MapCompletionModule(
         args.classes, args.grid, mode=mode,
         base_channels=args.base_channels, max_channels=args.max_channels,
         d_base_channels=args.d_base_channels, d_max_channels=args.d_max_channels, d_n_layers=args.d_n_layers,
         seed_propagation=args.seed_propagation,
     )
+    if compile_:  # as train_model does with cfg compile
+        module.generator.compile(dynamic=False)
+        if module.discriminator is not None:
+            module.discriminator.compile(dynamic=False)
+    return module
 
 
 def _fit(module: MapCompletionModule, datamodule, n_batches: int, callback, precision: str = "32-true") -> None:
@@ -196,11 +205,13 @@ def _batches(dm: ConditionDataModule, n: int, with_seeds: bool) -> list[dict[str
     return [collate([dm.train_set[(0, (k * bs + i) % len(dm.train_set))] for i in range(bs)]) for k in range(n)]
 
 
-#: (label, seeds in the batch, precision): the settings compared side by side; the first is the old default
+#: (label, seeds in the batch, precision, compile): the settings compared side by side; the first is
+#: the old default, the last today's (precision auto and compile auto on a CPU with bf16 and a compiler)
 SETTINGS = (
-    ("before: flood in the step, fp32", False, "32-true"),
-    ("flood in the data pipeline, fp32", True, "32-true"),
-    ("flood in the data pipeline, bf16-mixed", True, "bf16-mixed"),
+    ("before: flood in the step, fp32", False, "32-true", False),
+    ("flood in the data pipeline, fp32", True, "32-true", False),
+    ("flood in the data pipeline, bf16-mixed", True, "bf16-mixed", False),
+    ("... bf16-mixed, compiled", True, "bf16-mixed", True),
 )
 
 
@@ -222,6 +233,9 @@ def main() -> None:
                    help="num_workers settings for the end-to-end runs (none: skip them)")
     p.add_argument("--e2e-precision", nargs="+", default=["32-true", "bf16-mixed"],
                    help="precisions of the end-to-end runs")
+    p.add_argument("--compile", action=argparse.BooleanOptionalAction, default=True,
+                   help="also the compiled step (torch.compile; the first batch includes the compilation, "
+                        "cached in TORCHINDUCTOR_CACHE_DIR for the next rounds and runs)")
     p.add_argument("--seed-propagation", action=argparse.BooleanOptionalAction, default=True,
                    help="feed the generator the wall-aware seed propagation (the default models do)")
     args = p.parse_args()
@@ -269,13 +283,17 @@ def main() -> None:
     pre = {seeds: _batches(dm, 4, seeds) for seeds in (False, True)}
     flops = {mode: step_flops(_module(args, mode), pre[True][0]) for mode in ("sngan", "unet")}
     rates: dict[tuple[str, str], list[float]] = {}
+    first: dict[tuple[str, str], list[float]] = {}
     for _ in range(args.repeats):  # interleaved: load changes hit every setting alike
         for mode in ("sngan", "unet"):
-            for label, seeds, precision in SETTINGS:
+            for label, seeds, precision, compile_ in SETTINGS:
+                if compile_ and not args.compile:
+                    continue
                 timer = _Timer(args.warmup)
                 fixed = _FixedModule(_FixedBatches(pre[seeds], n_batches))
-                _fit(_module(args, mode), fixed, n_batches, timer, precision)
+                _fit(_module(args, mode, compile_), fixed, n_batches, timer, precision)
                 rates.setdefault((mode, label), []).append(timer.maps_per_s()[0])
+                first.setdefault((mode, label), []).append(timer.first)
     conv_after = dense_conv_rate(args.threads)
     conv = (conv_before + conv_after) / 2
     print(f"dense convolution again: {conv_after:.1f} GFLOP/s (mean {conv:.1f}: the reference for the fractions)")
@@ -283,23 +301,28 @@ def main() -> None:
     for mode in ("sngan", "unet"):
         base = None
         print(f"  {mode}: {flops[mode] / 1e9:.3f} GFLOP per map (forward + backward)")
-        for label, _, _ in SETTINGS:
+        for label, *_ in SETTINGS:
+            if (mode, label) not in rates:
+                continue
             r = float(np.median(rates[(mode, label)]))
             base = base or r
             print(f"    {label:42s} {r:7.1f} maps/s  {r / base:4.2f}x  "
-                  f"{r * flops[mode] / 1e9:6.1f} GFLOP/s = {r * flops[mode] / 1e9 / conv:5.1%} of the dense rate")
+                  f"{r * flops[mode] / 1e9:6.1f} GFLOP/s = {r * flops[mode] / 1e9 / conv:5.1%} of the dense rate"
+                  f"  (first batch {', '.join(f'{t:.1f}' for t in first[(mode, label)])} s)")
     if args.workers:
         e2e_arrays = synthetic_maps(args.batch_size * n_batches, args.grid, args.classes, seed=1)  # one epoch
         print("\nend to end (data pipeline + step; the flood in the data pipeline; DataLoader workers as given):")
         for mode in ("sngan", "unet"):
-            for precision in args.e2e_precision:
+            for precision, compile_ in [(p, c) for p in args.e2e_precision for c in (False, True)
+                                        if not c or (args.compile and p == "bf16-mixed")]:
                 for workers in args.workers:
                     dm_w = ConditionDataModule(e2e_arrays, None, args.classes, batch_size=args.batch_size, seed=0,
                                                seed_features=args.seed_propagation, num_workers=workers)
                     timer = _WallTimer(args.warmup)
-                    _fit(_module(args, mode), dm_w, n_batches, timer, precision)
+                    _fit(_module(args, mode, compile_), dm_w, n_batches, timer, precision)
                     med, mean = timer.maps_per_s()
-                    print(f"    {mode:5s} {precision:10s} num_workers={workers}: {med:7.1f} maps/s median, {mean:.1f} mean")
+                    print(f"    {mode:5s} {precision:10s}{' compiled' if compile_ else '         '} num_workers={workers}: "
+                          f"{med:7.1f} maps/s median, {mean:.1f} mean")
 
 
 if __name__ == "__main__":

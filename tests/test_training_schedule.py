@@ -174,7 +174,8 @@ def _problems(overrides):
 def test_schema_checks_warm_starts():
     assert "train.sngan.warm_start: 'nope' is not a key of train" in _problems(
         ["train.sngan.warm_start=nope", "train.sngan.warm_start_dep=data/models/nope"])
-    assert "train.unet_noise.warm_start_dep: must be data/models/unet" in _problems(["train.unet_noise.warm_start=unet"])
+    assert "train.unet_noise.warm_start_dep: must be data/models/unet" in _problems(
+        ["train.unet_noise.warm_start_dep=data/params_checked.txt"])
     assert "train.sngan.warm_start_dep: must be data/params_checked.txt" in _problems(["train.sngan.warm_start=null"])
     assert "'sngan_paper' has another generator (seed_propagation: False vs True)" in _problems(
         ["train.sngan.warm_start=sngan_paper", "train.sngan.warm_start_dep=data/models/sngan_paper"])
@@ -182,6 +183,7 @@ def test_schema_checks_warm_starts():
         ["train.sngan.warm_start=sngan_noise", "train.sngan.warm_start_dep=data/models/sngan_noise",
          "train.sngan_noise.warm_start=sngan", "train.sngan_noise.warm_start_dep=data/models/sngan"])
     assert "train.unet.precision" in _problems(["train.unet.precision=fp8"])
+    assert "train.unet.compile" in _problems(["train.unet.compile=yes"])
 
 
 # --------------------------------------------------------------------------- precision

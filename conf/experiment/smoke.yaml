@@ -23,6 +23,9 @@ train:
     val_plans: 6
     # the pinned smoke metrics must not depend on whether this CPU has bf16 units
     precision: 32-true
+    # and must not wait 20-60 s for a compiler (tests/test_training_compile.py compiles on its own)
+    compile: false
+    drop_last: false
   sngan_noise: *smoke_model
   unet: *smoke_model
   unet_noise: *smoke_model

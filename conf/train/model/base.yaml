@@ -65,6 +65,13 @@ warm_start_dep: data/params_checked.txt
 # has native bf16 units: ~1.5x faster steps there, the same validation plateau; the weights then
 # depend on the machine: pin 32-true or bf16-mixed for byte-identical models across machines)
 precision: auto
+# [choice] torch.compile the networks' training forwards (auto: where a C++ compiler is on the PATH;
+# ~1.5x faster steps after 20-60 s of compilation, cached on disk for later runs; the weights then
+# depend on it: pin true or false for byte-identical models across machines)
+compile: auto
+# drop the epoch's last, short batch (8 of 5,000 maps; each epoch draws a fresh order): every
+# training batch has one shape, so the compiled step is built once
+drop_last: true
 # DataLoader worker processes for conditions, augmentation and seed propagation (0: in the
 # training process); the batches do not depend on it
 num_workers: 0

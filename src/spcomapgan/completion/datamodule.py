@@ -396,6 +396,17 @@ class ConditionDataModule(L.LightningDataModule):
         self.setup()
         self._sampler.set_epoch(epoch)
 
+    def _drops_last(self) -> bool:
+        # a training set no larger than one batch keeps its only (short) batch
+        return self.drop_last and len(self.train_set) > self.batch_size
+
+    def train_batches(self, world_size: int = 1) -> int:
+        """Training batches per epoch of each of ``world_size`` processes (what
+        :meth:`train_dataloader` yields: each process draws ``ceil(N / world_size)`` maps)."""
+        self.setup()
+        per_process = -(-len(self.train_set) // world_size)
+        return per_process // self.batch_size if self._drops_last() else -(-per_process // self.batch_size)
+
     def train_dataloader(self) -> DataLoader:
         self.setup()
         # under a Trainer with several processes (DDP; train_model turns Lightning's own
@@ -407,7 +418,7 @@ class ConditionDataModule(L.LightningDataModule):
             batch_size=self.batch_size,
             sampler=self._sampler,
             num_workers=self.num_workers,
-            drop_last=self.drop_last and len(self.train_set) > self.batch_size,
+            drop_last=self._drops_last(),
             collate_fn=self.collate,
             persistent_workers=self.num_workers > 0,
         )

@@ -261,10 +261,12 @@ def propagate_seeds(inputs: torch.Tensor, n_classes: int) -> torch.Tensor:
     """
 
     cls = inputs[:, :n_classes]
-    seeded = cls.amax(dim=1) > 0
-    free = seeded | (inputs[:, n_classes + 2] > 0.5)
-    cond = torch.where(seeded, cls.argmax(dim=1), torch.full_like(seeded, -1, dtype=torch.long))
-    dist, label = geodesic_seeds(free.cpu().numpy(), cond.cpu().numpy())
+    seeded = (cls.amax(dim=1) > 0).cpu().numpy()
+    free = seeded | (inputs[:, n_classes + 2] > 0.5).cpu().numpy()
+    # numpy's argmax (the first maximum, as torch's): torch's over the channels of an NCHW batch
+    # was ~6x slower on CPU, a third of the training data pipeline
+    cond = np.where(seeded, cls.detach().float().cpu().numpy().argmax(axis=1), -1)
+    dist, label = geodesic_seeds(free, cond)
     label_t = torch.from_numpy(label.astype(np.int64)).to(inputs.device)
     onehot = F.one_hot(label_t.clamp(min=0), n_classes).permute(0, 3, 1, 2).to(inputs.dtype)
     onehot = onehot * (label_t >= 0).unsqueeze(1).to(inputs.dtype)

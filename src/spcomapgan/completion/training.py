@@ -33,6 +33,8 @@ the processes and only global rank 0 writes files.
 from __future__ import annotations
 
 import math
+import os
+import shutil
 import sys
 import tempfile
 import warnings
@@ -76,6 +78,7 @@ __all__ = [
 MODES = ("sngan", "unet")
 LR_SCHEDULES = ("constant", "cosine")
 PRECISIONS = ("auto", "32-true", "bf16-mixed")
+COMPILES = ("auto", True, False)
 
 # Network sizes chosen for >= 100 maps/s of SNGAN training at G = 64 on 2 CPU cores
 # (benchmarks/train_throughput.py).
@@ -104,6 +107,7 @@ DEFAULTS: dict[str, Any] = {
     "log_every_n_steps": 10,
     "num_threads": None,  # torch.set_num_threads; None leaves torch's default
     "precision": "32-true",  # lightning.Trainer(precision=...); "auto": bf16-mixed where the hardware has bf16 units
+    "compile": False,  # torch.compile the networks' training forwards; "auto": where a C++ compiler is found (resolve_compile)
     "checkpoint_name": "generator.pt",
     # optimisation
     "lr": 2e-4,
@@ -152,7 +156,8 @@ DEFAULTS: dict[str, Any] = {
 _OPERATIONAL = {"progress_bar", "log_every_n_steps", "num_threads", "num_workers", "seeds_in_loader", "checkpoint_name",
                 "val_batch_size", "resume"}
 # in the metadata only when set otherwise: single-process checkpoints keep their bytes of before these keys
-_RECORDED_IF_SET = {"strategy": "auto", "num_nodes": 1, "precision": "32-true", "lr_schedule": "constant", "warm_start": None}
+_RECORDED_IF_SET = {"strategy": "auto", "num_nodes": 1, "precision": "32-true", "lr_schedule": "constant", "warm_start": None,
+                    "compile": False}
 
 
 def _float(x: torch.Tensor) -> float:
@@ -381,7 +386,9 @@ class MapCompletionModule(L.LightningModule):
 
     def validation_step(self, batch: Mapping[str, torch.Tensor], batch_idx: int) -> None:
         x, target, occ = batch["input"], batch["target"], batch["occupancy"]
-        logits = self.generator(x, batch.get("seeds"))
+        # forward(), not __call__: the eager network even when train_model compiled it (no graphs
+        # for eval mode and the validation batch sizes; the generator has no hooks to skip)
+        logits = self.generator.forward(x, batch.get("seeds"))
         n_lab = int((target >= 0).sum())
         if n_lab:
             rec = F.cross_entropy(logits, target, ignore_index=NO_LABEL, reduction="sum")
@@ -440,6 +447,8 @@ def _merge_cfg(cfg: Mapping[str, Any] | None) -> dict[str, Any]:
         raise ValueError("cfg needs max_epochs or max_steps")
     if out["precision"] not in PRECISIONS:
         raise ValueError(f"cfg['precision'] must be one of {PRECISIONS}, got {out['precision']!r}")
+    if not (out["compile"] == "auto" or isinstance(out["compile"], bool)):
+        raise ValueError(f"cfg['compile'] must be one of {COMPILES}, got {out['compile']!r}")
     return out
 
 
@@ -455,12 +464,22 @@ def resolve_precision(precision: str, accelerator: str = "auto") -> str:
     return "bf16-mixed" if native else "32-true"
 
 
+def resolve_compile(compile_: bool | str, accelerator: str = "auto") -> bool:
+    """Whether to ``torch.compile`` the training forwards for cfg ``compile``: ``"auto"`` is on for
+    CPU training where a C++ compiler is on the PATH (``$CXX``, ``g++``, ``c++`` or ``clang++``:
+    inductor writes and builds C++ kernels; about 1.5x faster steps on 2 cores after 20-60 s of
+    compilation, cached on disk for the next run) and off elsewhere (no compiler; CUDA, where it
+    would need Triton); ``True``/``False`` pass through."""
+    if compile_ != "auto":
+        return bool(compile_)
+    if sys.platform == "win32" or (accelerator in ("auto", "gpu", "cuda") and torch.cuda.is_available()):
+        return False
+    return any(shutil.which(c) for c in (os.environ.get("CXX") or "g++", "c++", "clang++"))
+
+
 def _total_steps(dm: ConditionDataModule, cfg: Mapping[str, Any], world_size: int) -> int:
     """Training batches of the whole run (per process): the epochs' batches, capped by ``max_steps``."""
-    n = len(dm.train_set)
-    per_epoch = -(-n // world_size)
-    batches = (per_epoch // dm.batch_size if dm.drop_last and n > dm.batch_size else -(-per_epoch // dm.batch_size))
-    total = batches * int(cfg["max_epochs"]) if cfg["max_epochs"] is not None else None
+    total = dm.train_batches(world_size) * int(cfg["max_epochs"]) if cfg["max_epochs"] is not None else None
     if cfg["max_steps"] is not None:
         total = int(cfg["max_steps"]) if total is None else min(total, int(cfg["max_steps"]))
     return max(1, total)
@@ -546,6 +565,13 @@ def train_model(
     )
     if init_generator is not None:
         _warm_start(module, init_generator)
+    if resolve_compile(cfg["compile"], cfg["accelerator"]):
+        # in place: the parameters keep their names, so checkpoints are those of an eager run. One
+        # graph per batch shape (drop_last keeps the training batches one size); validation runs
+        # the eager forward (MapCompletionModule.validation_step), so eval mode compiles nothing
+        module.generator.compile(dynamic=False)
+        if module.discriminator is not None:
+            module.discriminator.compile(dynamic=False)
     writer = MetricsCSVWriter(out_dir / "metrics.csv")
     callbacks = [*([] if cfg["max_steps"] is None else [StepLimit(cfg["max_steps"])]), writer, *callbacks]
     show_bar = bool(cfg["progress_bar"]) and sys.stderr.isatty()
@@ -597,6 +623,8 @@ def train_model(
     training.update(epochs_run=int(trainer.current_epoch), batches_run=int(module.batches_seen))
     if cfg["precision"] == "auto":
         training["precision"] = f"auto: {resolve_precision('auto', cfg['accelerator'])}"
+    if cfg["compile"] == "auto":
+        training["compile"] = f"auto: {'on' if resolve_compile('auto', cfg['accelerator']) else 'off'}"
     meta = {
         "class_names": class_names,
         "mode": cfg["mode"],

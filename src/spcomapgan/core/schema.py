@@ -166,6 +166,7 @@ class ModelSettings(Params):
     log_every_n_steps: PosInt = 10
     num_threads: PosInt | None = None
     precision: Literal["auto", "32-true", "bf16-mixed"] = "32-true"
+    compile: Literal["auto"] | Bool = False
     checkpoint_name: Name = "generator.pt"
     lr: PosFloat = 2e-4
     lr_d: PosFloat | None = None

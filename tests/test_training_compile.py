@@ -1,0 +1,74 @@
+"""torch.compile of the training forwards (cfg ``compile``) and the batches per epoch the cosine
+schedule counts (``ConditionDataModule.train_batches``)."""
+
+from __future__ import annotations
+
+import hashlib
+import shutil
+
+import numpy as np
+import pytest
+import torch
+from test_training import NAMES, TINY, synthetic_maps
+
+from spcomapgan.completion import training
+from spcomapgan.completion.checkpoint import load_generator
+from spcomapgan.completion.datamodule import ConditionDataModule
+from spcomapgan.completion.training import resolve_compile, train_model
+
+pytestmark = pytest.mark.filterwarnings("ignore::UserWarning", "ignore::DeprecationWarning", "ignore::FutureWarning")
+
+
+def test_compile_auto_follows_the_compiler_on_the_path(monkeypatch):
+    assert resolve_compile(True) is True and resolve_compile(False) is False
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    monkeypatch.setattr(training.sys, "platform", "linux")
+    monkeypatch.setattr(training.shutil, "which", lambda name: None)
+    assert resolve_compile("auto", "cpu") is False
+    monkeypatch.setattr(training.shutil, "which", lambda name: f"/usr/bin/{name}" if name == "clang++" else None)
+    assert resolve_compile("auto", "cpu") is True
+    monkeypatch.setattr(training.sys, "platform", "win32")
+    assert resolve_compile("auto", "cpu") is False
+
+
+@pytest.mark.parametrize("bad", ["yes", 1, None])
+def test_compile_setting_is_checked(bad, tmp_path):
+    with pytest.raises(ValueError, match="compile"):
+        train_model(synthetic_maps(4), None, NAMES, {"compile": bad, "max_epochs": 1}, tmp_path)
+
+
+@pytest.mark.parametrize("n, batch, world, drop_last, expected", [
+    (20, 8, 1, False, 3), (20, 8, 1, True, 2), (16, 8, 1, True, 2), (8, 8, 1, True, 1), (5, 8, 1, True, 1),
+    (20, 8, 2, False, 2), (20, 8, 2, True, 1), (21, 4, 3, True, 1), (21, 4, 3, False, 2),
+])
+def test_train_batches_is_what_the_loader_yields(n, batch, world, drop_last, expected):
+    dm = ConditionDataModule(synthetic_maps(n, g=16), None, len(NAMES), batch_size=batch, drop_last=drop_last)
+    assert dm.train_batches(world) == expected
+    if world == 1:
+        assert len(dm.train_dataloader()) == expected
+
+
+def _digest(path) -> str:
+    generator, _ = load_generator(path)
+    h = hashlib.sha256()
+    for key, value in sorted(generator.state_dict().items()):
+        h.update(key.encode() + value.numpy().tobytes())
+    return h.hexdigest()
+
+
+@pytest.mark.skipif(not any(shutil.which(c) for c in ("g++", "c++", "clang++")),
+                    reason="torch.compile on CPU needs a C++ compiler (g++, c++ or clang++) on the PATH")
+def test_compiled_training_is_deterministic_and_writes_an_eager_checkpoint(tmp_path, monkeypatch):
+    # its own inductor cache: the first run compiles, the second finds the kernels on disk
+    monkeypatch.setenv("TORCHINDUCTOR_CACHE_DIR", str(tmp_path / "inductor"))
+    train, val = synthetic_maps(24, g=8), synthetic_maps(4, g=8, seed=1)
+    cfg = dict(mode="unet", max_epochs=2, batch_size=8, drop_last=True, seed_propagation=True, progress_bar=False,
+               lr=1e-3, lr_schedule="cosine", **TINY)
+    eager = train_model(train, val, NAMES, cfg, tmp_path / "eager")
+    runs = [train_model(train, val, NAMES, {**cfg, "compile": True}, tmp_path / f"compiled{i}") for i in range(2)]
+    assert _digest(runs[0]) == _digest(runs[1])
+    (g_eager, meta_eager), (g_comp, meta) = load_generator(eager), load_generator(runs[0])
+    assert list(g_comp.state_dict()) == list(g_eager.state_dict())  # in place: no "_orig_mod." names
+    assert meta["training"]["compile"] is True and "compile" not in meta_eager["training"]
+    rows = (tmp_path / "compiled0" / "metrics.csv").read_text().splitlines()[1:]
+    assert len(rows) == 2 and np.isfinite([float(r.split(",")[5]) for r in rows]).all()  # validated (eager forward)
