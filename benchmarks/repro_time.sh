@@ -4,7 +4,8 @@
 #   benchmarks/repro_time.sh [REPOSITORY [WORKDIR]]
 #
 # Clones REPOSITORY (default: this checkout's committed HEAD) into WORKDIR (default: a new
-# temporary folder), runs `dvc repro` there with an empty cache (so every stage runs), and prints
+# temporary folder), runs `dvc repro` there with an empty DVC cache (so every stage runs) and an
+# empty torch kernel cache (TORCHINDUCTOR_CACHE_DIR, unless set), and prints
 # one row per stage (wall seconds from "Running stage" to the next), the total, the machine's
 # cores and load before and after, and whether every output equals the committed dvc.lock's.
 # The clone is kept (its path is printed); the log is WORKDIR/repro.log. Run it on an idle
@@ -18,6 +19,9 @@ mkdir -p "$work"
 git clone -q "$repo" "$work/repo"
 cd "$work/repo"
 cp dvc.lock "$work/dvc.lock.committed"
+# a fresh machine has no compiled kernels either (compile: auto): an empty torch inductor cache,
+# unless the caller names one
+export TORCHINDUCTOR_CACHE_DIR="${TORCHINDUCTOR_CACHE_DIR:-$work/torchinductor}"
 echo "clone: $work/repo (commit $(git rev-parse --short HEAD)), $(nproc) cores"
 echo "load before: $(uptime)"
 
