@@ -57,6 +57,8 @@ FUNCTIONS = {
     "collate": [("completion/datamodule.py", "__call__")],
     "val_data": [("completion/datamodule.py", "condition")],
     "backward": [("torch/autograd/__init__.py", "backward")],
+    # a compiled module's calls (torch.compile's frame wrapper): the forwards of compiled networks
+    "compiled": [("torch/_dynamo/eval_frame.py", "compile_wrapper")],
     "adam": [("torch/optim/adam.py", "adam")],
     "validation_step": [("completion/training.py", "validation_step")],
     "val_epoch_end": [("completion/training.py", "on_validation_epoch_end")],
@@ -77,10 +79,11 @@ class _ForwardTimers:
     """Wall time of the generator's forward passes and of seed propagation, split into training
     (autograd on) and validation (no_grad): cProfile cannot tell the two callers apart."""
 
-    def __init__(self) -> None:
+    def __init__(self, enabled: bool = True) -> None:
         from spcomapgan.completion import networks
 
         self.networks = networks
+        self.enabled = enabled
         self.seconds = {("generator", True): 0.0, ("generator", False): 0.0, ("seeds", True): 0.0, ("seeds", False): 0.0}
 
     def _wrap(self, fn, key):
@@ -93,6 +96,8 @@ class _ForwardTimers:
         return timed
 
     def __enter__(self) -> "_ForwardTimers":
+        if not self.enabled:  # a compiled forward: dynamo would trace the wrapper and recompile on its counters
+            return self
         n = self.networks
         self._saved = (n.UNetGenerator.forward, n.propagate_seeds)
         n.UNetGenerator.forward = self._wrap(n.UNetGenerator.forward, "generator")
@@ -100,7 +105,8 @@ class _ForwardTimers:
         return self
 
     def __exit__(self, *exc) -> None:
-        self.networks.UNetGenerator.forward, self.networks.propagate_seeds = self._saved
+        if self.enabled:
+            self.networks.UNetGenerator.forward, self.networks.propagate_seeds = self._saved
 
     def in_forward(self, grad: bool) -> float:
         """Seed propagation inside the generator's forward passes (the collate's calls go through
@@ -142,7 +148,7 @@ def profile_model(name: str, cfg: dict, train, val, classes) -> None:
         print(f"{name}: first run, compiling: {_run(train, val, classes, cfg, name):.1f} s")
     plain = _run(train, val, classes, cfg, name)
     profiler = cProfile.Profile()
-    with _ForwardTimers() as timers:
+    with _ForwardTimers(enabled=not compiled) as timers:
         profiler.enable()
         profiled = _run(train, val, classes, cfg, name)
         profiler.disable()
@@ -164,6 +170,10 @@ def profile_model(name: str, cfg: dict, train, val, classes) -> None:
         ("validation: steps (generator incl. seed propagation, metrics)", c["validation_step"]),
         ("logging and callbacks", c["logging"]),
     ]
+    if compiled:  # the compiled forwards and backwards are single calls cProfile cannot split
+        rows = [(label, v) for label, v in rows if not label.startswith(("generator forward", "discriminator forward",
+                                                                          "seed propagation in"))]
+        rows.append(("compiled forwards, generator and discriminator (not split)", c["compiled"]))
     accounted = sum(v for _, v in rows)
     rows.append(("Lightning loop, hooks, everything else", profiled - accounted))
     n_maps = len(train["occupancy"])

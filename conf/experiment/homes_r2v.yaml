@@ -11,4 +11,6 @@ train:
   sngan_path: {max_epochs: 12}
   sngan_open: {max_epochs: 12}
   unet: {max_epochs: 30}
-  unet_noise: {max_epochs: 48}
+  # from scratch, the schedule chosen on HOME'S validation plans (README: HOME'S training times);
+  # the default run fine-tunes it from unet instead
+  unet_noise: {max_epochs: 48, warm_start: null, warm_start_dep: data/params_checked.txt}
