@@ -392,7 +392,7 @@ def markdown_table(summary: pd.DataFrame, dataset_name: str, methods_order: Sequ
         f"Per-cell accuracy / ARI over the free labelled cells of each test plan, mean±std over "
         f"{count_range(summary['n'])} plans; best mean per column in bold. Conditions: uniformly drawn "
         "seeds at the given assignment rate; *noisy*: a fraction of the seeds relabelled with a wrong "
-        "class; *missing*: every seed of half the rooms deleted (SPEC §3).",
+        "class; *missing*: every seed of half the rooms deleted (docs/method.md#test-conditions).",
         "",
     ]
     stats = (("acc_mean", "acc_std"), ("ari_mean", "ari_std"))
@@ -422,11 +422,11 @@ def _paper_block(look: dict, dataset_name: str, labels: Mapping[str, str] | None
     entry = paper_entry(dataset_name)
     note = ("The paper's protocol differs (its own data split and grid, a fixed set of "
             "conditions, its trained models), so these figures are for orientation, not a "
-            "reproduction check. SPEC quotes them at 10 % assignment without naming the "
+            "reproduction check. They are quoted at 10 % assignment without naming the "
             "noise / missing variant, so ours are given for every variant.")
     lines = ["### The paper's figures (Table III)", ""]
     if entry is None:
-        lines += [f"The paper reports no figures for {dataset_name}; those SPEC §10 quotes, for "
+        lines += [f"The paper reports no figures for {dataset_name}; those it reports (docs/method.md#paper-figures), for "
                   "orientation only:", ""]
         lines += table_lines(["data set", "rate", "method", "paper Acc / ARI"], [
             [e["dataset"], f"{e['rate'] * 100:g} %", label(m, labels), f"{v['acc']:.3f} / {v['ari']:.3f}"]
