@@ -4,7 +4,6 @@ schedule counts (``ConditionDataModule.train_batches``)."""
 from __future__ import annotations
 
 import hashlib
-import shutil
 
 import numpy as np
 import pytest
@@ -56,8 +55,8 @@ def _digest(path) -> str:
     return h.hexdigest()
 
 
-@pytest.mark.skipif(not any(shutil.which(c) for c in ("g++", "c++", "clang++")),
-                    reason="torch.compile on CPU needs a C++ compiler (g++, c++ or clang++) on the PATH")
+@pytest.mark.skipif(not resolve_compile("auto", "cpu"),
+                    reason="compile: auto is off here: torch.compile on CPU needs a C++ compiler ($CXX, g++, c++ or clang++) on the PATH, and not Windows")
 def test_compiled_training_is_deterministic_and_writes_an_eager_checkpoint(tmp_path, monkeypatch):
     # its own inductor cache: the first run compiles, the second finds the kernels on disk
     monkeypatch.setenv("TORCHINDUCTOR_CACHE_DIR", str(tmp_path / "inductor"))
