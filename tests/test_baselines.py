@@ -8,7 +8,7 @@ from spcomapgan.completion.baselines import (
     predict_batch,
     wall_aware_nearest,
 )
-from spcomapgan.core.geodesic import geodesic_distance
+from spcomapgan.core.geodesic import geodesic_distance, geodesic_fields
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 
 # ------------------------------------------------------------------ references (slow, obvious)
@@ -191,6 +191,25 @@ def test_geodesic_distance_matches_reference():
         np.testing.assert_array_equal(d[i], ref_geodesic(free[i], src[i]))
     capped = geodesic_distance(free, src, max_steps=3)
     np.testing.assert_array_equal(capped, np.where(d <= 3, d, -1))
+
+
+def test_geodesic_fields_are_single_source_searches():
+    # the tour's compiled searches: each row is the BFS from that source alone, walls and other
+    # components (-1) included; a source off free space reaches nothing, as in geodesic_distance
+    occ, _ = random_maps(3, 20, seed=4, wall_p=0.25)
+    rng = np.random.default_rng(1)
+    for i in range(3):
+        free = occ[i] == FREE
+        sources = list(rng.choice(np.flatnonzero(free), 5, replace=False)) + [int(np.flatnonzero(~free)[0])]
+        fields = geodesic_fields(free, sources)
+        assert fields.shape == (6, free.size) and fields.dtype == np.int32
+        for row, s in zip(fields, sources):
+            one = np.zeros(free.shape, bool)
+            one.flat[s] = True
+            np.testing.assert_array_equal(row.reshape(free.shape), geodesic_distance(free, one))
+        assert (fields[-1] == -1).all() and (fields[:-1] == -1).any()  # the random walls cut components off
+    with pytest.raises(ValueError, match="free"):
+        geodesic_fields(np.ones((2, 3, 3), bool), [0])
 
 
 @pytest.mark.parametrize("method, single", [("nn", nearest_neighbour), ("nn_wall", wall_aware_nearest)])

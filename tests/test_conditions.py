@@ -12,6 +12,7 @@ from spcomapgan.completion.conditions import (
     path_condition_labels,
     sample_condition_labels,
 )
+from spcomapgan.core.geodesic import geodesic_distance, greedy_room_tour, walk_back
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 
 L = 5
@@ -367,6 +368,43 @@ def test_path_conditions_limits_radius_noise_determinism(home):
     # unseeded rooms exist for short tours
     short = path_condition_labels(occ, labels, rooms, np.random.default_rng(5), 30)
     assert np.unique(rooms[short >= 0]).size < 9
+
+
+def _tour_by_leg_searches(free, cells, cell_room, rng, n_rooms, n_steps):
+    """docs/method.md#the-robots-tour as written: one BFS per leg from the current cell, stopped
+    once every remaining target is reached (the implementation searches from each target once)."""
+    ids = np.unique(cell_room)
+    n_rooms = int(rng.integers(1, ids.size + 1)) if n_rooms is None else min(n_rooms, ids.size)
+    targets = [int(rng.choice(cells[cell_room == r])) for r in ids[rng.permutation(ids.size)[:n_rooms]]]
+    path, cur, remaining = [targets[0]], targets[0], targets[1:]
+    while remaining and (n_steps is None or len(path) < n_steps):
+        src, tmask = np.zeros(free.shape, bool), np.zeros(free.shape, bool)
+        src.flat[cur] = True
+        tmask.flat[remaining] = True
+        dist = geodesic_distance(free, src, targets=tmask)
+        d_t = dist.reshape(-1)[remaining]
+        if not (d_t >= 0).any():
+            break
+        best = int(np.argmin(np.where(d_t >= 0, d_t, np.iinfo(np.int32).max)))
+        goal = remaining[best]
+        remaining = [t for i, t in enumerate(remaining) if d_t[i] >= 0 and i != best]
+        path.extend(walk_back(dist, goal, rng))
+        cur = goal
+    return path if n_steps is None else path[:n_steps]
+
+
+def test_the_tour_equals_one_search_per_leg(home):
+    occ, labels, rooms = home
+    closed = occ.copy()
+    closed[(labels < 0) & (occ == FREE)] = OCCUPIED  # some rooms unreachable from others
+    for s in range(12):
+        grid = closed if s % 3 == 0 else occ
+        free = grid == FREE
+        cells = np.flatnonzero(free & (labels >= 0))
+        n_rooms, n_steps = (None, 9)[s % 2], (None, 40, 1)[s % 3]
+        args = (free, cells, rooms.reshape(-1)[cells])
+        assert greedy_room_tour(*args, np.random.default_rng(s), n_rooms, n_steps) == \
+            _tour_by_leg_searches(*args, np.random.default_rng(s), n_rooms, n_steps)
 
 
 def test_path_conditions_skip_unreachable_rooms(home):

@@ -13,8 +13,11 @@ so results do not depend on the neighbour order or on how many maps are processe
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import shortest_path
 
-__all__ = ["UNSET", "bfs", "geodesic_distance", "geodesic_seeds", "greedy_room_tour", "shortest_leg", "walk_back"]
+__all__ = ["UNSET", "bfs", "geodesic_distance", "geodesic_fields", "geodesic_seeds", "greedy_room_tour",
+           "shortest_leg", "walk_back"]
 
 UNSET = np.iinfo(np.int16).max  # label of a cell no seed has reached yet
 
@@ -144,28 +147,56 @@ def greedy_room_tour(free: np.ndarray, cells: np.ndarray, cell_room: np.ndarray,
     for r in ids[order]:
         members = cells[cell_room == r]
         targets.append(int(rng.choice(members)))
-    start, remaining = targets[0], targets[1:]
-    path = [start]
     limit = np.inf if n_steps is None else int(n_steps)
-    cur = start
+    # every leg starts at a target, so one search from each target gives every distance the tour
+    # reads (the same values as a BFS per leg stopped at the remaining targets)
+    fields = geodesic_fields(free, targets) if len(targets) > 1 and limit > 1 else None
+    path = [targets[0]]
+    cur, remaining = 0, list(range(1, len(targets)))  # indices into targets
     while remaining and len(path) < limit:
-        src = np.zeros(free.shape, dtype=bool)
-        src.flat[cur] = True
-        tmask = np.zeros(free.shape, dtype=bool)
-        tmask.flat[remaining] = True
-        dist = geodesic_distance(free, src, targets=tmask)
-        d_t = dist.reshape(-1)[remaining]
+        d_t = fields[cur, [targets[i] for i in remaining]]
         reach = d_t >= 0
         if not reach.any():
             break
         best = int(np.argmin(np.where(reach, d_t, np.iinfo(np.int32).max)))
         goal = remaining[best]
         remaining = [t for i, t in enumerate(remaining) if reach[i] and i != best]
-        path.extend(walk_back(dist, goal, rng))
+        path.extend(walk_back(fields[cur].reshape(free.shape), targets[goal], rng))
         cur = goal
     if n_steps is not None:
         path = path[: int(n_steps)]
     return path
+
+
+def geodesic_fields(free: np.ndarray, sources) -> np.ndarray:
+    """Single-source distances from each of ``sources`` (flat indices of ``(H, W)`` ``free`` cells).
+
+    Returns ``(len(sources), H * W)`` int32 4-connected steps through free cells, ``-1`` where
+    unreachable: row ``i`` equals :func:`geodesic_distance` from ``sources[i]`` alone. One
+    breadth-first search per source in scipy's compiled graph code, on the grid's graph built
+    once, which is what makes a tour's many single-source searches cheap.
+    """
+    free = np.asarray(free, dtype=bool)
+    if free.ndim != 2:
+        raise ValueError(f"free: expected a (H, W) mask, got shape {free.shape}")
+    H, W = free.shape
+    # the graph in both directions, built straight into CSR (rows sorted, so no conversion in scipy)
+    cell = np.arange(H * W).reshape(H, W)
+    right = free[:, :-1] & free[:, 1:]
+    down = free[:-1, :] & free[1:, :]
+    a = np.concatenate([cell[:, :-1][right], cell[:-1, :][down]])
+    b = np.concatenate([cell[:, 1:][right], cell[1:, :][down]])
+    src, dst = np.concatenate([a, b]), np.concatenate([b, a])
+    order = np.argsort(src, kind="stable")
+    indptr = np.zeros(H * W + 1, dtype=np.int32)
+    np.cumsum(np.bincount(src, minlength=H * W), out=indptr[1:])
+    graph = csr_matrix((np.ones(src.size), dst[order].astype(np.int32), indptr), shape=(H * W, H * W))
+    dist = shortest_path(graph, directed=True, unweighted=True, indices=np.asarray(sources, dtype=np.intp))
+    out = np.full(dist.shape, -1, dtype=np.int32)
+    finite = np.isfinite(dist)
+    out[finite] = dist[finite]
+    out[~free.reshape(-1)[np.asarray(sources, dtype=np.intp)]] = -1  # as the BFS: a source off free space reaches nothing
+    return out
 
 
 def walk_back(dist: np.ndarray, goal: int, rng: np.random.Generator) -> list[int]:
@@ -185,13 +216,18 @@ def walk_back(dist: np.ndarray, goal: int, rng: np.random.Generator) -> list[int
         raise ValueError(f"goal: cell ({r}, {c}) is not reached by the search")
     if d == 0:
         return []
+    # a padded flat list: plain int lookups, and the border (-1) is never a candidate
+    width = G1 + 2
+    flat = np.pad(dist, 1, constant_values=-1).ravel().tolist()
+    steps = (-1, 1, -width, width)  # left, right, up, down: the candidates' order
+    p = (r + 1) * width + c + 1
     leg = [int(goal)]
     while d > 1:
-        nbrs = [(r + dr, c + dc) for dr, dc in ((0, -1), (0, 1), (-1, 0), (1, 0))]
-        ok = [(a, b) for a, b in nbrs if 0 <= a < G0 and 0 <= b < G1 and dist[a, b] == d - 1]
-        r, c = ok[int(rng.integers(len(ok)))] if len(ok) > 1 else ok[0]
-        leg.append(r * G1 + c)
         d -= 1
+        ok = [p + s for s in steps if flat[p + s] == d]
+        p = ok[int(rng.integers(len(ok)))] if len(ok) > 1 else ok[0]
+        row, col = divmod(p, width)
+        leg.append((row - 1) * G1 + col - 1)
     return leg[::-1]
 
 
