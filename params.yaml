@@ -30,7 +30,7 @@ conditions:
 train:
   sngan:
     seed: 0
-    max_epochs: 2
+    max_epochs: 1
     max_steps: null
     accelerator: auto
     devices: auto
@@ -74,12 +74,13 @@ train:
     warm_start_dep: data/models/unet
     precision: auto
     compile: auto
+    compile_min_batches: 2000
     drop_last: true
     num_workers: 0
     mode: sngan
   sngan_noise:
     seed: 0
-    max_epochs: 2
+    max_epochs: 1
     max_steps: null
     accelerator: auto
     devices: auto
@@ -123,6 +124,7 @@ train:
     warm_start_dep: data/models/unet_noise
     precision: auto
     compile: auto
+    compile_min_batches: 2000
     drop_last: true
     num_workers: 0
     mode: sngan
@@ -172,6 +174,7 @@ train:
     warm_start_dep: data/params_checked.txt
     precision: auto
     compile: auto
+    compile_min_batches: 2000
     drop_last: true
     num_workers: 0
     mode: unet
@@ -221,6 +224,7 @@ train:
     warm_start_dep: data/models/unet
     precision: auto
     compile: auto
+    compile_min_batches: 2000
     drop_last: true
     num_workers: 0
     mode: unet
@@ -270,12 +274,13 @@ train:
     warm_start_dep: data/params_checked.txt
     precision: auto
     compile: auto
+    compile_min_batches: 2000
     drop_last: true
     num_workers: 0
     mode: sngan
   sngan_path:
     seed: 0
-    max_epochs: 2
+    max_epochs: 1
     max_steps: null
     accelerator: auto
     devices: auto
@@ -319,12 +324,13 @@ train:
     warm_start_dep: data/models/unet
     precision: auto
     compile: auto
+    compile_min_batches: 2000
     drop_last: true
     num_workers: 0
     mode: sngan
   sngan_open:
     seed: 0
-    max_epochs: 2
+    max_epochs: 1
     max_steps: null
     accelerator: auto
     devices: auto
@@ -370,6 +376,7 @@ train:
     warm_start_dep: data/models/unet
     precision: auto
     compile: auto
+    compile_min_batches: 2000
     drop_last: true
     num_workers: 0
     mode: sngan

@@ -143,7 +143,11 @@ def _run(train, val, classes, cfg, label) -> float:
 
 
 def profile_model(name: str, cfg: dict, train, val, classes) -> None:
-    compiled = resolve_compile(cfg.get("compile", False), cfg.get("accelerator", "auto"))
+    # the decision train_model makes for this one-epoch run (compile: auto weighs the run's batches)
+    batches = len(train["occupancy"]) // int(cfg.get("batch_size", 32)) if cfg.get("drop_last") else \
+        -(-len(train["occupancy"]) // int(cfg.get("batch_size", 32)))
+    compiled = resolve_compile(cfg.get("compile", False), cfg.get("accelerator", "auto"), batches,
+                               int(cfg.get("compile_min_batches", 0)))
     if compiled:  # compile once first (the kernels go to the on-disk cache): the epochs below time the step
         print(f"{name}: first run, compiling: {_run(train, val, classes, cfg, name):.1f} s")
     plain = _run(train, val, classes, cfg, name)

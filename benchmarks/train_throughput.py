@@ -206,7 +206,8 @@ def _batches(dm: ConditionDataModule, n: int, with_seeds: bool) -> list[dict[str
 
 
 #: (label, seeds in the batch, precision, compile): the settings compared side by side; the first is
-#: the old default, the last today's (precision auto and compile auto on a CPU with bf16 and a compiler)
+#: the old default; the third is the default run's (precision auto on a CPU with bf16; its models are too
+#: short for compile: auto), the last that of a run long enough to compile (compile_min_batches)
 SETTINGS = (
     ("before: flood in the step, fp32", False, "32-true", False),
     ("flood in the data pipeline, fp32", True, "32-true", False),

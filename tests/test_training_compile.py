@@ -30,10 +30,32 @@ def test_compile_auto_follows_the_compiler_on_the_path(monkeypatch):
     assert resolve_compile("auto", "cpu") is False
 
 
+def test_compile_auto_skips_runs_too_short_to_earn_the_compilation_back(monkeypatch):
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    monkeypatch.setattr(training.sys, "platform", "linux")
+    monkeypatch.setattr(training.shutil, "which", lambda name: f"/usr/bin/{name}")
+    assert resolve_compile("auto", "cpu", batches=1999, min_batches=2000) is False
+    assert resolve_compile("auto", "cpu", batches=2000, min_batches=2000) is True
+    assert resolve_compile("auto", "cpu", batches=None, min_batches=2000) is True  # not counted
+    assert resolve_compile(True, "cpu", batches=1, min_batches=2000) is True  # an explicit setting wins
+
+
+def test_a_short_auto_run_trains_eager_and_says_so(tmp_path):
+    cfg = dict(mode="unet", max_epochs=1, batch_size=4, progress_bar=False, compile="auto", compile_min_batches=10**6, **TINY)
+    _, meta = load_generator(train_model(synthetic_maps(8, g=8), None, NAMES, cfg, tmp_path))
+    assert meta["training"]["compile"] == "auto: off" and meta["training"]["compile_min_batches"] == 10**6
+
+
 @pytest.mark.parametrize("bad", ["yes", 1, None])
 def test_compile_setting_is_checked(bad, tmp_path):
     with pytest.raises(ValueError, match="compile"):
         train_model(synthetic_maps(4), None, NAMES, {"compile": bad, "max_epochs": 1}, tmp_path)
+
+
+@pytest.mark.parametrize("bad", [-1, 2.5, True, "many"])
+def test_compile_min_batches_is_checked(bad, tmp_path):
+    with pytest.raises(ValueError, match="compile_min_batches"):
+        train_model(synthetic_maps(4), None, NAMES, {"compile_min_batches": bad, "max_epochs": 1}, tmp_path)
 
 
 @pytest.mark.parametrize("n, batch, world, drop_last, expected", [

@@ -1,7 +1,9 @@
 # @package _global_
 # The pipeline on the LIFULL HOME'S plans (R2V annotations): `dvc exp run -S experiment=homes_r2v`.
 # 848 training plans instead of 5,000: about 5,000 / 848 = 6 times the epochs of the default
-# models, for about the same number of training maps.
+# models, for about the same number of training maps (the SNGANs' 12 are 6 x the 2 epochs the
+# default run fine-tuned for when this was chosen; the default now fine-tunes for 1, not re-chosen
+# here). Every model here trains under compile_min_batches (26 batches an epoch), so eager.
 defaults:
   - override /plans: homes_r2v
 train:

@@ -1,8 +1,8 @@
 # Shared defaults of every inference model; each model file below overrides what differs.
 seed: 0
-# the SNGANs: 2 epochs of adversarial fine-tuning from a U-net (warm_start); the U-nets and
-# the paper-protocol SNGAN train from scratch for 5 or 6 (docs/method.md#training-schedules)
-max_epochs: 2
+# the SNGANs: 1 epoch of adversarial fine-tuning from a U-net (warm_start); the U-nets train for 5,
+# the paper-protocol SNGAN from scratch for 6 (docs/method.md#training-schedules)
+max_epochs: 1
 # training batches; null = no step limit
 max_steps: null
 accelerator: auto
@@ -65,10 +65,13 @@ warm_start_dep: data/params_checked.txt
 # has native bf16 units: ~1.5x faster steps there, the same validation plateau; the weights then
 # depend on the machine: pin 32-true or bf16-mixed for byte-identical models across machines)
 precision: auto
-# [choice] torch.compile the networks' training forwards (auto: where a C++ compiler is on the PATH;
-# ~1.5x faster steps after 20-60 s of compilation, cached on disk for later runs; the weights then
-# depend on it: pin true or false for byte-identical models across machines)
+# [choice] torch.compile the networks' training forwards (auto: where a C++ compiler is on the PATH
+# and the run has at least compile_min_batches training batches: the first compilation takes ~45 s
+# on 2 cores, then each batch is ~20-36 ms faster, so it pays only for long runs; the default
+# run's models train 156-936 batches and HOME'S 312-1,248: eager). The weights depend on it: pin
+# true or false for byte-identical models across machines
 compile: auto
+compile_min_batches: 2000
 # drop the epoch's last, short batch (8 of 5,000 maps; each epoch draws a fresh order): every
 # training batch has one shape, so the compiled step is built once
 drop_last: true

@@ -108,6 +108,7 @@ DEFAULTS: dict[str, Any] = {
     "num_threads": None,  # torch.set_num_threads; None leaves torch's default
     "precision": "32-true",  # lightning.Trainer(precision=...); "auto": bf16-mixed where the hardware has bf16 units
     "compile": False,  # torch.compile the networks' training forwards; "auto": where a C++ compiler is found (resolve_compile)
+    "compile_min_batches": 0,  # "auto" compiles only a run of at least this many training batches (resolve_compile)
     "checkpoint_name": "generator.pt",
     # optimisation
     "lr": 2e-4,
@@ -157,7 +158,7 @@ _OPERATIONAL = {"progress_bar", "log_every_n_steps", "num_threads", "num_workers
                 "val_batch_size", "resume"}
 # in the metadata only when set otherwise: single-process checkpoints keep their bytes of before these keys
 _RECORDED_IF_SET = {"strategy": "auto", "num_nodes": 1, "precision": "32-true", "lr_schedule": "constant", "warm_start": None,
-                    "compile": False}
+                    "compile": False, "compile_min_batches": 0}
 
 
 def _float(x: torch.Tensor) -> float:
@@ -449,6 +450,9 @@ def _merge_cfg(cfg: Mapping[str, Any] | None) -> dict[str, Any]:
         raise ValueError(f"cfg['precision'] must be one of {PRECISIONS}, got {out['precision']!r}")
     if not (out["compile"] == "auto" or isinstance(out["compile"], bool)):
         raise ValueError(f"cfg['compile'] must be one of {COMPILES}, got {out['compile']!r}")
+    if isinstance(out["compile_min_batches"], bool) or not isinstance(out["compile_min_batches"], (int, np.integer)) \
+            or out["compile_min_batches"] < 0:
+        raise ValueError(f"cfg['compile_min_batches'] must be an integer >= 0, got {out['compile_min_batches']!r}")
     return out
 
 
@@ -464,15 +468,23 @@ def resolve_precision(precision: str, accelerator: str = "auto") -> str:
     return "bf16-mixed" if native else "32-true"
 
 
-def resolve_compile(compile_: bool | str, accelerator: str = "auto") -> bool:
+def resolve_compile(compile_: bool | str, accelerator: str = "auto", batches: int | None = None,
+                    min_batches: int = 0) -> bool:
     """Whether to ``torch.compile`` the training forwards for cfg ``compile``: ``"auto"`` is on for
     CPU training where a C++ compiler is on the PATH (``$CXX``, ``g++``, ``c++`` or ``clang++``:
-    inductor writes and builds C++ kernels; about 1.5x faster steps on 2 cores after 20-60 s of
-    compilation, cached on disk for the next run) and off elsewhere (no compiler; CUDA, where it
-    would need Triton); ``True``/``False`` pass through."""
+    inductor writes and builds C++ kernels) and the run has at least ``min_batches`` training
+    ``batches`` (None: not counted), and off elsewhere (no compiler; CUDA, where it would need
+    Triton; a run too short to earn back the compilation); ``True``/``False`` pass through.
+
+    Why a length: on 2 cores a network's first compilation takes ~45 s (an empty kernel cache, as
+    on a fresh machine; ~7 s with the kernels cached) and then saves ~36 ms per batch of 32 maps
+    for the U-net and ~20 ms for the SNGAN (``benchmarks/train_throughput.py``), so it pays after
+    ~1,300-2,300 batches (docs/method.md#training-schedules)."""
     if compile_ != "auto":
         return bool(compile_)
     if sys.platform == "win32" or (accelerator in ("auto", "gpu", "cuda") and torch.cuda.is_available()):
+        return False
+    if batches is not None and int(batches) < int(min_batches):
         return False
     return any(shutil.which(c) for c in (os.environ.get("CXX") or "g++", "c++", "clang++"))
 
@@ -565,13 +577,6 @@ def train_model(
     )
     if init_generator is not None:
         _warm_start(module, init_generator)
-    if resolve_compile(cfg["compile"], cfg["accelerator"]):
-        # in place: the parameters keep their names, so checkpoints are those of an eager run. One
-        # graph per batch shape (drop_last keeps the training batches one size); validation runs
-        # the eager forward (MapCompletionModule.validation_step), so eval mode compiles nothing
-        module.generator.compile(dynamic=False)
-        if module.discriminator is not None:
-            module.discriminator.compile(dynamic=False)
     writer = MetricsCSVWriter(out_dir / "metrics.csv")
     callbacks = [*([] if cfg["max_steps"] is None else [StepLimit(cfg["max_steps"])]), writer, *callbacks]
     show_bar = bool(cfg["progress_bar"]) and sys.stderr.isatty()
@@ -603,6 +608,14 @@ def train_model(
         _check_strategy(trainer, cfg)
         dm.setup()
         module.total_steps = _total_steps(dm, cfg, trainer.world_size)
+        compiled = resolve_compile(cfg["compile"], cfg["accelerator"], module.total_steps, cfg["compile_min_batches"])
+        if compiled:
+            # in place: the parameters keep their names, so checkpoints are those of an eager run. One
+            # graph per batch shape (drop_last keeps the training batches one size); validation runs
+            # the eager forward (MapCompletionModule.validation_step), so eval mode compiles nothing
+            module.generator.compile(dynamic=False)
+            if module.discriminator is not None:
+                module.discriminator.compile(dynamic=False)
         ckpt_path = resume_from and resume_from(trainer)
         if init_generator is not None and val is not None and ckpt_path is None:
             # the warm start's own accuracy: the curve's first row (epoch -1), so a fine-tuning run shows
@@ -624,7 +637,7 @@ def train_model(
     if cfg["precision"] == "auto":
         training["precision"] = f"auto: {resolve_precision('auto', cfg['accelerator'])}"
     if cfg["compile"] == "auto":
-        training["compile"] = f"auto: {'on' if resolve_compile('auto', cfg['accelerator']) else 'off'}"
+        training["compile"] = f"auto: {'on' if compiled else 'off'}"
     meta = {
         "class_names": class_names,
         "mode": cfg["mode"],

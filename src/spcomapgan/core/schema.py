@@ -167,6 +167,7 @@ class ModelSettings(Params):
     num_threads: PosInt | None = None
     precision: Literal["auto", "32-true", "bf16-mixed"] = "32-true"
     compile: Literal["auto"] | Bool = False
+    compile_min_batches: NonNegInt = 0  # compile: auto compiles only runs of at least this many batches
     checkpoint_name: Name = "generator.pt"
     lr: PosFloat = 2e-4
     lr_d: PosFloat | None = None
