@@ -7,7 +7,9 @@
 # temporary folder), runs `dvc repro` there with an empty DVC cache (so every stage runs) and an
 # empty torch kernel cache (TORCHINDUCTOR_CACHE_DIR, unless set), and prints
 # one row per stage (wall seconds from "Running stage" to the next), the total, the machine's
-# cores and load before and after, and whether every output equals the committed dvc.lock's.
+# cores, load and dense-convolution rate (train_throughput.dense_conv_rate, 3 s) before and after,
+# and whether every output equals the committed dvc.lock's. The rate says how fast the machine
+# was: a shared VM's speed moves by up to ~1.7x between runs, so compare totals at similar rates.
 # The clone is kept (its path is printed); the log is WORKDIR/repro.log. Run it on an idle
 # machine: anything beside it slows the trainings (two torch jobs on 2 cores: ~10x).
 set -euo pipefail
@@ -24,6 +26,10 @@ cp dvc.lock "$work/dvc.lock.committed"
 export TORCHINDUCTOR_CACHE_DIR="${TORCHINDUCTOR_CACHE_DIR:-$work/torchinductor}"
 echo "clone: $work/repo (commit $(git rev-parse --short HEAD)), $(nproc) cores"
 echo "load before: $(uptime)"
+conv_rate() {
+    python -c "import sys; sys.path.insert(0, '$here/benchmarks'); from train_throughput import dense_conv_rate; print(f'{dense_conv_rate(2, 3.0):.1f}')" 2>/dev/null
+}
+echo "dense convolution before: $(conv_rate) GFLOP/s"
 
 python - "$work" <<'PY'
 import os, subprocess, sys, time, yaml
@@ -59,3 +65,4 @@ differ = [f"{stage}: {out['path']}" for stage, entry in fresh.items() for out in
 print("\noutputs equal to the committed dvc.lock: " + ("all" if not differ else f"no, {len(differ)} differ: " + "; ".join(differ)))
 PY
 echo "load after: $(uptime)"
+echo "dense convolution after: $(conv_rate) GFLOP/s"
