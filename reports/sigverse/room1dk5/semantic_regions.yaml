@@ -26,32 +26,32 @@ classes:
   class: living_room
   zone_value: 1
   place_words: [living, living_room, lounge, sofa_room]
-  area_m2: 12.0025
+  area_m2: 11.41
 - index: 1
   class: kitchen
   zone_value: 2
   place_words: [kitchen, dining, dining_room]
-  area_m2: 10.105
+  area_m2: 10.015
 - index: 2
   class: bedroom
   zone_value: 3
   place_words: [bedroom, bed_room]
-  area_m2: 11.0575
+  area_m2: 11.7475
 - index: 3
   class: bathroom
   zone_value: 4
   place_words: [shower, bath, bathroom, shower_room]
-  area_m2: 1.605
+  area_m2: 0.1875
 - index: 4
   class: toilet
   zone_value: 5
   place_words: [toilet, restroom, lavatory, wc]
-  area_m2: 4.31
+  area_m2: 5.555
 - index: 5
   class: washroom
   zone_value: 6
   place_words: [washroom, washing_room, dressing_room]
-  area_m2: 2.9575
+  area_m2: 2.59
 - index: 6
   class: closet
   zone_value: 7
@@ -61,7 +61,7 @@ classes:
   class: balcony
   zone_value: 8
   place_words: [balcony, veranda]
-  area_m2: 0.0625
+  area_m2: 0.1
 - index: 8
   class: corridor
   zone_value: 9
@@ -71,332 +71,305 @@ classes:
   class: entrance
   zone_value: 10
   place_words: [entrance, genkan, entryway]
-  area_m2: 4.455
+  area_m2: 4.95
 regions:
 - id: 1
   class: living_room
   class_index: 0
   zone_value: 1
   place_name: living
-  area_m2: 11.8075
-  cells: 4723
-  centroid: [-2.8214, -2.5834]
-  words: [{word: living, p: 0.485985}, {word: chair, p: 0.200599}, {word: table, p: 0.106738}, {word: entrance, p: 0.032279}, {word: kitchen, p: 0.026701}]
-  polygon_area_m2: 11.8075
+  area_m2: 11.245
+  cells: 4498
+  centroid: [-2.7249, -2.5805]
+  words: [{word: living, p: 0.495631}, {word: chair, p: 0.203153}, {word: table, p: 0.107437}, {word: entrance, p: 0.025808}, {word: kitchen, p: 0.023709}]
+  polygon_area_m2: 11.245
   polygons:
-  - outer: [[-5.6, -3.35], [-5.6, -3.8], [-5.35, -3.8], [-5.35, -4.05], [-0.9, -4.05], [-0.9, -1.25], [-1.45, -1.25], [-1.45, -1.1], [-1.3, -1.1], [-1.3, -0.95], [-1.45, -0.95], [-1.45, -0.8], [-1.3, -0.8], [-1.3, -0.65], [-1.75, -0.65], [-1.75, -0.8], [-2.2, -0.8], [-2.2, -0.95], [-2.95, -0.95], [-2.95, -0.8], [-3.1, -0.8], [-3.1, -0.65], [-3.4, -0.65], [-3.4, -0.5], [-3.55, -0.5], [-3.55, -0.35], [-3.85, -0.35], [-3.85, -0.8], [-3.55, -0.8], [-3.55, -1.25], [-3.85, -1.25], [-3.85, -1.55], [-4.0, -1.55], [-4.0, -1.7], [-4.15, -1.7], [-4.15, -1.85], [-4.3, -1.85], [-4.3, -2.0], [-4.45, -2.0], [-4.45, -2.3], [-4.6, -2.3], [-4.6, -2.45], [-4.75, -2.45], [-4.75, -3.2], [-4.9, -3.2], [-4.9, -3.35], [-5.05, -3.35], [-5.05, -3.5], [-5.2, -3.5], [-5.2, -3.35]]
+  - outer: [[-3.55, -0.65], [-3.55, -1.25], [-3.7, -1.25], [-3.7, -1.55], [-3.85, -1.55], [-3.85, -1.7], [-4.0, -1.7], [-4.0, -1.85], [-4.15, -1.85], [-4.15, -2.0], [-4.45, -2.0], [-4.45, -2.45], [-4.75, -2.45], [-4.75, -3.35], [-5.05, -3.35], [-5.05, -4.05], [-0.9, -4.05], [-0.9, -1.55], [-1.15, -1.55], [-1.15, -1.4], [-0.9, -1.4], [-0.9, -1.25], [-1.45, -1.25], [-1.45, -1.1], [-1.3, -1.1], [-1.3, -0.95], [-1.45, -0.95], [-1.45, -0.8], [-1.3, -0.8], [-1.3, -0.65], [-2.05, -0.65], [-2.05, -0.8], [-2.5, -0.8], [-2.5, -0.95], [-2.95, -0.95], [-2.95, -0.8], [-3.1, -0.8], [-3.1, -0.65]]
     holes: []
 - id: 2
   class: bedroom
   class_index: 2
   zone_value: 3
   place_name: bedroom
-  area_m2: 10.27
-  cells: 4108
-  centroid: [0.1015, -0.9359]
-  words: [{word: bedroom, p: 0.367598}, {word: shelf, p: 0.278617}, {word: wall, p: 0.101938}, {word: bed, p: 0.100654}, {word: living, p: 0.022761}]
-  polygon_area_m2: 10.3225
+  area_m2: 10.405
+  cells: 4162
+  centroid: [0.0837, -0.9338]
+  words: [{word: bedroom, p: 0.36652}, {word: shelf, p: 0.27769}, {word: wall, p: 0.101907}, {word: bed, p: 0.100029}, {word: living, p: 0.022568}]
+  polygon_area_m2: 10.4575
   polygons:
-  - outer: [[-1.15, 1.15], [-1.15, 0.85], [-1.45, 0.85], [-1.45, -0.05], [-1.3, -0.05], [-1.3, -0.35], [-1.15, -0.35], [-1.15, -1.25], [-0.9, -1.25], [-0.9, -0.45], [-0.75, -0.45], [-0.75, -3.35], [1.25, -3.35], [1.25, 1.2], [-0.95, 1.25], [-1.0, 1.15]]
+  - outer: [[-1.15, 1.15], [-1.15, 1.0], [-1.3, 1.0], [-1.3, 0.85], [-1.45, 0.85], [-1.45, -0.05], [-1.3, -0.05], [-1.3, -0.2], [-1.15, -0.2], [-1.15, -0.65], [-1.3, -0.65], [-1.3, -0.8], [-1.45, -0.8], [-1.45, -0.95], [-1.3, -0.95], [-1.3, -1.1], [-1.45, -1.1], [-1.45, -1.25], [-0.9, -1.25], [-0.9, -0.45], [-0.75, -0.45], [-0.75, -3.35], [1.25, -3.35], [1.25, 1.2], [-0.95, 1.25], [-1.0, 1.15]]
     holes: []
 - id: 3
   class: kitchen
   class_index: 1
   zone_value: 2
   place_name: kitchen
-  area_m2: 9.115
-  cells: 3646
-  centroid: [-3.282, 0.6131]
-  words: [{word: kitchen, p: 0.467451}, {word: refrigerator, p: 0.179777}, {word: living, p: 0.159785}, {word: wall, p: 0.066799}, {word: chair, p: 0.021881}]
-  polygon_area_m2: 9.1387
+  area_m2: 9.0925
+  cells: 3637
+  centroid: [-3.3042, 0.6179]
+  words: [{word: kitchen, p: 0.464969}, {word: living, p: 0.188883}, {word: refrigerator, p: 0.159563}, {word: wall, p: 0.060242}, {word: chair, p: 0.018333}]
+  polygon_area_m2: 9.1162
   polygons:
-  - outer: [[-1.15, -0.8], [-1.15, -0.35], [-1.3, -0.35], [-1.3, -0.05], [-1.45, -0.05], [-1.45, 0.85], [-1.6, 0.85], [-1.6, 1.0], [-1.75, 1.0], [-1.75, 1.45], [-1.9, 1.45], [-1.9, 1.6], [-2.05, 1.6], [-2.05, 2.35], [-2.35, 2.35], [-2.35, 2.65], [-2.75, 2.65], [-2.8, 1.6], [-5.6, 1.6], [-5.6, -0.05], [-4.0, -0.05], [-4.0, -0.35], [-3.55, -0.35], [-3.55, -0.5], [-3.4, -0.5], [-3.4, -0.65], [-3.1, -0.65], [-3.1, -0.8], [-2.95, -0.8], [-2.95, -0.95], [-2.2, -0.95], [-2.2, -0.8], [-1.75, -0.8], [-1.75, -0.65], [-1.3, -0.65], [-1.3, -0.8]]
+  - outer: [[-1.15, -0.65], [-1.15, -0.2], [-1.3, -0.2], [-1.3, -0.05], [-1.45, -0.05], [-1.45, 0.85], [-1.6, 0.85], [-1.6, 1.0], [-1.75, 1.0], [-1.75, 1.3], [-1.9, 1.3], [-1.9, 1.6], [-2.05, 1.6], [-2.05, 2.2], [-2.2, 2.2], [-2.2, 2.5], [-2.35, 2.5], [-2.35, 2.65], [-2.75, 2.65], [-2.8, 1.6], [-5.6, 1.6], [-5.6, -0.05], [-4.3, -0.05], [-4.3, -0.2], [-4.15, -0.2], [-4.15, -0.35], [-3.55, -0.35], [-3.55, -0.65], [-3.1, -0.65], [-3.1, -0.8], [-2.95, -0.8], [-2.95, -0.95], [-2.5, -0.95], [-2.5, -0.8], [-2.05, -0.8], [-2.05, -0.65]]
     holes: []
 - id: 4
-  class: entrance
-  class_index: 9
-  zone_value: 10
-  place_name: entrance
-  area_m2: 4.455
-  cells: 1782
-  centroid: [-4.8384, -1.4833]
-  words: [{word: entrance, p: 0.582104}, {word: tv, p: 0.174038}, {word: living, p: 0.069246}, {word: chair, p: 0.033431}, {word: table, p: 0.022122}]
-  polygon_area_m2: 4.455
-  polygons:
-  - outer: [[-4.45, -0.05], [-5.2, -0.05], [-5.2, -0.2], [-5.6, -0.2], [-5.6, -3.35], [-5.2, -3.35], [-5.2, -3.5], [-5.05, -3.5], [-5.05, -3.35], [-4.9, -3.35], [-4.9, -3.2], [-4.75, -3.2], [-4.75, -2.45], [-4.6, -2.45], [-4.6, -2.3], [-4.45, -2.3], [-4.45, -2.0], [-4.3, -2.0], [-4.3, -1.85], [-4.15, -1.85], [-4.15, -1.7], [-4.0, -1.7], [-4.0, -1.55], [-3.85, -1.55], [-3.85, -1.25], [-3.55, -1.25], [-3.55, -0.8], [-3.85, -0.8], [-3.85, -0.35], [-4.15, -0.35], [-4.15, -0.2], [-4.45, -0.2]]
-    holes:
-    - [[-5.05, -3.05], [-4.9, -3.05], [-4.9, -3.2], [-5.05, -3.2]]
-- id: 5
   class: toilet
   class_index: 4
   zone_value: 5
   place_name: toilet
-  area_m2: 4.31
-  cells: 1724
-  centroid: [-1.2652, 4.0395]
-  words: [{word: toilet, p: 0.300628}, {word: shower, p: 0.236888}, {word: wall, p: 0.098444}, {word: living, p: 0.041587}, {word: washroom, p: 0.037604}]
-  polygon_area_m2: 4.31
+  area_m2: 5.555
+  cells: 2222
+  centroid: [-1.1685, 3.9613]
+  words: [{word: toilet, p: 0.293239}, {word: shower, p: 0.186199}, {word: living, p: 0.147666}, {word: wall, p: 0.137779}, {word: washroom, p: 0.037923}]
+  polygon_area_m2: 5.555
   polygons:
-  - outer: [[-2.75, 4.8], [-2.75, 3.55], [-2.35, 3.55], [-2.35, 3.25], [-2.5, 3.25], [-2.5, 2.95], [-2.35, 2.95], [-2.35, 2.8], [-2.2, 2.8], [-2.2, 2.95], [-2.05, 2.95], [-2.05, 3.1], [-1.75, 3.1], [-1.75, 3.25], [-0.55, 3.25], [-0.55, 3.4], [-0.7, 3.4], [-0.7, 3.55], [-0.25, 3.55], [-0.25, 3.85], [0.35, 3.85], [0.35, 4.15], [0.65, 4.15], [0.65, 4.8], [-0.85, 4.8], [-0.85, 4.45], [-1.0, 4.45], [-1.0, 4.3], [-1.45, 4.3], [-1.45, 4.8]]
-    holes:
-    - [[0.05, 4.15], [0.2, 4.15], [0.2, 4.0], [0.05, 4.0]]
+  - outer: [[-2.75, 4.8], [-2.75, 2.65], [-2.35, 2.65], [-2.35, 2.8], [-2.2, 2.8], [-2.2, 2.95], [-2.05, 2.95], [-2.05, 3.1], [-1.9, 3.1], [-1.9, 3.25], [0.5, 3.25], [0.5, 3.55], [0.65, 3.55], [0.65, 3.7], [0.5, 3.7], [0.5, 3.85], [0.65, 3.85], [0.65, 4.0], [0.5, 4.0], [0.5, 4.15], [0.65, 4.15], [0.65, 4.8]]
+    holes: []
+- id: 5
+  class: entrance
+  class_index: 9
+  zone_value: 10
+  place_name: entrance
+  area_m2: 4.95
+  cells: 1980
+  centroid: [-4.8273, -1.5849]
+  words: [{word: entrance, p: 0.579633}, {word: tv, p: 0.173472}, {word: living, p: 0.06327}, {word: chair, p: 0.030739}, {word: table, p: 0.020874}]
+  polygon_area_m2: 4.95
+  polygons:
+  - outer: [[-4.3, -0.05], [-5.35, -0.05], [-5.35, -0.2], [-5.6, -0.2], [-5.6, -3.65], [-5.2, -3.65], [-5.2, -3.8], [-5.35, -3.8], [-5.35, -3.95], [-5.2, -3.95], [-5.2, -4.05], [-5.05, -4.05], [-5.05, -3.35], [-4.75, -3.35], [-4.75, -2.45], [-4.45, -2.45], [-4.45, -2.0], [-4.15, -2.0], [-4.15, -1.85], [-4.0, -1.85], [-4.0, -1.7], [-3.85, -1.7], [-3.85, -1.55], [-3.7, -1.55], [-3.7, -1.25], [-3.55, -1.25], [-3.55, -0.65], [-3.85, -0.65], [-3.85, -0.35], [-4.15, -0.35], [-4.15, -0.2], [-4.3, -0.2]]
+    holes: []
 - id: 6
   class: washroom
   class_index: 5
   zone_value: 6
   place_name: washroom
-  area_m2: 2.6425
-  cells: 1057
-  centroid: [-1.453, 2.1311]
-  words: [{word: washroom, p: 0.309257}, {word: living, p: 0.181694}, {word: shower, p: 0.169764}, {word: kitchen, p: 0.111986}, {word: bedroom, p: 0.032744}]
-  polygon_area_m2: 2.6475
+  area_m2: 2.5675
+  cells: 1027
+  centroid: [-1.4933, 2.168]
+  words: [{word: washroom, p: 0.42161}, {word: shower, p: 0.254401}, {word: toilet, p: 0.056245}, {word: living, p: 0.041807}, {word: kitchen, p: 0.033973}]
+  polygon_area_m2: 2.5725
   polygons:
-  - outer: [[-1.75, 3.25], [-1.75, 3.1], [-2.05, 3.1], [-2.05, 2.95], [-2.2, 2.95], [-2.2, 2.8], [-2.35, 2.8], [-2.35, 2.35], [-2.05, 2.35], [-2.05, 1.6], [-1.9, 1.6], [-1.9, 1.45], [-1.75, 1.45], [-1.75, 1.0], [-1.6, 1.0], [-1.6, 0.85], [-1.15, 0.85], [-1.15, 1.15], [-1.0, 1.15], [-0.9, 1.25], [-0.9, 1.7], [-0.7, 1.75], [-0.7, 1.9], [-0.55, 1.9], [-0.55, 2.05], [-0.7, 2.05], [-0.7, 2.2], [-0.55, 2.2], [-0.55, 2.35], [-0.85, 2.35], [-0.85, 2.95], [-1.15, 2.95], [-1.15, 3.1], [-1.45, 3.1], [-1.45, 3.25]]
+  - outer: [[-1.9, 3.25], [-1.9, 3.1], [-2.05, 3.1], [-2.05, 2.95], [-2.2, 2.95], [-2.2, 2.8], [-2.35, 2.8], [-2.35, 2.5], [-2.2, 2.5], [-2.2, 2.2], [-2.05, 2.2], [-2.05, 1.6], [-1.9, 1.6], [-1.9, 1.3], [-1.75, 1.3], [-1.75, 1.0], [-1.6, 1.0], [-1.6, 0.85], [-1.3, 0.85], [-1.3, 1.0], [-1.15, 1.0], [-1.15, 1.3], [-0.9, 1.3], [-0.85, 1.9], [-0.55, 1.9], [-0.55, 2.05], [-0.85, 2.05], [-0.85, 2.65], [-1.0, 2.65], [-1.0, 3.1], [-1.15, 3.1], [-1.15, 3.25]]
     holes: []
 - id: 7
-  class: kitchen
-  class_index: 1
-  zone_value: 2
-  place_name: kitchen
-  area_m2: 0.9675
-  cells: 387
-  centroid: [0.0936, 2.1529]
-  words: [{word: living, p: 0.213641}, {word: kitchen, p: 0.212147}, {word: washroom, p: 0.109105}, {word: refrigerator, p: 0.079625}, {word: shower, p: 0.0643}]
-  polygon_area_m2: 0.9675
-  polygons:
-  - outer: [[0.65, 2.65], [0.5, 2.65], [0.5, 2.8], [0.35, 2.8], [0.35, 2.65], [0.05, 2.65], [0.05, 2.35], [-0.1, 2.35], [-0.1, 2.5], [-0.25, 2.5], [-0.25, 2.35], [-0.55, 2.35], [-0.55, 1.9], [-0.7, 1.9], [-0.7, 1.75], [0.65, 1.75]]
-    holes: []
-- id: 8
-  class: bathroom
-  class_index: 3
-  zone_value: 4
-  place_name: shower
-  area_m2: 0.81
-  cells: 324
-  centroid: [0.1583, 3.55]
-  words: [{word: toilet, p: 0.132473}, {word: shower, p: 0.126335}, {word: bedroom, p: 0.087418}, {word: entrance, p: 0.081099}, {word: living, p: 0.078556}]
-  polygon_area_m2: 0.81
-  polygons:
-  - outer: [[0.65, 4.15], [0.35, 4.15], [0.35, 3.85], [-0.25, 3.85], [-0.25, 3.55], [-0.7, 3.55], [-0.7, 3.4], [-0.55, 3.4], [-0.55, 3.25], [0.05, 3.25], [0.05, 3.1], [0.2, 3.1], [0.2, 3.25], [0.35, 3.25], [0.35, 3.1], [0.65, 3.1]]
-    holes: []
-- id: 9
   class: bedroom
   class_index: 2
   zone_value: 3
   place_name: bedroom
-  area_m2: 0.7425
-  cells: 297
-  centroid: [-0.4523, 2.8432]
-  words: [{word: bedroom, p: 0.193152}, {word: shelf, p: 0.148612}, {word: living, p: 0.12129}, {word: washroom, p: 0.108381}, {word: shower, p: 0.070795}]
-  polygon_area_m2: 0.7425
+  area_m2: 1.2825
+  cells: 513
+  centroid: [-0.2855, 2.7803]
+  words: [{word: bedroom, p: 0.191163}, {word: shelf, p: 0.146504}, {word: shower, p: 0.098348}, {word: living, p: 0.088913}, {word: washroom, p: 0.086835}]
+  polygon_area_m2: 1.2825
   polygons:
-  - outer: [[-0.85, 3.25], [-0.85, 3.1], [-1.0, 3.1], [-1.0, 2.95], [-0.85, 2.95], [-0.85, 2.35], [-0.25, 2.35], [-0.25, 2.65], [0.05, 2.65], [0.05, 3.25]]
+  - outer: [[-1.0, 3.1], [-1.0, 2.65], [-0.85, 2.65], [-0.85, 2.05], [-0.55, 2.05], [-0.55, 2.2], [-0.4, 2.2], [-0.4, 2.35], [0.05, 2.35], [0.05, 2.65], [0.65, 2.65], [0.65, 3.1], [0.35, 3.1], [0.35, 3.25], [-0.85, 3.25], [-0.85, 3.1]]
+    holes:
+    - [[0.35, 2.95], [0.5, 2.95], [0.5, 2.8], [0.35, 2.8]]
+- id: 8
+  class: kitchen
+  class_index: 1
+  zone_value: 2
+  place_name: kitchen
+  area_m2: 0.9225
+  cells: 369
+  centroid: [0.0848, 2.1213]
+  words: [{word: kitchen, p: 0.204355}, {word: living, p: 0.187043}, {word: shower, p: 0.102715}, {word: washroom, p: 0.078015}, {word: refrigerator, p: 0.075854}]
+  polygon_area_m2: 0.9225
+  polygons:
+  - outer: [[0.65, 2.65], [0.05, 2.65], [0.05, 2.35], [-0.4, 2.35], [-0.4, 2.2], [-0.55, 2.2], [-0.55, 1.9], [-0.85, 1.9], [-0.85, 1.75], [0.65, 1.75]]
+    holes: []
+- id: 9
+  class: balcony
+  class_index: 7
+  zone_value: 8
+  place_name: ''
+  area_m2: 0.1
+  cells: 40
+  centroid: [-5.475, -3.85]
+  words: [{word: living, p: 0.134598}, {word: entrance, p: 0.127364}, {word: shower, p: 0.103074}, {word: toilet, p: 0.102705}, {word: chair, p: 0.068928}]
+  polygon_area_m2: 0.1
+  polygons:
+  - outer: [[-5.6, -3.65], [-5.6, -4.05], [-5.35, -4.05], [-5.35, -3.65]]
     holes: []
 - id: 10
-  class: bathroom
-  class_index: 3
-  zone_value: 4
-  place_name: shower
-  area_m2: 0.315
-  cells: 126
-  centroid: [-2.5679, 3.1]
-  words: [{word: toilet, p: 0.193342}, {word: shower, p: 0.167924}, {word: living, p: 0.083791}, {word: wall, p: 0.080593}, {word: kitchen, p: 0.069434}]
-  polygon_area_m2: 0.315
-  polygons:
-  - outer: [[-2.75, 3.55], [-2.75, 2.65], [-2.35, 2.65], [-2.35, 2.95], [-2.5, 2.95], [-2.5, 3.25], [-2.35, 3.25], [-2.35, 3.55]]
-    holes: []
-- id: 11
-  class: bathroom
-  class_index: 3
-  zone_value: 4
-  place_name: shower
-  area_m2: 0.2775
-  cells: 111
-  centroid: [-1.1682, 4.5642]
-  words: [{word: toilet, p: 0.23496}, {word: shower, p: 0.187629}, {word: wall, p: 0.091586}, {word: living, p: 0.046033}, {word: washroom, p: 0.044598}]
-  polygon_area_m2: 0.2775
-  polygons:
-  - outer: [[-1.45, 4.8], [-1.45, 4.3], [-1.0, 4.3], [-1.0, 4.45], [-0.85, 4.45], [-0.85, 4.8]]
-    holes: []
-- id: 12
-  class: washroom
-  class_index: 5
-  zone_value: 6
-  place_name: washroom
-  area_m2: 0.225
-  cells: 90
-  centroid: [0.35, 2.875]
-  words: [{word: living, p: 0.161555}, {word: kitchen, p: 0.143725}, {word: washroom, p: 0.114241}, {word: bedroom, p: 0.089569}, {word: shower, p: 0.074801}]
-  polygon_area_m2: 0.225
-  polygons:
-  - outer: [[0.05, 3.1], [0.05, 2.65], [0.35, 2.65], [0.35, 2.8], [0.5, 2.8], [0.5, 2.65], [0.65, 2.65], [0.65, 3.1], [0.35, 3.1], [0.35, 2.95], [0.2, 2.95], [0.2, 3.1]]
-    holes: []
-- id: 13
-  class: bathroom
-  class_index: 3
-  zone_value: 4
-  place_name: shower
-  area_m2: 0.1125
-  cells: 45
-  centroid: [-1.135, 3.145]
-  words: [{word: shower, p: 0.13582}, {word: washroom, p: 0.131464}, {word: living, p: 0.119543}, {word: toilet, p: 0.103965}, {word: bedroom, p: 0.079939}]
-  polygon_area_m2: 0.1125
-  polygons:
-  - outer: [[-1.45, 3.25], [-1.45, 3.1], [-1.15, 3.1], [-1.15, 2.95], [-1.0, 2.95], [-1.0, 3.1], [-0.85, 3.1], [-0.85, 3.25]]
-    holes: []
-- id: 14
   class: living_room
   class_index: 0
   zone_value: 1
   place_name: living
   area_m2: 0.09
   cells: 36
-  centroid: [-4.1875, -0.1625]
-  words: [{word: living, p: 0.281547}, {word: kitchen, p: 0.178207}, {word: entrance, p: 0.163289}, {word: chair, p: 0.101237}, {word: refrigerator, p: 0.072608}]
+  centroid: [-3.7, -0.5]
+  words: [{word: living, p: 0.289921}, {word: entrance, p: 0.186731}, {word: kitchen, p: 0.147031}, {word: chair, p: 0.103114}, {word: tv, p: 0.060043}]
   polygon_area_m2: 0.09
   polygons:
-  - outer: [[-4.45, -0.05], [-4.45, -0.2], [-4.15, -0.2], [-4.15, -0.35], [-4.0, -0.35], [-4.0, -0.05]]
+  - outer: [[-3.85, -0.35], [-3.85, -0.65], [-3.55, -0.65], [-3.55, -0.35]]
+    holes: []
+- id: 11
+  class: bathroom
+  class_index: 3
+  zone_value: 4
+  place_name: ''
+  area_m2: 0.045
+  cells: 18
+  centroid: [0.5, 3.175]
+  words: [{word: shower, p: 0.144361}, {word: toilet, p: 0.127225}, {word: bedroom, p: 0.096206}, {word: living, p: 0.094218}, {word: entrance, p: 0.086975}]
+  polygon_area_m2: 0.045
+  polygons:
+  - outer: [[0.35, 3.25], [0.35, 3.1], [0.65, 3.1], [0.65, 3.25]]
+    holes: []
+- id: 12
+  class: living_room
+  class_index: 0
+  zone_value: 1
+  place_name: living
+  area_m2: 0.0375
+  cells: 15
+  centroid: [-5.475, -0.125]
+  words: [{word: living, p: 0.215221}, {word: entrance, p: 0.211287}, {word: chair, p: 0.086014}, {word: kitchen, p: 0.070893}, {word: tv, p: 0.070729}]
+  polygon_area_m2: 0.0375
+  polygons:
+  - outer: [[-5.6, -0.05], [-5.6, -0.2], [-5.35, -0.2], [-5.35, -0.05]]
+    holes: []
+- id: 13
+  class: bedroom
+  class_index: 2
+  zone_value: 3
+  place_name: bedroom
+  area_m2: 0.0375
+  cells: 15
+  centroid: [-1.025, -1.475]
+  words: [{word: living, p: 0.207027}, {word: bedroom, p: 0.14813}, {word: shelf, p: 0.115887}, {word: chair, p: 0.085094}, {word: wall, p: 0.067588}]
+  polygon_area_m2: 0.0375
+  polygons:
+  - outer: [[-1.15, -1.4], [-1.15, -1.55], [-0.9, -1.55], [-0.9, -1.4]]
+    holes: []
+- id: 14
+  class: bathroom
+  class_index: 3
+  zone_value: 4
+  place_name: ''
+  area_m2: 0.03
+  cells: 12
+  centroid: [-1.0458, 1.2333]
+  words: [{word: shower, p: 0.241711}, {word: washroom, p: 0.200449}, {word: toilet, p: 0.150704}, {word: bedroom, p: 0.068997}, {word: shelf, p: 0.055497}]
+  polygon_area_m2: 0.03
+  polygons:
+  - outer: [[-1.15, 1.15], [-1.0, 1.15], [-0.9, 1.3], [-1.15, 1.3]]
     holes: []
 - id: 15
-  class: bathroom
-  class_index: 3
-  zone_value: 4
-  place_name: shower
-  area_m2: 0.0675
-  cells: 27
-  centroid: [-1.275, -1.125]
-  words: [{word: living, p: 0.171023}, {word: kitchen, p: 0.106679}, {word: toilet, p: 0.090631}, {word: bedroom, p: 0.082887}, {word: chair, p: 0.077766}]
-  polygon_area_m2: 0.0675
+  class: living_room
+  class_index: 0
+  zone_value: 1
+  place_name: living
+  area_m2: 0.0225
+  cells: 9
+  centroid: [-5.275, -3.725]
+  words: [{word: entrance, p: 0.240359}, {word: living, p: 0.221885}, {word: chair, p: 0.096867}, {word: tv, p: 0.082098}, {word: table, p: 0.05783}]
+  polygon_area_m2: 0.0225
   polygons:
-  - outer: [[-1.15, -0.95], [-1.3, -0.95], [-1.3, -1.1], [-1.45, -1.1], [-1.45, -1.25], [-1.15, -1.25]]
+  - outer: [[-5.35, -3.65], [-5.35, -3.8], [-5.2, -3.8], [-5.2, -3.65]]
     holes: []
 - id: 16
-  class: washroom
-  class_index: 5
-  zone_value: 6
-  place_name: washroom
-  area_m2: 0.0675
-  cells: 27
-  centroid: [-0.075, 2.525]
-  words: [{word: living, p: 0.203365}, {word: kitchen, p: 0.169088}, {word: washroom, p: 0.115478}, {word: bedroom, p: 0.097619}, {word: shelf, p: 0.075985}]
-  polygon_area_m2: 0.0675
+  class: bedroom
+  class_index: 2
+  zone_value: 3
+  place_name: bedroom
+  area_m2: 0.0225
+  cells: 9
+  centroid: [0.575, 3.325]
+  words: [{word: toilet, p: 0.138089}, {word: shower, p: 0.12914}, {word: bedroom, p: 0.101485}, {word: entrance, p: 0.095899}, {word: living, p: 0.085913}]
+  polygon_area_m2: 0.0225
   polygons:
-  - outer: [[-0.25, 2.65], [-0.25, 2.5], [-0.1, 2.5], [-0.1, 2.35], [0.05, 2.35], [0.05, 2.65]]
+  - outer: [[0.5, 3.4], [0.5, 3.25], [0.65, 3.25], [0.65, 3.4]]
     holes: []
 - id: 17
-  class: balcony
-  class_index: 7
-  zone_value: 8
-  place_name: ''
-  area_m2: 0.0625
-  cells: 25
-  centroid: [-5.475, -3.925]
-  words: [{word: living, p: 0.153856}, {word: entrance, p: 0.096028}, {word: chair, p: 0.084471}, {word: bedroom, p: 0.074861}, {word: shelf, p: 0.067037}]
-  polygon_area_m2: 0.0625
-  polygons:
-  - outer: [[-5.6, -3.8], [-5.6, -4.05], [-5.35, -4.05], [-5.35, -3.8]]
-    holes: []
-- id: 18
-  class: living_room
-  class_index: 0
-  zone_value: 1
-  place_name: living
-  area_m2: 0.06
-  cells: 24
-  centroid: [-5.4, -0.125]
-  words: [{word: living, p: 0.253002}, {word: entrance, p: 0.194046}, {word: kitchen, p: 0.101528}, {word: chair, p: 0.100749}, {word: tv, p: 0.066021}]
-  polygon_area_m2: 0.06
-  polygons:
-  - outer: [[-5.6, -0.05], [-5.6, -0.2], [-5.2, -0.2], [-5.2, -0.05]]
-    holes: []
-- id: 19
-  class: living_room
-  class_index: 0
-  zone_value: 1
-  place_name: living
-  area_m2: 0.0225
-  cells: 9
-  centroid: [-1.225, -0.875]
-  words: [{word: living, p: 0.191435}, {word: kitchen, p: 0.150403}, {word: bedroom, p: 0.111524}, {word: shelf, p: 0.088394}, {word: chair, p: 0.074147}]
-  polygon_area_m2: 0.0225
-  polygons:
-  - outer: [[-1.3, -0.8], [-1.3, -0.95], [-1.15, -0.95], [-1.15, -0.8]]
-    holes: []
-- id: 20
-  class: living_room
-  class_index: 0
-  zone_value: 1
-  place_name: living
-  area_m2: 0.0225
-  cells: 9
-  centroid: [-4.975, -3.125]
-  words: [{word: entrance, p: 0.305997}, {word: living, p: 0.287835}, {word: chair, p: 0.121403}, {word: tv, p: 0.095587}, {word: table, p: 0.066413}]
-  polygon_area_m2: 0.0225
-  polygons:
-  - outer: [[-5.05, -3.05], [-5.05, -3.2], [-4.9, -3.2], [-4.9, -3.05]]
-    holes: []
-- id: 21
-  class: kitchen
-  class_index: 1
-  zone_value: 2
-  place_name: kitchen
-  area_m2: 0.0225
-  cells: 9
-  centroid: [-1.375, -0.875]
-  words: [{word: living, p: 0.201851}, {word: kitchen, p: 0.165042}, {word: bedroom, p: 0.088375}, {word: chair, p: 0.078231}, {word: refrigerator, p: 0.07456}]
-  polygon_area_m2: 0.0225
-  polygons:
-  - outer: [[-1.45, -0.8], [-1.45, -0.95], [-1.3, -0.95], [-1.3, -0.8]]
-    holes: []
-- id: 22
-  class: bedroom
-  class_index: 2
-  zone_value: 3
-  place_name: bedroom
-  area_m2: 0.0225
-  cells: 9
-  centroid: [0.275, 3.025]
-  words: [{word: living, p: 0.135581}, {word: bedroom, p: 0.115567}, {word: washroom, p: 0.113207}, {word: kitchen, p: 0.106256}, {word: shelf, p: 0.091556}]
-  polygon_area_m2: 0.0225
-  polygons:
-  - outer: [[0.2, 3.1], [0.2, 2.95], [0.35, 2.95], [0.35, 3.1]]
-    holes: []
-- id: 23
-  class: bedroom
-  class_index: 2
-  zone_value: 3
-  place_name: bedroom
-  area_m2: 0.0225
-  cells: 9
-  centroid: [-0.625, 2.125]
-  words: [{word: bedroom, p: 0.169128}, {word: washroom, p: 0.136682}, {word: living, p: 0.130652}, {word: shelf, p: 0.129803}, {word: kitchen, p: 0.110402}]
-  polygon_area_m2: 0.0225
-  polygons:
-  - outer: [[-0.7, 2.2], [-0.7, 2.05], [-0.55, 2.05], [-0.55, 2.2]]
-    holes: []
-- id: 24
   class: bathroom
   class_index: 3
   zone_value: 4
-  place_name: shower
+  place_name: ''
   area_m2: 0.0225
   cells: 9
-  centroid: [0.125, 4.075]
-  words: [{word: toilet, p: 0.219958}, {word: shower, p: 0.185193}, {word: wall, p: 0.086265}, {word: living, p: 0.061061}, {word: washroom, p: 0.059745}]
+  centroid: [0.575, 4.075]
+  words: [{word: toilet, p: 0.257246}, {word: shower, p: 0.227527}, {word: living, p: 0.095426}, {word: wall, p: 0.077712}, {word: washroom, p: 0.06323}]
   polygon_area_m2: 0.0225
   polygons:
-  - outer: [[0.05, 4.15], [0.05, 4.0], [0.2, 4.0], [0.2, 4.15]]
+  - outer: [[0.5, 4.15], [0.5, 4.0], [0.65, 4.0], [0.65, 4.15]]
     holes: []
-- id: 25
+- id: 18
+  class: bathroom
+  class_index: 3
+  zone_value: 4
+  place_name: ''
+  area_m2: 0.0225
+  cells: 9
+  centroid: [0.575, 3.775]
+  words: [{word: toilet, p: 0.200937}, {word: shower, p: 0.186232}, {word: living, p: 0.086967}, {word: wall, p: 0.074411}, {word: entrance, p: 0.072698}]
+  polygon_area_m2: 0.0225
+  polygons:
+  - outer: [[0.5, 3.85], [0.5, 3.7], [0.65, 3.7], [0.65, 3.85]]
+    holes: []
+- id: 19
+  class: bathroom
+  class_index: 3
+  zone_value: 4
+  place_name: ''
+  area_m2: 0.0225
+  cells: 9
+  centroid: [0.575, 3.475]
+  words: [{word: shower, p: 0.153155}, {word: toilet, p: 0.151554}, {word: bedroom, p: 0.097482}, {word: entrance, p: 0.091367}, {word: shelf, p: 0.078195}]
+  polygon_area_m2: 0.0225
+  polygons:
+  - outer: [[0.5, 3.55], [0.5, 3.4], [0.65, 3.4], [0.65, 3.55]]
+    holes: []
+- id: 20
+  class: bathroom
+  class_index: 3
+  zone_value: 4
+  place_name: ''
+  area_m2: 0.0225
+  cells: 9
+  centroid: [-1.075, 3.175]
+  words: [{word: shower, p: 0.209792}, {word: toilet, p: 0.196791}, {word: washroom, p: 0.12025}, {word: living, p: 0.094238}, {word: wall, p: 0.068578}]
+  polygon_area_m2: 0.0225
+  polygons:
+  - outer: [[-1.15, 3.25], [-1.15, 3.1], [-1.0, 3.1], [-1.0, 3.25]]
+    holes: []
+- id: 21
+  class: bathroom
+  class_index: 3
+  zone_value: 4
+  place_name: ''
+  area_m2: 0.0225
+  cells: 9
+  centroid: [0.425, 2.875]
+  words: [{word: living, p: 0.12821}, {word: shower, p: 0.12817}, {word: toilet, p: 0.10835}, {word: bedroom, p: 0.102893}, {word: kitchen, p: 0.083862}]
+  polygon_area_m2: 0.0225
+  polygons:
+  - outer: [[0.35, 2.95], [0.35, 2.8], [0.5, 2.8], [0.5, 2.95]]
+    holes: []
+- id: 22
   class: washroom
   class_index: 5
   zone_value: 6
   place_name: washroom
   area_m2: 0.0225
   cells: 9
-  centroid: [0.275, 3.175]
-  words: [{word: living, p: 0.126146}, {word: washroom, p: 0.11372}, {word: bedroom, p: 0.106857}, {word: kitchen, p: 0.099564}, {word: shelf, p: 0.086155}]
+  centroid: [-0.925, 3.175]
+  words: [{word: shower, p: 0.190732}, {word: toilet, p: 0.154091}, {word: washroom, p: 0.151717}, {word: bedroom, p: 0.095745}, {word: living, p: 0.076778}]
   polygon_area_m2: 0.0225
   polygons:
-  - outer: [[0.2, 3.25], [0.2, 3.1], [0.35, 3.1], [0.35, 3.25]]
+  - outer: [[-1.0, 3.25], [-1.0, 3.1], [-0.85, 3.1], [-0.85, 3.25]]
+    holes: []
+- id: 23
+  class: living_room
+  class_index: 0
+  zone_value: 1
+  place_name: living
+  area_m2: 0.015
+  cells: 6
+  centroid: [-5.275, -4.0]
+  words: [{word: entrance, p: 0.176991}, {word: living, p: 0.164823}, {word: toilet, p: 0.080155}, {word: shower, p: 0.07988}, {word: chair, p: 0.076054}]
+  polygon_area_m2: 0.015
+  polygons:
+  - outer: [[-5.35, -3.95], [-5.35, -4.05], [-5.2, -4.05], [-5.2, -3.95]]
     holes: []
