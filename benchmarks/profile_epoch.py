@@ -43,6 +43,7 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from train_throughput import synthetic_maps  # noqa: E402  (a sibling benchmark's synthetic homes)
 
+from spcomapgan.completion.datamodule import ConditionDataModule  # noqa: E402
 from spcomapgan.completion.training import resolve_compile, train_model  # noqa: E402
 from spcomapgan.core.config import load_params  # noqa: E402
 from spcomapgan.raster.shards import load_classes, load_split  # noqa: E402
@@ -143,9 +144,10 @@ def _run(train, val, classes, cfg, label) -> float:
 
 
 def profile_model(name: str, cfg: dict, train, val, classes) -> None:
-    # the decision train_model makes for this one-epoch run (compile: auto weighs the run's batches)
-    batches = len(train["occupancy"]) // int(cfg.get("batch_size", 32)) if cfg.get("drop_last") else \
-        -(-len(train["occupancy"]) // int(cfg.get("batch_size", 32)))
+    # the decision train_model makes for this one-epoch run (compile: auto weighs the run's batches,
+    # counted by the data module's own rule)
+    counted = {k: cfg[k] for k in ("batch_size", "drop_last") if k in cfg}
+    batches = ConditionDataModule(train, None, len(classes), **counted).train_batches()
     compiled = resolve_compile(cfg.get("compile", False), cfg.get("accelerator", "auto"), batches,
                                int(cfg.get("compile_min_batches", 0)))
     if compiled:  # compile once first (the kernels go to the on-disk cache): the epochs below time the step
