@@ -487,7 +487,6 @@ plots:
         reports/train/unet_noise/metrics.csv: [val_acc, val_ari]
         reports/train/sngan_paper/metrics.csv: [val_acc, val_ari]
         reports/train/sngan_path/metrics.csv: [val_acc, val_ari]
-        reports/train/sngan_open/metrics.csv: [val_acc, val_ari]
   - training losses:
       template: linear
       x: epoch

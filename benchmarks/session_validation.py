@@ -53,10 +53,20 @@ def _fmt(v) -> str:
     return f"{v:.3f}" if isinstance(v, float) else str(v)
 
 
+def default_checkpoints(models: Path) -> list[str]:
+    """``NAME=PATH`` of ``sngan_path`` and, when it was trained (the default run does not), ``sngan_open``."""
+    found = [f"{m}={models / m / 'generator.pt'}" for m in ("sngan_path", "sngan_open")
+             if m == "sngan_path" or (models / m / "generator.pt").is_file()]
+    if len(found) == 1:
+        print("sngan_open not trained (dvc exp run -S train=open_plan train@sngan_open): searching sngan_path only")
+    return found
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--checkpoint", action="append", metavar="NAME=PATH",
-                   help="generator checkpoint (repeatable); default sngan_path and sngan_open of data/models")
+                   help="generator checkpoint (repeatable); default sngan_path of data/models, and sngan_open where "
+                        "it was trained (dvc exp run -S train=open_plan train@sngan_open)")
     p.add_argument("--raster", type=Path, default=ROOT / "data/raster")
     p.add_argument("--methods", nargs="+", default=None,
                    help="default: every method of session.validation.search; a subset keeps the others' earlier choice")
@@ -76,8 +86,7 @@ def main(argv=None) -> int:
         vcfg["homes"] = args.homes
     torch.set_num_threads(1)
     try:
-        ckpts = named_checkpoints(args.checkpoint or [f"{m}={ROOT / 'data/models' / m / 'generator.pt'}"
-                                                      for m in ("sngan_path", "sngan_open")])
+        ckpts = named_checkpoints(args.checkpoint or default_checkpoints(ROOT / "data/models"))
     except ValueError as e:
         p.error(str(e))
     for _, classes, path in ckpts.values():

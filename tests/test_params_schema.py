@@ -65,6 +65,20 @@ def test_shipped_configurations_validate(overrides):
     validate_params(compose(CONF, overrides))  # compose validates too
 
 
+@pytest.mark.parametrize("extra, epochs", [([], 1), (["experiment=homes_r2v"], 12)])
+def test_the_open_plan_prior_is_opt_in(params, extra, epochs):
+    """The default run does not train sngan_open; train=open_plan adds it and changes nothing else."""
+    assert "sngan_open" not in params["train"]
+    base = compose(CONF, extra)
+    opened = compose(CONF, ["train=open_plan", *extra, f"train.sngan_open.max_epochs={epochs}"])
+    assert opened["train"]["sngan_open"]["max_epochs"] == epochs
+    assert list(opened["train"]) == [*base["train"], "sngan_open"]
+    assert {k: v for k, v in opened["train"].items() if k != "sngan_open"} == base["train"]
+    model = opened["train"]["sngan_open"]
+    assert (model["p_open"], model["p_open_all"], model["p_path"], model["warm_start"]) == (0.3, 0.3, 0.5, "unet")
+    assert opened["report"]["train_models"][-1] == "sngan_open"
+
+
 # --------------------------------------------------------------------------- bad overrides name the key
 
 BAD_OVERRIDES = [

@@ -31,7 +31,6 @@ train:
   unet_noise: *smoke_model
   sngan_paper: *smoke_model
   sngan_path: *smoke_model
-  sngan_open: *smoke_model
 inference_models:
   figure_plans: [0, 1]
 observe:
