@@ -150,9 +150,7 @@ def _module(args, mode: str, compile_: bool = False) -> MapCompletionModule:
         seed_propagation=args.seed_propagation,
     )
     if compile_:  # as train_model does with cfg compile
-        module.generator.compile(dynamic=False)
-        if module.discriminator is not None:
-            module.discriminator.compile(dynamic=False)
+        module.compile_networks()
     return module
 
 

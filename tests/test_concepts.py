@@ -15,11 +15,12 @@ import numpy as np
 import pytest
 import torch
 from scipy import ndimage, sparse
+from scipy.special import logsumexp
 from sklearn.metrics import adjusted_rand_score
 
 from spcomapgan.completion.networks import UNetGenerator
 from spcomapgan.concepts.alignment import align_concepts, concept_place_names, place_word_class
-from spcomapgan.concepts.base import log_dirichlet
+from spcomapgan.concepts.base import _logsumexp, log_dirichlet, suff_stats
 from spcomapgan.concepts.potts import PottsSampler
 from spcomapgan.concepts.simple import SimpleConceptModel
 from spcomapgan.concepts.spcoa import SpCoA
@@ -149,6 +150,22 @@ def test_log_dirichlet_is_finite_and_unbiased():
     np.testing.assert_allclose(np.exp(lg).mean(axis=0), conc[0] / conc[0].sum(), atol=0.006)
     tiny = log_dirichlet(rng, np.full((5, 50), 1e-3))  # would underflow to 0 as probabilities
     assert np.isfinite(tiny).all()
+
+
+@pytest.mark.parametrize("shape", [(120, 205), (10, 40), (7,), (3, 1)])
+def test_the_samplers_logsumexp_and_suff_stats_are_scipys_floats(shape):
+    """The by-hand log-normaliser and per-label sums: the same floats as scipy's logsumexp and a
+    sparse one-hot product (what they replace), so the chains do not move."""
+    rng = np.random.default_rng(len(shape) * 100 + shape[-1])
+    for scale in (1.0, 40.0):
+        a = rng.normal(scale=scale, size=shape)
+        a[..., 0] = a.max(axis=-1)  # tied maxima
+        assert np.array_equal(_logsumexp(a), logsumexp(a, axis=-1, keepdims=True))
+    X = rng.poisson(3.0, size=(shape[0] * 3, 11)).astype(np.float64) * rng.random((shape[0] * 3, 11))
+    z = rng.integers(-1, 9, shape[0] * 3)
+    keep = z >= 0
+    onehot = sparse.csr_matrix((np.ones(keep.sum()), (z[keep], np.arange(keep.sum()))), shape=(9, keep.sum()))
+    assert np.array_equal(suff_stats(z, X, 9), np.asarray(onehot @ X[keep]))
 
 
 def test_default_place_words():

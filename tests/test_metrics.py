@@ -2,10 +2,11 @@ import math
 
 import numpy as np
 import pytest
-from sklearn.metrics import adjusted_rand_score
+from sklearn.metrics import accuracy_score, adjusted_rand_score, f1_score
 
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.core.metrics import (
+    adjusted_rand,
     ari,
     cell_accuracy,
     class_scores,
@@ -103,6 +104,40 @@ def test_class_scores_by_hand():
     assert perfect["accuracy"] == 1.0 and perfect["f1"] == 1.0
     empty = class_scores([], [], ["a"])
     assert math.isnan(empty["accuracy"]) and math.isnan(empty["f1"])
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_adjusted_rand_is_scikit_learns_float(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 500))
+    t = rng.integers(-1, int(rng.integers(1, 12)), n)
+    p = t.copy() if seed % 5 == 0 else rng.integers(-1, int(rng.integers(1, 12)), n)
+    if seed % 7 == 1:
+        p = np.where(rng.random(n) < 0.9, t, p) * 3 + 100  # mostly agreeing, other codes
+    assert adjusted_rand(t, p) == adjusted_rand_score(t, p)
+    assert adjusted_rand(np.zeros(n, int), p) == adjusted_rand_score(np.zeros(n, int), p)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_name_scores_equal_scikit_learns(seed):
+    """class_scores / word_accuracy count from one confusion matrix: the same numbers as
+    sklearn's accuracy_score and f1_score called name by name."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(0, 300))
+    true = rng.choice(["kitchen", "bedroom", "bath", "hall"], n).astype(object)
+    pred = rng.choice(["kitchen", "bedroom", "bath", "", "toilet"], n).astype(object)
+    names = ["kitchen", "bedroom", "bath", "hall", "toilet", "absent"] if seed % 2 else None
+    got = class_scores(pred, true, names)
+    expected = {}
+    for name in dict.fromkeys(names or [*true, *pred]):
+        yt, yp = true == name, pred == name
+        if yt.any() or yp.any():
+            expected[name] = {"accuracy": accuracy_score(yt, yp), "f1": f1_score(yt, yp, zero_division=0.0)}
+    assert list(got["per_name"]) == list(expected)
+    for name, scores in expected.items():
+        assert got["per_name"][name] == pytest.approx(scores, abs=1e-12)
+    if n:
+        assert word_accuracy(pred, true) == accuracy_score(true.astype(str), pred.astype(str))
 
 
 def test_word_accuracy():

@@ -57,6 +57,7 @@ from spcomapgan.completion.open_plan import zone_of_class
 from spcomapgan.completion.networks import (
     PatchDiscriminator,
     UNetGenerator,
+    class_argmax,
     hinge_d_loss,
     hinge_g_loss,
     known_mask,
@@ -261,6 +262,17 @@ class MapCompletionModule(L.LightningModule):
     def forward(self, inputs: torch.Tensor, seed_features: torch.Tensor | None = None) -> torch.Tensor:
         return self.generator(inputs, seed_features)
 
+    def compile_networks(self) -> None:
+        """``torch.compile`` the generator and discriminator in place (``compile: true``, or ``auto`` on a long run).
+
+        In place, so the parameters keep their names and checkpoints are those of an eager run.
+        One graph per batch shape (``drop_last`` keeps the training batches one size); validation
+        runs the eager forward (:meth:`validation_step`), so eval mode compiles nothing.
+        """
+        self.generator.compile(dynamic=False)
+        if self.discriminator is not None:
+            self.discriminator.compile(dynamic=False)
+
     def lr_factor(self, step: int) -> float:
         """The learning-rate multiplier after ``step`` training batches."""
         if self.lr_schedule == "constant":
@@ -394,7 +406,7 @@ class MapCompletionModule(L.LightningModule):
         if n_lab:
             rec = F.cross_entropy(logits, target, ignore_index=NO_LABEL, reduction="sum")
             self._val_rec.append((_float(rec), n_lab))
-        pred = logits.argmax(dim=1).masked_fill(known_mask(x, self.n_classes), NO_LABEL)
+        pred = class_argmax(logits).masked_fill(known_mask(x, self.n_classes), NO_LABEL)
         pred, target, occ = (t.cpu().numpy() for t in (pred, target, occ))
         for p, t, o in zip(pred, target, occ):
             self._val_acc.append(cell_accuracy(p, t, o))
@@ -610,12 +622,7 @@ def train_model(
         module.total_steps = _total_steps(dm, cfg, trainer.world_size)
         compiled = resolve_compile(cfg["compile"], cfg["accelerator"], module.total_steps, cfg["compile_min_batches"])
         if compiled:
-            # in place: the parameters keep their names, so checkpoints are those of an eager run. One
-            # graph per batch shape (drop_last keeps the training batches one size); validation runs
-            # the eager forward (MapCompletionModule.validation_step), so eval mode compiles nothing
-            module.generator.compile(dynamic=False)
-            if module.discriminator is not None:
-                module.discriminator.compile(dynamic=False)
+            module.compile_networks()
         ckpt_path = resume_from and resume_from(trainer)
         if init_generator is not None and val is not None and ckpt_path is None:
             # the warm start's own accuracy: the curve's first row (epoch -1), so a fine-tuning run shows

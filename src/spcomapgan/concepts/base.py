@@ -64,7 +64,6 @@ from typing import ClassVar
 
 import numpy as np
 from scipy import sparse
-from scipy.special import logsumexp
 
 from spcomapgan.concepts.alignment import concept_place_names, place_word_class
 from spcomapgan.core.checks import check_occupancy, float_param, int_array, int_param
@@ -234,8 +233,23 @@ def log_dirichlet(rng: np.random.Generator, conc: np.ndarray) -> np.ndarray:
     conc = np.asarray(conc, dtype=np.float64)
     g = rng.standard_gamma(conc + 1.0)
     u = 1.0 - rng.random(conc.shape)  # (0, 1]
-    lg = np.log(g) + np.log(u) / conc
-    return lg - logsumexp(lg, axis=-1, keepdims=True)
+    lg = np.log(g) + np.log(u) / conc  # finite: g > 0, u in (0, 1]
+    return lg - _logsumexp(lg)
+
+
+def _logsumexp(a: np.ndarray) -> np.ndarray:
+    """``scipy.special.logsumexp(a, axis=-1, keepdims=True)`` for finite real ``a``, the same floats.
+
+    scipy's own steps (the maxima taken out of the sum, ``log1p``), without its ~0.2 ms a call
+    of argument handling: as much as the Dirichlet draws themselves, three times a sweep
+    (a test checks the results are identical).
+    """
+    top = a.max(axis=-1, keepdims=True)
+    is_top = a == top
+    m = is_top.sum(axis=-1, keepdims=True, dtype=a.dtype)
+    s = np.exp(np.where(is_top, -np.inf, a) - top).sum(axis=-1, keepdims=True, dtype=a.dtype)
+    s = np.where(s == 0, s, s / m)
+    return np.log1p(s) + np.log(m) + top
 
 
 def sample_rows(logits: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -250,14 +264,16 @@ def sample_rows(logits: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 
 def suff_stats(z: np.ndarray, X: np.ndarray, L: int) -> np.ndarray:
-    """``(L, D)`` sums of the rows of ``X`` per label ``z`` (labels < 0 are skipped)."""
+    """``(L, D)`` float64 sums of the rows of ``X`` ``(M, D)`` per label ``z`` ``(M,)`` (labels < 0 are skipped)."""
     keep = z >= 0
     if not keep.all():
         z, X = z[keep], X[keep]
+    D = X.shape[1]
     if z.size == 0:
-        return np.zeros((L, X.shape[1]))
-    onehot = sparse.csr_matrix((np.ones(z.size), (z, np.arange(z.size))), shape=(L, z.size))
-    return np.asarray(onehot @ X)
+        return np.zeros((L, D))
+    # one bincount over (label, column) pairs: a tenth of building a sparse one-hot matrix per call
+    pairs = (np.asarray(z, dtype=np.intp)[:, None] * D + np.arange(D)).ravel()
+    return np.bincount(pairs, weights=np.asarray(X, dtype=np.float64).ravel(), minlength=L * D).reshape(L, D)
 
 
 def concept_log_likelihood(F: np.ndarray, S: np.ndarray, log_theta: np.ndarray, log_w: np.ndarray) -> np.ndarray:

@@ -191,11 +191,12 @@ def geodesic_fields(free: np.ndarray, sources) -> np.ndarray:
     indptr = np.zeros(H * W + 1, dtype=np.int32)
     np.cumsum(np.bincount(src, minlength=H * W), out=indptr[1:])
     graph = csr_matrix((np.ones(src.size), dst[order].astype(np.int32), indptr), shape=(H * W, H * W))
-    dist = shortest_path(graph, directed=True, unweighted=True, indices=np.asarray(sources, dtype=np.intp))
+    sources = np.asarray(sources, dtype=np.intp)
+    dist = shortest_path(graph, directed=True, unweighted=True, indices=sources)
     out = np.full(dist.shape, -1, dtype=np.int32)
     finite = np.isfinite(dist)
     out[finite] = dist[finite]
-    out[~free.reshape(-1)[np.asarray(sources, dtype=np.intp)]] = -1  # as the BFS: a source off free space reaches nothing
+    out[~free.reshape(-1)[sources]] = -1  # as the BFS: a source off free space reaches nothing
     return out
 
 

@@ -1,4 +1,4 @@
-"""Evaluation metrics (docs/method.md#metrics), built on scikit-learn.
+"""Evaluation metrics (docs/method.md#metrics), scikit-learn's definitions.
 
 Every grid metric is computed over the evaluation set ``E``: ``FREE`` cells with a
 ground-truth label (``labels >= 0``), observed or not. Grid arguments may be a single
@@ -20,13 +20,14 @@ import math
 from collections.abc import Iterable, Sequence
 
 import numpy as np
+import pandas as pd
 from scipy import ndimage
-from sklearn.metrics import accuracy_score, adjusted_rand_score, f1_score
 
 from spcomapgan.core.checks import float_param
 from spcomapgan.core.grid import FREE
 
 __all__ = [
+    "adjusted_rand",
     "ari",
     "cell_accuracy",
     "class_scores",
@@ -86,15 +87,44 @@ def cell_accuracy(pred, labels, occupancy) -> float:
     p, t = _masked(pred, labels, occupancy)
     if t.size == 0:
         return math.nan
-    return float(accuracy_score(t, p))
+    return float(np.mean(p == t))  # what accuracy_score gives, without its ~2 ms of checks (tested)
+
+
+def adjusted_rand(labels_true, labels_pred) -> float:
+    """``sklearn.metrics.adjusted_rand_score`` of two 1-D integer labelings, by its own formula.
+
+    The pair counts come from one contingency table (a ``numpy.bincount`` of the two
+    labelings' codes) and are combined exactly as scikit-learn's ``pair_confusion_matrix`` and
+    ``adjusted_rand_score`` do (Python integers, the same special case), so the result is the
+    same float (a test checks it); scikit-learn's input checks cost ~2.7 ms a call, 20x the
+    arithmetic, and the inference-model table scores 8,400 maps.
+    """
+    t = np.unique(np.asarray(labels_true).ravel(), return_inverse=True)[1].astype(np.int64)
+    p = np.unique(np.asarray(labels_pred).ravel(), return_inverse=True)[1].astype(np.int64)
+    if t.size != p.size:
+        raise ValueError(f"labels_pred: length {p.size} differs from labels_true length {t.size}")
+    if t.size == 0:
+        return 1.0  # scikit-learn's value for empty labelings
+    k = int(p.max()) + 1
+    contingency = np.bincount(t * k + p, minlength=(int(t.max()) + 1) * k).reshape(-1, k)
+    n = t.size
+    sum_squares = int((contingency**2).sum())
+    fp = int((contingency @ contingency.sum(axis=0)).sum()) - sum_squares
+    fn = int((contingency.T @ contingency.sum(axis=1)).sum()) - sum_squares
+    tp = sum_squares - n
+    tn = n * n - fp - fn - sum_squares
+    if fn == 0 and fp == 0:
+        return 1.0
+    return 2.0 * (tp * tn - fn * fp) / ((tp + fn) * (fn + tn) + (tp + fp) * (fp + tn))
 
 
 def ari(pred, labels, occupancy) -> float:
-    """``sklearn.metrics.adjusted_rand_score`` between ground truth and prediction over ``E``."""
+    """The adjusted Rand index (``sklearn.metrics.adjusted_rand_score``, :func:`adjusted_rand`)
+    between ground truth and prediction over ``E``."""
     p, t = _masked(pred, labels, occupancy)
     if t.size == 0:
         return math.nan
-    return float(adjusted_rand_score(t, p))
+    return adjusted_rand(t, p)
 
 
 def names_of(indices, names: Sequence[str], unlabelled: str = "") -> np.ndarray:
@@ -108,54 +138,59 @@ def names_of(indices, names: Sequence[str], unlabelled: str = "") -> np.ndarray:
     return table[np.where(idx >= 0, idx, len(names))]
 
 
-def _name_codes(pred_names, true_names) -> tuple[np.ndarray, np.ndarray]:
-    """Both name sequences as integer codes of one shared vocabulary (any hashable values)."""
-    p = list(np.asarray(pred_names, dtype=object).ravel())
-    t = list(np.asarray(true_names, dtype=object).ravel())
-    if len(p) != len(t):
-        raise ValueError(f"pred_names: length {len(p)} differs from true_names length {len(t)}")
-    vocab: dict = {}
-    pc = np.array([vocab.setdefault(x, len(vocab)) for x in p], dtype=np.int64)
-    tc = np.array([vocab.setdefault(x, len(vocab)) for x in t], dtype=np.int64)
-    return pc, tc
+def _name_codes(pred_names, true_names) -> tuple[np.ndarray, np.ndarray, list]:
+    """Both name sequences as integer codes of one shared vocabulary (any hashable values), and
+    that vocabulary (the names in order of first appearance, predictions first)."""
+    p = np.asarray(pred_names, dtype=object).ravel()
+    t = np.asarray(true_names, dtype=object).ravel()
+    if p.size != t.size:
+        raise ValueError(f"pred_names: length {p.size} differs from true_names length {t.size}")
+    # one hash table in C (codes in order of first appearance) instead of a dict lookup per cell
+    codes, vocab = pd.factorize(np.concatenate([p, t]), use_na_sentinel=False)
+    codes = codes.astype(np.int64)
+    return codes[: p.size], codes[p.size:], list(vocab)
 
 
 def word_accuracy(pred_names, true_names) -> float:
     """Fraction of cells whose predicted place name equals the ground-truth name; NaN if empty."""
-    pc, tc = _name_codes(pred_names, true_names)
+    pc, tc, _ = _name_codes(pred_names, true_names)
     if tc.size == 0:
         return math.nan
-    return float(accuracy_score(tc, pc))
+    # accuracy_score's checks cost ~2 ms a call, 20x the comparison (a test checks they agree)
+    return float(np.mean(pc == tc))
 
 
 def class_scores(pred_names, true_names, names: Iterable[str] | None = None) -> dict:
     """Per-place-name one-vs-rest accuracy and F1, macro-averaged (a choice beyond the paper, docs/method.md#class-accuracy-and-f1).
 
     For each name in ``names`` that occurs in the truth or in the prediction, the cells
-    predicted with that name are scored against the cells truly of that name
-    (``sklearn.metrics.accuracy_score`` and ``f1_score`` on the two binary vectors;
-    F1 is 0 where the name is predicted but absent from the truth, or the reverse).
+    predicted with that name are scored against the cells truly of that name: the
+    accuracy and F1 of the two binary vectors (what ``sklearn.metrics.accuracy_score`` and
+    ``f1_score`` give; F1 is 0 where the name is predicted but absent from the truth, or the
+    reverse), all names at once from one confusion matrix (a ``numpy.bincount``; those two
+    functions' argument checks cost ~2 ms a call, 18 calls a map; a test checks they agree).
     ``names=None`` uses every name seen in either sequence.
 
     Returns ``dict(accuracy=..., f1=..., per_name={name: {"accuracy":, "f1":}}, n_names=...)``;
     ``accuracy`` and ``f1`` are NaN when no name is present.
     """
-    p = np.asarray(pred_names, dtype=object).ravel()
-    t = np.asarray(true_names, dtype=object).ravel()
-    if p.shape != t.shape:
-        raise ValueError(f"pred_names: length {p.size} differs from true_names length {t.size}")
+    pc, tc, vocab = _name_codes(pred_names, true_names)
     if names is None:
-        names = list(dict.fromkeys(list(t) + list(p)))
+        names = list(dict.fromkeys([*np.asarray(true_names, dtype=object).ravel(), *vocab]))
+    code = {name: i for i, name in enumerate(vocab)}
     per_name: dict = {}
-    for name in dict.fromkeys(names):
-        yt = t == name
-        yp = p == name
-        if not (yt.any() or yp.any()):
-            continue
-        per_name[name] = {
-            "accuracy": float(accuracy_score(yt, yp)),
-            "f1": float(f1_score(yt, yp, zero_division=0.0)),
-        }
+    if tc.size:
+        V = len(vocab)
+        conf = np.bincount(tc * V + pc, minlength=V * V).reshape(V, V)  # (true, predicted) counts
+        tp = np.diag(conf)
+        fn, fp = conf.sum(axis=1) - tp, conf.sum(axis=0) - tp
+        n = tc.size
+        for name in dict.fromkeys(names):
+            i = code.get(name)
+            if i is None or tp[i] + fn[i] + fp[i] == 0:  # neither in the truth nor in the prediction
+                continue
+            per_name[name] = {"accuracy": float((n - fn[i] - fp[i]) / n),
+                              "f1": float(2 * tp[i] / (2 * tp[i] + fp[i] + fn[i]))}
     if not per_name:
         return {"accuracy": math.nan, "f1": math.nan, "per_name": {}, "n_names": 0}
     return {
