@@ -328,58 +328,6 @@ train:
     drop_last: true
     num_workers: 0
     mode: sngan
-  sngan_open:
-    seed: 0
-    max_epochs: 1
-    max_steps: null
-    accelerator: auto
-    devices: auto
-    strategy: auto
-    num_nodes: 1
-    resume: true
-    num_threads: null
-    lr: 0.0002
-    lr_d: null
-    betas: [0.5, 0.999]
-    lambda_rec: 10.0
-    lambda_adv: 1.0
-    base_channels: 24
-    max_channels: 128
-    bottleneck_size: 2
-    norm: batch
-    dropout: 0.0
-    spectral_norm: true
-    seed_propagation: true
-    d_base_channels: 16
-    d_max_channels: 128
-    d_n_layers: 3
-    batch_size: 32
-    rho: 0.1
-    rho_min: 0.025
-    noise: 0.0
-    p_missing: 0.5
-    p_path: 0.5
-    path_steps: null
-    path_radius: 0
-    augment: true
-    p_open: 0.3
-    p_open_all: 0.3
-    open_zones:
-    - [living_room, kitchen, dining_room]
-    - [entrance, corridor]
-    val_rho: null
-    val_noise: null
-    val_missing: false
-    val_plans: 100
-    lr_schedule: cosine
-    warm_start: unet
-    warm_start_dep: data/models/unet
-    precision: auto
-    compile: auto
-    compile_min_batches: 2000
-    drop_last: true
-    num_workers: 0
-    mode: sngan
 inference_models:
   methods: {sngan: SNGAN, sngan_noise: SNGAN (noise), unet: U-net, unet_noise: U-net (noise), sngan_paper: SNGAN
       (paper protocol), nn: NN, nn_wall: NN (wall-aware)}
@@ -603,7 +551,7 @@ session:
 report:
   title: SpCoMapGAN reproduction report
   bar_rate: 0.1
-  train_models: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path, sngan_open]
+  train_models: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path]
   labels:
     inference_models: {sngan: SNGAN, sngan_noise: SNGAN (noise), unet: U-net, unet_noise: U-net (noise),
       sngan_paper: SNGAN (paper protocol), nn: NN, nn_wall: NN (wall-aware)}
