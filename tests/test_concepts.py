@@ -161,6 +161,8 @@ def test_the_samplers_logsumexp_and_suff_stats_are_scipys_floats(shape):
         a = rng.normal(scale=scale, size=shape)
         a[..., 0] = a.max(axis=-1)  # tied maxima
         assert np.array_equal(_logsumexp(a), logsumexp(a, axis=-1, keepdims=True))
+    empty = np.zeros((*shape[:-1], 0))  # no words at all
+    assert np.array_equal(_logsumexp(empty), logsumexp(empty, axis=-1, keepdims=True))
     X = rng.poisson(3.0, size=(shape[0] * 3, 11)).astype(np.float64) * rng.random((shape[0] * 3, 11))
     z = rng.integers(-1, 9, shape[0] * 3)
     keep = z >= 0

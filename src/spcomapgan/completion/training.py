@@ -263,12 +263,8 @@ class MapCompletionModule(L.LightningModule):
         return self.generator(inputs, seed_features)
 
     def compile_networks(self) -> None:
-        """``torch.compile`` the generator and discriminator in place (``compile: true``, or ``auto`` on a long run).
-
-        In place, so the parameters keep their names and checkpoints are those of an eager run.
-        One graph per batch shape (``drop_last`` keeps the training batches one size); validation
-        runs the eager forward (:meth:`validation_step`), so eval mode compiles nothing.
-        """
+        """``torch.compile`` both networks in place: checkpoints keep the eager names; one graph per
+        batch shape (``drop_last``); validation runs the eager forward, so eval mode compiles nothing."""
         self.generator.compile(dynamic=False)
         if self.discriminator is not None:
             self.discriminator.compile(dynamic=False)

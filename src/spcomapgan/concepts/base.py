@@ -244,6 +244,8 @@ def _logsumexp(a: np.ndarray) -> np.ndarray:
     of argument handling: as much as the Dirichlet draws themselves, three times a sweep
     (a test checks the results are identical).
     """
+    if a.shape[-1] == 0:  # no categories (no words): scipy's -inf
+        return np.full((*a.shape[:-1], 1), -np.inf)
     top = a.max(axis=-1, keepdims=True)
     is_top = a == top
     m = is_top.sum(axis=-1, keepdims=True, dtype=a.dtype)
