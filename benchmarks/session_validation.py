@@ -55,11 +55,12 @@ def _fmt(v) -> str:
 
 def default_checkpoints(models: Path) -> list[str]:
     """``NAME=PATH`` of ``sngan_path`` and, when it was trained (the default run does not), ``sngan_open``."""
-    found = [f"{m}={models / m / 'generator.pt'}" for m in ("sngan_path", "sngan_open")
-             if m == "sngan_path" or (models / m / "generator.pt").is_file()]
-    if len(found) == 1:
+    found = ["sngan_path"]
+    if (models / "sngan_open" / "generator.pt").is_file():
+        found.append("sngan_open")
+    else:
         print("sngan_open not trained (dvc exp run -S train=open_plan train@sngan_open): searching sngan_path only")
-    return found
+    return [f"{m}={models / m / 'generator.pt'}" for m in found]
 
 
 def main(argv=None) -> int:
