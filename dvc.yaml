@@ -485,6 +485,7 @@ plots:
         reports/train/sngan_noise/metrics.csv: [val_acc, val_ari]
         reports/train/unet/metrics.csv: [val_acc, val_ari]
         reports/train/unet_noise/metrics.csv: [val_acc, val_ari]
+        reports/train/unet_paper/metrics.csv: [val_acc, val_ari]
         reports/train/sngan_paper/metrics.csv: [val_acc, val_ari]
         reports/train/sngan_path/metrics.csv: [val_acc, val_ari]
   - training losses:

@@ -228,9 +228,9 @@ train:
     drop_last: true
     num_workers: 0
     mode: unet
-  sngan_paper:
+  unet_paper:
     seed: 0
-    max_epochs: 6
+    max_epochs: 5
     max_steps: null
     accelerator: auto
     devices: auto
@@ -272,6 +272,56 @@ train:
     lr_schedule: cosine
     warm_start: null
     warm_start_dep: data/params_checked.txt
+    precision: auto
+    compile: auto
+    compile_min_batches: 2000
+    drop_last: true
+    num_workers: 0
+    mode: unet
+  sngan_paper:
+    seed: 0
+    max_epochs: 1
+    max_steps: null
+    accelerator: auto
+    devices: auto
+    strategy: auto
+    num_nodes: 1
+    resume: true
+    num_threads: null
+    lr: 0.0002
+    lr_d: null
+    betas: [0.5, 0.999]
+    lambda_rec: 10.0
+    lambda_adv: 1.0
+    base_channels: 24
+    max_channels: 128
+    bottleneck_size: 2
+    norm: batch
+    dropout: 0.0
+    spectral_norm: true
+    seed_propagation: false
+    d_base_channels: 16
+    d_max_channels: 128
+    d_n_layers: 3
+    batch_size: 32
+    rho: 0.1
+    rho_min: null
+    noise: 0.0
+    p_missing: 0.0
+    p_path: 0.0
+    path_steps: null
+    path_radius: 0
+    augment: true
+    p_open: 0.0
+    p_open_all: 0.0
+    open_zones: null
+    val_rho: null
+    val_noise: null
+    val_missing: false
+    val_plans: 100
+    lr_schedule: cosine
+    warm_start: unet_paper
+    warm_start_dep: data/models/unet_paper
     precision: auto
     compile: auto
     compile_min_batches: 2000
@@ -330,7 +380,7 @@ train:
     mode: sngan
 inference_models:
   methods: {sngan: SNGAN, sngan_noise: SNGAN (noise), unet: U-net, unet_noise: U-net (noise), sngan_paper: SNGAN
-      (paper protocol), nn: NN, nn_wall: NN (wall-aware)}
+      (paper protocol), unet_paper: U-net (paper protocol), nn: NN, nn_wall: NN (wall-aware)}
   batch_size: 64
   figure_plans: [0, 1, 2, 3]
   figure_condition: r10_clean_missing
@@ -551,10 +601,10 @@ session:
 report:
   title: SpCoMapGAN reproduction report
   bar_rate: 0.1
-  train_models: [sngan, sngan_noise, unet, unet_noise, sngan_paper, sngan_path]
+  train_models: [sngan, sngan_noise, unet, unet_noise, unet_paper, sngan_paper, sngan_path]
   labels:
     inference_models: {sngan: SNGAN, sngan_noise: SNGAN (noise), unet: U-net, unet_noise: U-net (noise),
-      sngan_paper: SNGAN (paper protocol), nn: NN, nn_wall: NN (wall-aware)}
+      sngan_paper: SNGAN (paper protocol), unet_paper: U-net (paper protocol), nn: NN, nn_wall: NN (wall-aware)}
     semantic_mapping: {spcomapgan: SpCoMapGAN (uniform-seed generator), spcomapgan_noise: SpCoMapGAN (noisy
         uniform-seed generator), spcomapgan_path: SpCoMapGAN (generator trained on tour seeds), spcomapgan_mrf: SpCoMapGAN
         + MRF (uniform-seed generator), spcomapgan_fallback: SpCoMapGAN + data-set class names (ablation),

@@ -51,4 +51,5 @@ def test_warm_starts_are_stage_deps(tmp_path):
     deps = _stage_deps(tmp_path, [])
     models = {name.split("@", 1)[1]: paths for name, paths in deps.items() if name.startswith("train@")}
     assert "data/models/unet" in models["sngan"] and "data/models/unet_noise" in models["sngan_noise"]
-    assert not any(p.startswith("data/models/") for p in models["unet"] | models["sngan_paper"])
+    assert "data/models/unet_paper" in models["sngan_paper"]
+    assert not any(p.startswith("data/models/") for p in models["unet"] | models["unet_paper"])

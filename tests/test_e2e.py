@@ -114,7 +114,8 @@ def test_second_repro_does_nothing_and_a_param_reruns_only_its_stages(smoke_repo
     # but its output is constant, so nothing else reruns because of it
     assert ran == {"check_params", "train@sngan_paper", "inference_models", "report"}, out
     curve = (smoke_repo / "reports/train/sngan_paper/metrics.csv").read_text().strip().splitlines()
-    assert len(curve) == 2, "one epoch, one row below the header"
+    # below the header: the warm start's validation (epoch -1: unet_paper's generator), then the one epoch
+    assert [row.split(",", 1)[0] for row in curve[1:]] == ["-1", "0"], curve
 
 
 def test_inference_table_written(smoke_repo):

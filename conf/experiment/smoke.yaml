@@ -29,6 +29,7 @@ train:
   sngan_noise: *smoke_model
   unet: *smoke_model
   unet_noise: *smoke_model
+  unet_paper: *smoke_model
   sngan_paper: *smoke_model
   sngan_path: *smoke_model
 inference_models:

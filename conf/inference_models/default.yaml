@@ -7,6 +7,7 @@ methods:
   unet: U-net
   unet_noise: U-net (noise)
   sngan_paper: SNGAN (paper protocol)
+  unet_paper: U-net (paper protocol)
   nn: NN
   nn_wall: NN (wall-aware)
 batch_size: 64

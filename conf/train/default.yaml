@@ -8,6 +8,7 @@ defaults:
   - model@sngan_noise: sngan_noise
   - model@unet: unet
   - model@unet_noise: unet_noise
+  - model@unet_paper: unet_paper
   - model@sngan_paper: sngan_paper
   - model@sngan_path: sngan_path
   - _self_

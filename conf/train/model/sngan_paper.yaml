@@ -1,12 +1,12 @@
-# Ablation: the paper's SNGAN as published: a plain U-Net generator (no seed propagation)
-# trained on complete 10 % conditions only (no deleted rooms, one rate), from scratch for 6 epochs (its
-# network has no seed-propagation input, so no U-net here can start it).
+# Ablation: the paper's SNGAN as published: a plain U-Net generator (no seed propagation) trained
+# on complete 10 % conditions only (no deleted rooms, one rate). Its schedule is the other SNGANs':
+# unet_paper's generator (the same network on the same conditions, cross-entropy only) fine-tuned
+# adversarially for 1 epoch (docs/method.md#training-schedules).
 defaults:
-  - base
+  - unet_paper
   - _self_
 mode: sngan
-seed_propagation: false
-rho_min: null
-p_missing: 0.0
-lr: 1.0e-3
-max_epochs: 6
+warm_start: unet_paper
+warm_start_dep: data/models/unet_paper
+lr: 2.0e-4
+max_epochs: 1
