@@ -186,6 +186,23 @@ def test_schema_checks_warm_starts():
     assert "train.unet.compile" in _problems(["train.unet.compile=yes"])
 
 
+def test_the_committed_curves_end_on_their_validation_plateau():
+    """Issue #14's target for the default run's models (the committed reports/train/<model>/metrics.csv,
+    dvc repro's own): the last three validation accuracies within 0.003 (a one-epoch fine-tune: its
+    warm start's validation and its epoch), and a warm start's curve begins at epoch -1."""
+    import pandas as pd
+
+    from spcomapgan.core.config import load_params
+
+    models = load_params(ROOT / "params.yaml")["train"]
+    for name, cfg in models.items():
+        curve = pd.read_csv(ROOT / f"reports/train/{name}/metrics.csv")
+        expected = ([-1] if cfg["warm_start"] else []) + list(range(cfg["max_epochs"]))
+        assert curve["epoch"].tolist() == expected, name
+        last = curve["val_acc"].to_numpy()[-3:]
+        assert np.ptp(last) <= 0.003, f"{name}: the last validation accuracies {last} are not on a plateau"
+
+
 # --------------------------------------------------------------------------- precision
 
 

@@ -1,7 +1,7 @@
 # Shared defaults of every inference model; each model file below overrides what differs.
 seed: 0
-# the SNGANs: 1 epoch of adversarial fine-tuning from a U-net (warm_start); the U-nets train for 5,
-# the paper-protocol SNGAN from scratch for 6 (docs/method.md#training-schedules)
+# the SNGANs: 1 epoch of adversarial fine-tuning from a U-net (warm_start; sngan_paper from
+# unet_paper); the U-nets train for 5 (docs/method.md#training-schedules)
 max_epochs: 1
 # training batches; null = no step limit
 max_steps: null
@@ -68,7 +68,7 @@ precision: auto
 # [choice] torch.compile the networks' training forwards (auto: where a C++ compiler is on the PATH
 # and the run has at least compile_min_batches training batches: the first compilation takes ~45 s
 # on 2 cores, then each batch is ~20-36 ms faster, so it pays only for long runs; the default
-# run's models train 156-936 batches and HOME'S 312-1,248: eager). The weights depend on it: pin
+# run's models train 156-780 batches and HOME'S 312-1,248: eager). The weights depend on it: pin
 # true or false for byte-identical models across machines
 compile: auto
 compile_min_batches: 2000
