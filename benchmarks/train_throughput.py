@@ -8,7 +8,9 @@ Measures, on synthetic rectangle-partition homes:
   :class:`spcomapgan.completion.datamodule.ConditionDataModule`, ``num_workers=0``);
 - ``step``: SNGAN and U-net training steps through ``lightning.Trainer`` on
   pre-built batches (network + optimiser + Lightning overhead, no data cost), the old settings
-  beside today's (seed propagation in the data pipeline, bf16 autocast, ``torch.compile``);
+  beside today's (seed propagation in the data pipeline; bf16 autocast where the CPU has bf16
+  units, ``--emulated-bf16`` to time it without them; ``torch.compile`` in the precision
+  ``precision: auto`` picks on this machine);
 - ``end-to-end``: SNGAN and U-net training with the real data pipeline.
 
 Times are taken per batch after ``--warmup`` batches; the headline figure is the
@@ -33,7 +35,7 @@ from torch.utils.data import DataLoader, Dataset, default_collate
 
 from spcomapgan.completion.datamodule import ConditionDataModule, SeedFeatureCollate
 from spcomapgan.completion.networks import count_parameters
-from spcomapgan.completion.training import DEFAULTS, MapCompletionModule
+from spcomapgan.completion.training import DEFAULTS, MapCompletionModule, resolve_precision
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 
 
@@ -204,14 +206,32 @@ def _batches(dm: ConditionDataModule, n: int, with_seeds: bool) -> list[dict[str
 
 
 #: (label, seeds in the batch, precision, compile): the settings compared side by side; the first is
-#: the old default; the third is the default run's (precision auto on a CPU with bf16; its models are too
-#: short for compile: auto), the last that of a run long enough to compile (compile_min_batches)
+#: the old default; "auto" is what ``precision: auto`` trains in on this machine (bf16-mixed where the CPU has
+#: bf16 units, else fp32: :func:`~spcomapgan.completion.training.resolve_precision`); the last is a run long
+#: enough to compile (``compile: auto`` with ``compile_min_batches``)
 SETTINGS = (
     ("before: flood in the step, fp32", False, "32-true", False),
     ("flood in the data pipeline, fp32", True, "32-true", False),
     ("flood in the data pipeline, bf16-mixed", True, "bf16-mixed", False),
-    ("... bf16-mixed, compiled", True, "bf16-mixed", True),
+    ("... precision auto, compiled", True, "auto", True),
 )
+
+
+def step_settings(compile_: bool, emulated_bf16: bool) -> list[tuple[str, bool, str, bool]]:
+    """:data:`SETTINGS` for this machine: ``auto`` resolved, bf16 eager only where the CPU has bf16 units
+    (or ``emulated_bf16``: without them it runs ~10x slower, emulated), the compiled one only with ``compile_``."""
+    auto = resolve_precision("auto", "cpu")
+    out = []
+    for label, seeds, precision, compiled in SETTINGS:
+        if compiled and not compile_:
+            continue
+        if precision == "bf16-mixed" and auto != "bf16-mixed" and not emulated_bf16:
+            continue
+        if precision == "auto":
+            precision = auto
+            label = label.replace("precision auto", f"precision auto ({auto})")
+        out.append((label, seeds, precision, compiled))
+    return out
 
 
 def main() -> None:
@@ -230,11 +250,14 @@ def main() -> None:
     p.add_argument("--d-n-layers", type=int, default=DEFAULTS["d_n_layers"])
     p.add_argument("--workers", type=int, nargs="*", default=[0, 1, 2],
                    help="num_workers settings for the end-to-end runs (none: skip them)")
-    p.add_argument("--e2e-precision", nargs="+", default=["32-true", "bf16-mixed"],
-                   help="precisions of the end-to-end runs")
+    p.add_argument("--e2e-precision", nargs="+", default=["32-true", "auto"],
+                   help="precisions of the end-to-end runs (auto: as precision: auto trains here; the last "
+                        "one also compiled)")
     p.add_argument("--compile", action=argparse.BooleanOptionalAction, default=True,
                    help="also the compiled step (torch.compile; the first batch includes the compilation, "
                         "cached in TORCHINDUCTOR_CACHE_DIR for the next rounds and runs)")
+    p.add_argument("--emulated-bf16", action="store_true",
+                   help="also time bf16-mixed on a CPU without bf16 units (emulated, ~10x slower)")
     p.add_argument("--seed-propagation", action=argparse.BooleanOptionalAction, default=True,
                    help="feed the generator the wall-aware seed propagation (the default models do)")
     args = p.parse_args()
@@ -283,11 +306,10 @@ def main() -> None:
     flops = {mode: step_flops(_module(args, mode), pre[True][0]) for mode in ("sngan", "unet")}
     rates: dict[tuple[str, str], list[float]] = {}
     first: dict[tuple[str, str], list[float]] = {}
+    settings = step_settings(args.compile, args.emulated_bf16)
     for _ in range(args.repeats):  # interleaved: load changes hit every setting alike
         for mode in ("sngan", "unet"):
-            for label, seeds, precision, compile_ in SETTINGS:
-                if compile_ and not args.compile:
-                    continue
+            for label, seeds, precision, compile_ in settings:
                 timer = _Timer(args.warmup)
                 fixed = _FixedModule(_FixedBatches(pre[seeds], n_batches))
                 _fit(_module(args, mode, compile_), fixed, n_batches, timer, precision)
@@ -300,9 +322,7 @@ def main() -> None:
     for mode in ("sngan", "unet"):
         base = None
         print(f"  {mode}: {flops[mode] / 1e9:.3f} GFLOP per map (forward + backward)")
-        for label, *_ in SETTINGS:
-            if (mode, label) not in rates:
-                continue
+        for label, *_ in settings:
             r = float(np.median(rates[(mode, label)]))
             base = base or r
             print(f"    {label:42s} {r:7.1f} maps/s  {r / base:4.2f}x  "
@@ -311,9 +331,9 @@ def main() -> None:
     if args.workers:
         e2e_arrays = synthetic_maps(args.batch_size * n_batches, args.grid, args.classes, seed=1)  # one epoch
         print("\nend to end (data pipeline + step; the flood in the data pipeline; DataLoader workers as given):")
+        precisions = list(dict.fromkeys(resolve_precision(p, "cpu") if p == "auto" else p for p in args.e2e_precision))
         for mode in ("sngan", "unet"):
-            for precision, compile_ in [(p, c) for p in args.e2e_precision for c in (False, True)
-                                        if not c or (args.compile and p == "bf16-mixed")]:
+            for precision, compile_ in [(p, False) for p in precisions] + [(precisions[-1], True)] * args.compile:
                 for workers in args.workers:
                     dm_w = ConditionDataModule(e2e_arrays, None, args.classes, batch_size=args.batch_size, seed=0,
                                                seed_features=args.seed_propagation, num_workers=workers)
