@@ -12,7 +12,9 @@ are the HOME'S classes; G = 32) and a seeded random-weight generator for the Hou
 from __future__ import annotations
 
 import json
+import os
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -193,6 +195,20 @@ def test_evaluate_is_deterministic(houseexpo_all):
     assert names == sorted(p.name for p in (out / "b").iterdir())
     for name in names:
         assert (out / "a" / name).read_bytes() == (out / "b" / name).read_bytes(), name
+
+
+def test_evaluate_caption_names_the_folders_of_relative_paths(houseexpo_folder, houseexpo_checkpoint,
+                                                              monkeypatch, capsys):
+    """A checkpoint given by its bare file name (run in its folder) and plans given as ``.`` still name their
+    folders in the table's caption, as an absolute path does."""
+    monkeypatch.chdir(houseexpo_folder)
+    rel = Path(os.path.relpath(houseexpo_checkpoint, houseexpo_folder))
+    assert evaluate(rel, ".", "houseexpo", None) == 0
+    assert f"checkpoint `generator.pt` of `rand` (32x32 grid) on the plans of `{houseexpo_folder.name}`" in (
+        capsys.readouterr().out)
+    monkeypatch.chdir(houseexpo_checkpoint.parent)
+    assert evaluate("generator.pt", houseexpo_folder, "houseexpo", None) == 0
+    assert "checkpoint `generator.pt` of `rand` " in capsys.readouterr().out
 
 
 def test_evaluate_warns_naming_the_bad_plan(houseexpo_folder, houseexpo_checkpoint, caplog, capsys):

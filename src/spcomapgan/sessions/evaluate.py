@@ -238,8 +238,9 @@ def evaluate_checkpoint(checkpoint: str | Path, plans_dir: str | Path, source: s
     summary = summarise_table(per_plan)
     figure = _figure(plan_set.arrays, conds, predictors, classes, im_cfg, labels, batch_size)
     n = len(plan_set.arrays["plan_ids"])
-    caption = (f"`spcomapgan evaluate`: checkpoint `{checkpoint.name}` of `{checkpoint.parent.name}` "
-               f"({G}x{G} grid) on the {'' if split == 'all' else split + ' '}plans of `{plans_dir.name}` "
+    # resolved, so that a bare file name or "." still names its folder
+    caption = (f"`spcomapgan evaluate`: checkpoint `{checkpoint.name}` of `{checkpoint.resolve().parent.name}` "
+               f"({G}x{G} grid) on the {'' if split == 'all' else split + ' '}plans of `{plans_dir.resolve().name}` "
                f"({source}, split `{split}`): {n} scored, {len(plan_set.skipped)} skipped.")
     record = {
         "checkpoint": {"path": str(checkpoint), "sha256": file_sha256(checkpoint), "grid_size": G,
