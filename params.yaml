@@ -631,6 +631,9 @@ report:
     - semantic_mapping/table.md
     - {file: semantic_mapping/maps.png, caption: Semantic maps of the first HOME'S test homes}
     - {file: semantic_mapping/uncertainty.png, caption: Uncertainty on the HOME'S test homes}
+    - tune/table.md
+    - {file: tune/sensitivity.png, caption: 'SpCoMapping on the HOME''S validation homes: word accuracy
+        and ARI against gamma, one line per L'}
   - title: 'Real robot sessions: SIGVerse (by hand)'
     folder: sigverse
     text: Leave-one-trial-out place-name accuracy on the recorded SIGVerse sessions (`python benchmarks/realspace_trials.py`),

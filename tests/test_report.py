@@ -67,7 +67,7 @@ def test_index_embeds_every_table_and_figure(site, cfg):
         assert rows, rel
         for line in rows:  # every table row, the paper's figures included, verbatim
             assert line in index, f"{rel}: {line}"
-        if rel.endswith("table.md"):  # the pipeline's tables quote the paper
+        if rel.endswith(("inference_models/table.md", "semantic_mapping/table.md")):  # Tables II and III quote the paper
             assert "The paper's figures" in text
     images = IMAGE.findall(index)
     expected = [p for p in report.required_inputs(cfg) if p.endswith(".png")]
@@ -169,8 +169,9 @@ def test_semantic_plot_files_cover_every_condition(site, cfg):
         head, rows = tables[f"plots/semantic_mapping_{c}.csv"]
         assert head == header
         assert (len(rows) > 0) == (c in ("all", "half")), c
-    index = report.build_index(cfg, reports, params)
-    assert "Detour tour" not in index and "(`half`)" in index
+    # the pipeline's own sections (the by-hand HOME'S copy after them has its own detour rows)
+    pipeline = report.build_index(cfg, reports, params).split("\n## HOME'S data set")[0]
+    assert "Detour tour" not in pipeline and "(`half`)" in pipeline
 
 
 def test_semantic_plot_rejects_an_unknown_condition(site, cfg):

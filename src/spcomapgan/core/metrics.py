@@ -175,8 +175,8 @@ def class_scores(pred_names, true_names, names: Iterable[str] | None = None) -> 
     ``accuracy`` and ``f1`` are NaN when no name is present.
     """
     pc, tc, vocab = _name_codes(pred_names, true_names)
-    if names is None:
-        names = list(dict.fromkeys([*np.asarray(true_names, dtype=object).ravel(), *vocab]))
+    if names is None:  # the truth's names first, in order of first appearance, then the predictions' others
+        names = [vocab[i] for i in dict.fromkeys([*pd.unique(tc), *range(len(vocab))])]
     code = {name: i for i, name in enumerate(vocab)}
     per_name: dict = {}
     if tc.size:
@@ -187,7 +187,7 @@ def class_scores(pred_names, true_names, names: Iterable[str] | None = None) -> 
         n = tc.size
         for name in dict.fromkeys(names):
             i = code.get(name)
-            if i is None or tp[i] + fn[i] + fp[i] == 0:  # neither in the truth nor in the prediction
+            if i is None:  # neither in the truth nor in the prediction (every name of vocab is in one of them)
                 continue
             per_name[name] = {"accuracy": float((n - fn[i] - fp[i]) / n),
                               "f1": float(2 * tp[i] / (2 * tp[i] + fp[i] + fn[i]))}
