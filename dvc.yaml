@@ -8,6 +8,7 @@ stages:
     deps:
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/schema.py
       - src/spcomapgan/core/schema_base.py
       - src/spcomapgan/core/schema_cross.py
@@ -26,6 +27,7 @@ stages:
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/schema.py
       - src/spcomapgan/core/schema_base.py
       - src/spcomapgan/core/schema_cross.py
@@ -59,6 +61,7 @@ stages:
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/parallel.py
       - src/spcomapgan/core/render.py
       - src/spcomapgan/core/schema.py
@@ -111,6 +114,7 @@ stages:
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/schema.py
       - src/spcomapgan/core/schema_base.py
       - src/spcomapgan/core/schema_cross.py
@@ -144,6 +148,7 @@ stages:
         - src/spcomapgan/core/geodesic.py
         - src/spcomapgan/core/grid.py
         - src/spcomapgan/core/io.py
+        - src/spcomapgan/core/memory.py
         - src/spcomapgan/core/metrics.py
         - src/spcomapgan/core/schema.py
         - src/spcomapgan/core/schema_base.py
@@ -178,6 +183,7 @@ stages:
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/render.py
       - src/spcomapgan/core/schema.py
@@ -221,6 +227,7 @@ stages:
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/schema.py
       - src/spcomapgan/core/schema_base.py
       - src/spcomapgan/core/schema_cross.py
@@ -271,6 +278,7 @@ stages:
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/parallel.py
       - src/spcomapgan/core/render.py
@@ -336,6 +344,7 @@ stages:
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/parallel.py
       - src/spcomapgan/core/schema.py
       - src/spcomapgan/core/schema_base.py
@@ -375,6 +384,7 @@ stages:
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/render.py
       - src/spcomapgan/core/schema.py
@@ -420,6 +430,7 @@ stages:
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
+      - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/schema.py
       - src/spcomapgan/core/schema_base.py

@@ -46,6 +46,7 @@ from train_throughput import synthetic_maps  # noqa: E402  (a sibling benchmark'
 from spcomapgan.completion.datamodule import ConditionDataModule  # noqa: E402
 from spcomapgan.completion.training import resolve_compile, train_model  # noqa: E402
 from spcomapgan.core.config import load_params  # noqa: E402
+from spcomapgan.core.memory import keep_freed_memory  # noqa: E402
 from spcomapgan.raster.shards import load_classes, load_split  # noqa: E402
 
 # (label, file suffix, function name): cumulative time of that function
@@ -206,7 +207,11 @@ def main() -> None:
                         "no workers, not compiled)")
     p.add_argument("--num-workers", type=int, default=None, help="DataLoader workers (default: params.yaml's)")
     p.add_argument("--precision", default=None, help="32-true, bf16-mixed or auto (default: params.yaml's)")
+    p.add_argument("--keep-freed-memory", action=argparse.BooleanOptionalAction, default=True,
+                   help="glibc keeps freed memory for reuse, as the train and inference_models stages do "
+                        "(spcomapgan.core.memory.keep_freed_memory; process-wide, so compare two runs)")
     args = p.parse_args()
+    freed_kept = keep_freed_memory() if args.keep_freed_memory else False
     warnings.filterwarnings("ignore")
     logging.getLogger("lightning").setLevel(logging.ERROR)
     logging.getLogger("lightning.pytorch").setLevel(logging.ERROR)
@@ -214,7 +219,7 @@ def main() -> None:
     train, val, classes = _data(args)
     models = load_params(args.params)["train"]
     print(f"torch {torch.__version__}, {os.cpu_count()} CPUs, torch threads {torch.get_num_threads()}, "
-          f"load {os.getloadavg()[0]:.2f}")
+          f"load {os.getloadavg()[0]:.2f}, freed memory kept: {freed_kept}")
     for name in args.models:
         cfg = {k: v for k, v in models[name].items() if k != "val_plans"}
         cfg.update(max_epochs=1, max_steps=None, num_threads=args.threads, resume=False)

@@ -37,6 +37,7 @@ from spcomapgan.completion.datamodule import ConditionDataModule, SeedFeatureCol
 from spcomapgan.completion.networks import count_parameters
 from spcomapgan.completion.training import DEFAULTS, MapCompletionModule, resolve_precision
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
+from spcomapgan.core.memory import keep_freed_memory
 
 
 def synthetic_maps(n: int, grid: int, n_classes: int, seed: int = 0) -> dict[str, np.ndarray]:
@@ -260,7 +261,11 @@ def main() -> None:
                    help="also time bf16-mixed on a CPU without bf16 units (emulated, ~10x slower)")
     p.add_argument("--seed-propagation", action=argparse.BooleanOptionalAction, default=True,
                    help="feed the generator the wall-aware seed propagation (the default models do)")
+    p.add_argument("--keep-freed-memory", action=argparse.BooleanOptionalAction, default=True,
+                   help="glibc keeps freed memory for reuse, as the train and inference_models stages do "
+                        "(spcomapgan.core.memory.keep_freed_memory; process-wide, so compare two runs)")
     args = p.parse_args()
+    freed_kept = keep_freed_memory() if args.keep_freed_memory else False
 
     warnings.filterwarnings("ignore")
     logging.getLogger("lightning").setLevel(logging.ERROR)
@@ -277,7 +282,8 @@ def main() -> None:
 
     print(f"torch {torch.__version__}, lightning {L.__version__}, {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs, torch threads {torch.get_num_threads()}, load average {os.getloadavg()[0]:.2f}, "
-          f"native bf16: {torch.cpu._is_avx512_bf16_supported() or torch.cpu._is_amx_tile_supported()}")
+          f"native bf16: {torch.cpu._is_avx512_bf16_supported() or torch.cpu._is_amx_tile_supported()}, "
+          f"freed memory kept: {freed_kept}")
     probe = _module(args, "sngan")
     print(f"G = {args.grid}, L = {args.classes}, batch size {args.batch_size}, "
           f"seed propagation {'on' if args.seed_propagation else 'off'}")

@@ -5,6 +5,9 @@ section is checked (:func:`spcomapgan.core.config.section`) before the stage tou
 and a mistake the user can fix (:data:`USER_ERRORS`: bad parameters, a missing input) ends the
 stage with ``stage <name>: error: <what, naming the key or file>`` on stderr and exit status 2,
 without a traceback (``SPCOMAPGAN_TRACEBACK=1`` shows it). Any other exception keeps its traceback.
+The stages that train or run the networks on batches (``train``, ``inference_models``) keep their freed
+memory for reuse (``reuse_freed_memory``, :func:`spcomapgan.core.memory.keep_freed_memory`: faster
+steps, the same outputs).
 """
 
 import logging
@@ -13,6 +16,7 @@ import sys
 from typing import Any, Callable
 
 from spcomapgan.core.config import section
+from spcomapgan.core.memory import keep_freed_memory
 from spcomapgan.core.schema import ParamsError
 
 USER_ERRORS = (ParamsError, ValueError, FileNotFoundError, KeyError)
@@ -24,9 +28,12 @@ def main_section(name: str) -> dict:
     return section(name)
 
 
-def run_stage(name: str, body: Callable[[], Any]) -> None:
-    """Run ``body`` (the stage) with logging set up; user errors as one line and exit status 2."""
+def run_stage(name: str, body: Callable[[], Any], reuse_freed_memory: bool = False) -> None:
+    """Run ``body`` (the stage) with logging set up; user errors as one line and exit status 2.
+    ``reuse_freed_memory``: :func:`~spcomapgan.core.memory.keep_freed_memory` first."""
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    if reuse_freed_memory:
+        keep_freed_memory()
     try:
         body()
     except USER_ERRORS as exc:

@@ -17,4 +17,4 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    run_stage("train" + "".join(f"@{a}" for a in sys.argv[1:2]), lambda: main(sys.argv[1:]))
+    run_stage("train" + "".join(f"@{a}" for a in sys.argv[1:2]), lambda: main(sys.argv[1:]), reuse_freed_memory=True)
