@@ -28,6 +28,7 @@ and backward show as single calls (the generator and discriminator rows hold the
 from __future__ import annotations
 
 import argparse
+import contextlib
 import cProfile
 import logging
 import os
@@ -194,6 +195,19 @@ def profile_model(name: str, cfg: dict, train, val, classes) -> None:
         print(f"| {label} | {v:.2f} | {100 * v / profiled:.1f} % |")
 
 
+@contextlib.contextmanager
+def _tensor_fill_on():
+    """train_model as before issue #14: torch's NaN fill of new tensors left on (deterministic=True)."""
+    from spcomapgan.completion import training
+
+    saved = training.unfilled_empty_tensors
+    training.unfilled_empty_tensors = contextlib.nullcontext
+    try:
+        yield
+    finally:
+        training.unfilled_empty_tensors = saved
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--raster", default="data/raster")
@@ -224,9 +238,10 @@ def main() -> None:
         cfg = {k: v for k, v in models[name].items() if k != "val_plans"}
         cfg.update(max_epochs=1, max_steps=None, num_threads=args.threads, resume=False)
         cfg.update({k: v for k, v in (("num_workers", args.num_workers), ("precision", args.precision)) if v is not None})
-        if args.before:
-            profile_model(name, {**cfg, "seeds_in_loader": False, "num_workers": 0, "precision": "32-true", "compile": False},
-                          train, val, classes)
+        if args.before:  # and torch's NaN fill of new tensors on, as train_model had it
+            with _tensor_fill_on():
+                profile_model(name, {**cfg, "seeds_in_loader": False, "num_workers": 0, "precision": "32-true",
+                                     "compile": False}, train, val, classes)
         profile_model(name, cfg, train, val, classes)
 
 

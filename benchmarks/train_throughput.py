@@ -22,6 +22,7 @@ training at G = 64 on 2 CPU cores.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import os
 import platform
@@ -37,7 +38,7 @@ from spcomapgan.completion.datamodule import ConditionDataModule, SeedFeatureCol
 from spcomapgan.completion.networks import count_parameters
 from spcomapgan.completion.training import DEFAULTS, MapCompletionModule, resolve_precision
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
-from spcomapgan.core.memory import keep_freed_memory
+from spcomapgan.core.memory import keep_freed_memory, unfilled_empty_tensors
 
 
 def synthetic_maps(n: int, grid: int, n_classes: int, seed: int = 0) -> dict[str, np.ndarray]:
@@ -211,7 +212,7 @@ def _batches(dm: ConditionDataModule, n: int, with_seeds: bool) -> list[dict[str
 #: bf16 units, else fp32: :func:`~spcomapgan.completion.training.resolve_precision`); the last is a run long
 #: enough to compile (``compile: auto`` with ``compile_min_batches``)
 SETTINGS = (
-    ("before: flood in the step, fp32", False, "32-true", False),
+    ("before: flood in the step, fp32 (new tensors NaN-filled)", False, "32-true", False),
     ("flood in the data pipeline, fp32", True, "32-true", False),
     ("flood in the data pipeline, bf16-mixed", True, "bf16-mixed", False),
     ("... precision auto, compiled", True, "auto", True),
@@ -318,7 +319,9 @@ def main() -> None:
             for label, seeds, precision, compile_ in settings:
                 timer = _Timer(args.warmup)
                 fixed = _FixedModule(_FixedBatches(pre[seeds], n_batches))
-                _fit(_module(args, mode, compile_), fixed, n_batches, timer, precision)
+                # today's settings train as train_model does: torch's NaN fill of new tensors off
+                with contextlib.nullcontext() if label.startswith("before") else unfilled_empty_tensors():
+                    _fit(_module(args, mode, compile_), fixed, n_batches, timer, precision)
                 rates.setdefault((mode, label), []).append(timer.maps_per_s()[0])
                 first.setdefault((mode, label), []).append(timer.first)
     conv_after = dense_conv_rate(args.threads)
@@ -331,7 +334,7 @@ def main() -> None:
         for label, *_ in settings:
             r = float(np.median(rates[(mode, label)]))
             base = base or r
-            print(f"    {label:42s} {r:7.1f} maps/s  {r / base:4.2f}x  "
+            print(f"    {label:58s} {r:7.1f} maps/s  {r / base:4.2f}x  "
                   f"{r * flops[mode] / 1e9:6.1f} GFLOP/s = {r * flops[mode] / 1e9 / conv:5.1%} of the dense rate"
                   f"  (first batch {', '.join(f'{t:.1f}' for t in first[(mode, label)])} s)")
     if args.workers:
@@ -344,7 +347,8 @@ def main() -> None:
                     dm_w = ConditionDataModule(e2e_arrays, None, args.classes, batch_size=args.batch_size, seed=0,
                                                seed_features=args.seed_propagation, num_workers=workers)
                     timer = _WallTimer(args.warmup)
-                    _fit(_module(args, mode, compile_), dm_w, n_batches, timer, precision)
+                    with unfilled_empty_tensors():
+                        _fit(_module(args, mode, compile_), dm_w, n_batches, timer, precision)
                     med, mean = timer.maps_per_s()
                     print(f"    {mode:5s} {precision:10s}{' compiled' if compile_ else '         '} num_workers={workers}: "
                           f"{med:7.1f} maps/s median, {mean:.1f} mean")

@@ -53,3 +53,25 @@ def test_keep_freed_memory_checks_its_values():
 @pytest.mark.skipif(GLIBC, reason="the fallback is for C libraries other than glibc")
 def test_keep_freed_memory_is_a_no_op_elsewhere():
     assert keep_freed_memory() is False
+
+
+def test_unfilled_empty_tensors_switches_the_fill_off_and_restores_it():
+    import torch
+
+    from spcomapgan.core.memory import unfilled_empty_tensors
+
+    before = torch.utils.deterministic.fill_uninitialized_memory
+    deterministic = torch.are_deterministic_algorithms_enabled()
+    try:
+        torch.use_deterministic_algorithms(True)
+        torch.utils.deterministic.fill_uninitialized_memory = True
+        assert torch.empty(8).isnan().all()  # deterministic mode fills new tensors with NaN
+        with unfilled_empty_tensors():
+            assert torch.utils.deterministic.fill_uninitialized_memory is False
+        assert torch.utils.deterministic.fill_uninitialized_memory is True
+        with pytest.raises(RuntimeError), unfilled_empty_tensors():
+            raise RuntimeError("restored on errors too")
+        assert torch.utils.deterministic.fill_uninitialized_memory is True
+    finally:
+        torch.use_deterministic_algorithms(deterministic)
+        torch.utils.deterministic.fill_uninitialized_memory = before

@@ -63,8 +63,8 @@ from spcomapgan.completion.networks import (
     known_mask,
 )
 from spcomapgan.core.grid import NO_LABEL
-from spcomapgan.core.metrics import ari as ari_score
-from spcomapgan.core.metrics import cell_accuracy
+from spcomapgan.core.memory import unfilled_empty_tensors
+from spcomapgan.core.metrics import ari as ari_score, cell_accuracy
 
 __all__ = [
     "DEFAULTS",
@@ -591,7 +591,7 @@ def train_model(
     if cfg["progress_bar"] and not show_bar:
         callbacks.insert(callbacks.index(writer) + 1, EpochProgressLine(label=f"train {label}" if label else "train"))
     extra = {} if val is not None else {"limit_val_batches": 0}
-    with tempfile.TemporaryDirectory(prefix="spcomapgan-lightning-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="spcomapgan-lightning-") as tmp, unfilled_empty_tensors():
         trainer = L.Trainer(
             accelerator=cfg["accelerator"],
             devices=cfg["devices"],
