@@ -42,7 +42,8 @@ def keep_freed_memory(mmap_threshold: int = 256 << 20, trim_threshold: int = (1 
     ``trim_threshold`` bytes of freed heap top (``mallopt``; both at most ``2**31 - 1``).
 
     Process-wide, for the rest of the process. Returns ``True`` when both were set; ``False``,
-    changing nothing, where the C library is not glibc (macOS, Windows, musl) or refuses a value.
+    changing nothing, where the C library is not glibc (macOS, Windows, musl); ``False`` too where
+    glibc refuses a value (the mmap threshold, set first, may then stay set).
     """
     for name, value in (("mmap_threshold", mmap_threshold), ("trim_threshold", trim_threshold)):
         if not 0 <= int(value) < 1 << 31:
