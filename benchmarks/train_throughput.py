@@ -212,7 +212,7 @@ def _batches(dm: ConditionDataModule, n: int, with_seeds: bool) -> list[dict[str
 #: bf16 units, else fp32: :func:`~spcomapgan.completion.training.resolve_precision`); the last is a run long
 #: enough to compile (``compile: auto`` with ``compile_min_batches``)
 SETTINGS = (
-    ("before: flood in the step, fp32 (new tensors NaN-filled)", False, "32-true", False),
+    ("before: flood in the step, fp32 (NaN fill, NCHW batches)", False, "32-true", False),
     ("flood in the data pipeline, fp32", True, "32-true", False),
     ("flood in the data pipeline, bf16-mixed", True, "bf16-mixed", False),
     ("... precision auto, compiled", True, "auto", True),
@@ -319,9 +319,13 @@ def main() -> None:
             for label, seeds, precision, compile_ in settings:
                 timer = _Timer(args.warmup)
                 fixed = _FixedModule(_FixedBatches(pre[seeds], n_batches))
+                module = _module(args, mode, compile_)
+                before = label.startswith("before")
+                if before:  # the old code fed the convolutions NCHW batches into channels-last weights
+                    module._channels_last_batches = False
                 # today's settings train as train_model does: torch's NaN fill of new tensors off
-                with contextlib.nullcontext() if label.startswith("before") else unfilled_empty_tensors():
-                    _fit(_module(args, mode, compile_), fixed, n_batches, timer, precision)
+                with contextlib.nullcontext() if before else unfilled_empty_tensors():
+                    _fit(module, fixed, n_batches, timer, precision)
                 rates.setdefault((mode, label), []).append(timer.maps_per_s()[0])
                 first.setdefault((mode, label), []).append(timer.first)
     conv_after = dense_conv_rate(args.threads)

@@ -178,6 +178,65 @@ def _tiny_fit(module, train_arrays, max_steps=2):
     trainer.fit(module, datamodule=dm)
 
 
+def _state_bytes(module):
+    return {k: v.detach().contiguous().numpy().tobytes() for k, v in module.state_dict().items()}
+
+
+@pytest.mark.parametrize("mode", ["sngan", "unet"])
+def test_channels_last_batches_change_no_result(train_arrays, mode):
+    """Batches in the weights' layout (MapCompletionModule.on_after_batch_transfer) give the same
+    weights, bit for bit, as the NCHW batches the convolutions used to transpose themselves."""
+    states = []
+    for channels_last_batches in (False, True):
+        torch.manual_seed(0)
+        module = MapCompletionModule(N_CLASSES, G, mode=mode, seed_propagation=True, **TINY)
+        module._channels_last_batches = channels_last_batches
+        _tiny_fit(module, train_arrays, max_steps=3)
+        states.append(_state_bytes(module))
+    assert states[0] == states[1]
+
+
+def test_sngan_step_copies_no_discriminator_input(train_arrays):
+    """The discriminator's (2N, 2L + 3, G, G) pairs and the generator's input arrive in the weights'
+    layout: no convolution transposes them (the copies were ~12 % of an SNGAN step on CPU)."""
+    from torch.profiler import ProfilerActivity, profile
+
+    dm = ConditionDataModule(train_arrays, None, N_CLASSES, batch_size=8, seed=0, seed_features=True)
+    dm.setup()
+    batch = next(iter(dm.train_dataloader()))
+    module = MapCompletionModule(N_CLASSES, G, mode="sngan", seed_propagation=True, **TINY)
+    module.configure_optimizers()  # optimizers() needs a trainer: run the step's work by hand
+    pair_shapes = {(16, 2 * N_CLASSES + 3, G, G), (8, 2 * N_CLASSES + 3, G, G), (8, 2 * N_CLASSES + 4, G, G)}
+
+    def copied_shapes(channels_last_batches):
+        module._channels_last_batches = channels_last_batches
+        b = module.on_after_batch_transfer(dict(batch), 0)
+        x, target = b["input"], b["target"]
+        with profile(activities=[ProfilerActivity.CPU], record_shapes=True) as prof:
+            logits = module.generator(x, b["seeds"])
+            real, fake = module._real_fake(logits, target)
+            pairs = torch.cat([torch.cat([x, real], 1), torch.cat([x, fake.detach()], 1)], 0)
+            (module.discriminator(pairs).mean() + module.discriminator(torch.cat([x, fake], 1)).mean()).backward()
+        return {tuple(e.input_shapes[0]) for e in prof.key_averages(group_by_input_shape=True)
+                if e.key == "aten::copy_" and e.input_shapes}
+
+    assert copied_shapes(False) & pair_shapes  # the check sees the transposes where they happen
+    assert not copied_shapes(True) & pair_shapes
+
+
+def test_channels_last_batches_only_with_channels_last_weights(train_arrays):
+    dm = ConditionDataModule(train_arrays, None, N_CLASSES, batch_size=8, seed=0, seed_features=True)
+    dm.setup()
+    batch = next(iter(dm.train_dataloader()))
+    moved = MapCompletionModule(N_CLASSES, G, mode="unet", seed_propagation=True, **TINY).on_after_batch_transfer(batch, 0)
+    for key in ("input", "seeds"):
+        assert moved[key].is_contiguous(memory_format=torch.channels_last)
+        assert torch.equal(moved[key], batch[key])
+    assert moved["target"] is batch["target"]
+    kept = MapCompletionModule(N_CLASSES, G, mode="unet", channels_last=False, **TINY).on_after_batch_transfer(batch, 0)
+    assert kept is batch
+
+
 @pytest.mark.parametrize("mode", ["sngan", "unet"])
 def test_nan_loss_stops_training(train_arrays, mode):
     module = MapCompletionModule(N_CLASSES, G, mode=mode, **TINY)

@@ -229,6 +229,8 @@ class MapCompletionModule(L.LightningModule):
         self.lambda_rec = float(lambda_rec)
         self.lambda_adv = float(lambda_adv)
         self.lr_schedule = lr_schedule
+        # batches in the weights' layout (on_after_batch_transfer); benchmarks time the old way with False
+        self._channels_last_batches = bool(channels_last)
         self.total_steps: int | None = None
         self.generator = UNetGenerator(
             n_classes + 3, n_classes, grid_size,
@@ -308,8 +310,22 @@ class MapCompletionModule(L.LightningModule):
     def _real_fake(self, logits: torch.Tensor, target: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         mask = (target >= 0).unsqueeze(1).to(logits.dtype)
         real = F.one_hot(target.clamp(min=0), self.n_classes).permute(0, 3, 1, 2).to(logits.dtype) * mask
-        fake = torch.softmax(logits, dim=1) * mask
-        return real, fake
+        fake = torch.softmax(logits, dim=1)  # contiguous whatever the logits' layout
+        if self._channels_last_batches:
+            fake = fake.contiguous(memory_format=torch.channels_last)
+        return real, fake * mask
+
+    def on_after_batch_transfer(self, batch: Any, dataloader_idx: int) -> Any:
+        """With ``channels_last``, the float maps of a batch (``input``, ``seeds``) in channels-last
+        layout, as the weights are: a condition concatenated in the other layout is otherwise
+        transposed by every convolution that reads it, in its forward and again in its backward (the
+        discriminator's (N, 2L + 3, G, G) pairs: ~12 % of an SNGAN step on CPU). The values, and so
+        the results, are unchanged."""
+        if not self._channels_last_batches or not isinstance(batch, Mapping):
+            return batch
+        return {key: value.contiguous(memory_format=torch.channels_last)
+                if key in ("input", "seeds") and isinstance(value, torch.Tensor) and value.ndim == 4 else value
+                for key, value in batch.items()}
 
     # ------------------------------------------------------------------ training
 
