@@ -196,16 +196,21 @@ def profile_model(name: str, cfg: dict, train, val, classes) -> None:
 
 
 @contextlib.contextmanager
-def _tensor_fill_on():
-    """train_model as before issue #14: torch's NaN fill of new tensors left on (deterministic=True)."""
+def _old_training():
+    """train_model as before issue #14: torch's NaN fill of new tensors left on (deterministic=True),
+    and NCHW batches fed into the channels-last weights."""
     from spcomapgan.completion import training
 
-    saved = training.unfilled_empty_tensors
+    module_class, saved_fill = training.MapCompletionModule, training.unfilled_empty_tensors
+    # a hook the module does not define (its __init__ cannot be wrapped: save_hyperparameters reads its frame)
+    assert "on_fit_start" not in vars(module_class)
     training.unfilled_empty_tensors = contextlib.nullcontext
+    module_class.on_fit_start = lambda self: setattr(self, "_channels_last_batches", False)
     try:
         yield
     finally:
-        training.unfilled_empty_tensors = saved
+        training.unfilled_empty_tensors = saved_fill
+        del module_class.on_fit_start
 
 
 def main() -> None:
@@ -218,7 +223,7 @@ def main() -> None:
     p.add_argument("--threads", type=int, default=min(2, os.cpu_count() or 1))
     p.add_argument("--before", action="store_true",
                    help="also profile the settings before issue #14 (seed propagation in the forward pass, fp32, "
-                        "no workers, not compiled)")
+                        "no workers, not compiled, NaN fill of new tensors, NCHW batches)")
     p.add_argument("--num-workers", type=int, default=None, help="DataLoader workers (default: params.yaml's)")
     p.add_argument("--precision", default=None, help="32-true, bf16-mixed or auto (default: params.yaml's)")
     p.add_argument("--keep-freed-memory", action=argparse.BooleanOptionalAction, default=True,
@@ -238,8 +243,8 @@ def main() -> None:
         cfg = {k: v for k, v in models[name].items() if k != "val_plans"}
         cfg.update(max_epochs=1, max_steps=None, num_threads=args.threads, resume=False)
         cfg.update({k: v for k, v in (("num_workers", args.num_workers), ("precision", args.precision)) if v is not None})
-        if args.before:  # and torch's NaN fill of new tensors on, as train_model had it
-            with _tensor_fill_on():
+        if args.before:  # and torch's NaN fill of new tensors on, NCHW batches, as train_model had it
+            with _old_training():
                 profile_model(name, {**cfg, "seeds_in_loader": False, "num_workers": 0, "precision": "32-true",
                                      "compile": False}, train, val, classes)
         profile_model(name, cfg, train, val, classes)

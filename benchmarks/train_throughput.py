@@ -154,6 +154,11 @@ def _module(args, mode: str, compile_: bool = False) -> MapCompletionModule:
         seed_propagation=args.seed_propagation,
     )
     if compile_:  # as train_model does with cfg compile
+        # a fresh dynamo state, as a training process has: every module compiled in this process
+        # recompiles the same forward, and past torch's recompile limit (8) dynamo falls back to
+        # eager, silently timing the later "compiled" rows uncompiled (kernels still come from the
+        # on-disk inductor cache, so only the first compilation is cold)
+        torch._dynamo.reset()
         module.compile_networks()
     return module
 
