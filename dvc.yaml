@@ -142,6 +142,7 @@ stages:
         - src/spcomapgan/completion/datamodule.py
         - src/spcomapgan/completion/networks.py
         - src/spcomapgan/completion/open_plan.py
+        - src/spcomapgan/completion/runtime.py
         - src/spcomapgan/completion/training.py
         - src/spcomapgan/core/checks.py
         - src/spcomapgan/core/config.py

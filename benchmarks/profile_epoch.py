@@ -45,7 +45,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from train_throughput import synthetic_maps  # noqa: E402  (a sibling benchmark's synthetic homes)
 
 from spcomapgan.completion.datamodule import ConditionDataModule  # noqa: E402
-from spcomapgan.completion.training import resolve_compile, train_model  # noqa: E402
+from spcomapgan.completion.runtime import resolve_compile  # noqa: E402
+from spcomapgan.completion.training import train_model  # noqa: E402
 from spcomapgan.core.config import load_params  # noqa: E402
 from spcomapgan.core.memory import keep_freed_memory  # noqa: E402
 from spcomapgan.raster.shards import load_classes, load_split  # noqa: E402

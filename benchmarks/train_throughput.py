@@ -36,7 +36,8 @@ from torch.utils.data import DataLoader, Dataset, default_collate
 
 from spcomapgan.completion.datamodule import ConditionDataModule, SeedFeatureCollate
 from spcomapgan.completion.networks import count_parameters
-from spcomapgan.completion.training import DEFAULTS, MapCompletionModule, resolve_precision
+from spcomapgan.completion.runtime import resolve_precision
+from spcomapgan.completion.training import DEFAULTS, MapCompletionModule
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 from spcomapgan.core.memory import keep_freed_memory, unfilled_empty_tensors
 
@@ -214,7 +215,7 @@ def _batches(dm: ConditionDataModule, n: int, with_seeds: bool) -> list[dict[str
 
 #: (label, seeds in the batch, precision, compile): the settings compared side by side; the first is
 #: the old default; "auto" is what ``precision: auto`` trains in on this machine (bf16-mixed where the CPU has
-#: bf16 units, else fp32: :func:`~spcomapgan.completion.training.resolve_precision`); the last is a run long
+#: bf16 units, else fp32: :func:`~spcomapgan.completion.runtime.resolve_precision`); the last is a run long
 #: enough to compile (``compile: auto`` with ``compile_min_batches``)
 SETTINGS = (
     ("before: flood in the step, fp32 (NaN fill, NCHW batches)", False, "32-true", False),

@@ -10,10 +10,11 @@ import pytest
 import torch
 from test_training import NAMES, TINY, synthetic_maps
 
-from spcomapgan.completion import training
+from spcomapgan.completion import runtime
 from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.completion.datamodule import ConditionDataModule
-from spcomapgan.completion.training import resolve_compile, train_model
+from spcomapgan.completion.runtime import resolve_compile
+from spcomapgan.completion.training import train_model
 
 pytestmark = pytest.mark.filterwarnings("ignore::UserWarning", "ignore::DeprecationWarning", "ignore::FutureWarning")
 
@@ -21,19 +22,19 @@ pytestmark = pytest.mark.filterwarnings("ignore::UserWarning", "ignore::Deprecat
 def test_compile_auto_follows_the_compiler_on_the_path(monkeypatch):
     assert resolve_compile(True) is True and resolve_compile(False) is False
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
-    monkeypatch.setattr(training.sys, "platform", "linux")
-    monkeypatch.setattr(training.shutil, "which", lambda name: None)
+    monkeypatch.setattr(runtime.sys, "platform", "linux")
+    monkeypatch.setattr(runtime.shutil, "which", lambda name: None)
     assert resolve_compile("auto", "cpu") is False
-    monkeypatch.setattr(training.shutil, "which", lambda name: f"/usr/bin/{name}" if name == "clang++" else None)
+    monkeypatch.setattr(runtime.shutil, "which", lambda name: f"/usr/bin/{name}" if name == "clang++" else None)
     assert resolve_compile("auto", "cpu") is True
-    monkeypatch.setattr(training.sys, "platform", "win32")
+    monkeypatch.setattr(runtime.sys, "platform", "win32")
     assert resolve_compile("auto", "cpu") is False
 
 
 def test_compile_auto_skips_runs_too_short_to_earn_the_compilation_back(monkeypatch):
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
-    monkeypatch.setattr(training.sys, "platform", "linux")
-    monkeypatch.setattr(training.shutil, "which", lambda name: f"/usr/bin/{name}")
+    monkeypatch.setattr(runtime.sys, "platform", "linux")
+    monkeypatch.setattr(runtime.shutil, "which", lambda name: f"/usr/bin/{name}")
     assert resolve_compile("auto", "cpu", batches=1999, min_batches=2000) is False
     assert resolve_compile("auto", "cpu", batches=2000, min_batches=2000) is True
     assert resolve_compile("auto", "cpu", batches=None, min_batches=2000) is True  # not counted

@@ -26,7 +26,8 @@ from test_training_resume import (  # noqa: F401  (raster: a fixture)
 from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.completion.datamodule import ConditionDataModule
 from spcomapgan.completion.networks import propagate_seeds
-from spcomapgan.completion.training import MapCompletionModule, resolve_precision, train_model
+from spcomapgan.completion.runtime import resolve_precision
+from spcomapgan.completion.training import MapCompletionModule, train_model
 from spcomapgan.core.config import compose
 from spcomapgan.core.schema_base import ParamsError
 from spcomapgan.pipeline.train import run_train

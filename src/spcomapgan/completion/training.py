@@ -33,8 +33,6 @@ the processes and only global rank 0 writes files.
 from __future__ import annotations
 
 import math
-import os
-import shutil
 import sys
 import tempfile
 import warnings
@@ -47,13 +45,19 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from lightning.pytorch.callbacks import Callback
-from lightning.pytorch.strategies import DDPStrategy
-from lightning.pytorch.strategies.launchers import _MultiProcessingLauncher
 
 from spcomapgan.completion.callbacks import METRIC_COLUMNS, EpochProgressLine, MetricsCSVWriter, StepLimit
 from spcomapgan.completion.checkpoint import load_generator, save_checkpoint
 from spcomapgan.completion.datamodule import ConditionDataModule, check_arrays
 from spcomapgan.completion.open_plan import zone_of_class
+from spcomapgan.completion.runtime import (
+    COMPILES,
+    PRECISIONS,
+    check_strategy,
+    resolve_compile,
+    resolve_precision,
+    trainer_strategy,
+)
 from spcomapgan.completion.networks import (
     PatchDiscriminator,
     UNetGenerator,
@@ -78,8 +82,6 @@ __all__ = [
 
 MODES = ("sngan", "unet")
 LR_SCHEDULES = ("constant", "cosine")
-PRECISIONS = ("auto", "32-true", "bf16-mixed")
-COMPILES = ("auto", True, False)
 
 # Network sizes chosen for >= 100 maps/s of SNGAN training at G = 64 on 2 CPU cores
 # (benchmarks/train_throughput.py).
@@ -444,21 +446,6 @@ class MapCompletionModule(L.LightningModule):
             self.log(key, value, prog_bar=key != "val/loss_rec", sync_dist=True)
 
 
-def _trainer_strategy(cfg: Mapping[str, Any]) -> Any:
-    # SNGAN: the discriminator step leaves the generator's weights without gradients and the
-    # generator step the discriminator's; DDP must not wait for them
-    return "ddp_find_unused_parameters_true" if cfg["strategy"] == "ddp" and cfg["mode"] == "sngan" else cfg["strategy"]
-
-
-def _check_strategy(trainer: L.Trainer, cfg: Mapping[str, Any]) -> None:
-    if isinstance(getattr(trainer.strategy, "launcher", None), _MultiProcessingLauncher):
-        raise ValueError(f"strategy {cfg['strategy']!r} trains in spawned or forked processes whose state "
-                         "train_model cannot collect: use strategy 'ddp' (it runs the calling script once per process)")
-    kwargs = getattr(trainer.strategy, "_ddp_kwargs", None)
-    if cfg["strategy"] == "auto" and cfg["mode"] == "sngan" and isinstance(trainer.strategy, DDPStrategy) and kwargs is not None:
-        kwargs.setdefault("find_unused_parameters", True)  # "auto" chose DDP (several GPUs): as for "ddp"
-
-
 def _merge_cfg(cfg: Mapping[str, Any] | None) -> dict[str, Any]:
     cfg = dict(cfg or {})
     unknown = sorted(k for k in cfg if k not in DEFAULTS and k != "grid_size")
@@ -478,39 +465,6 @@ def _merge_cfg(cfg: Mapping[str, Any] | None) -> dict[str, Any]:
             or out["compile_min_batches"] < 0:
         raise ValueError(f"cfg['compile_min_batches'] must be an integer >= 0, got {out['compile_min_batches']!r}")
     return out
-
-
-def resolve_precision(precision: str, accelerator: str = "auto") -> str:
-    """``lightning.Trainer``'s precision for cfg ``precision``: ``"auto"`` is ``"bf16-mixed"`` on a CUDA
-    device with bf16 or a CPU with native bf16 instructions (AVX512-BF16 or AMX: there bf16
-    convolutions run ~1.5x faster than fp32), else ``"32-true"``; other values pass through."""
-    if precision != "auto":
-        return precision
-    if accelerator in ("auto", "gpu", "cuda") and torch.cuda.is_available():
-        return "bf16-mixed" if torch.cuda.is_bf16_supported() else "32-true"
-    native = torch.cpu._is_avx512_bf16_supported() or torch.cpu._is_amx_tile_supported()
-    return "bf16-mixed" if native else "32-true"
-
-
-def resolve_compile(compile_: bool | str, accelerator: str = "auto", batches: int | None = None,
-                    min_batches: int = 0) -> bool:
-    """Whether to ``torch.compile`` the training forwards for cfg ``compile``: ``"auto"`` is on for
-    CPU training where a C++ compiler is on the PATH (``$CXX``, ``g++``, ``c++`` or ``clang++``:
-    inductor writes and builds C++ kernels) and the run has at least ``min_batches`` training
-    ``batches`` (None: not counted), and off elsewhere (no compiler; CUDA, where it would need
-    Triton; a run too short to earn back the compilation); ``True``/``False`` pass through.
-
-    Why a length: on 2 cores a network's first compilation takes ~45 s (an empty kernel cache, as
-    on a fresh machine; ~7 s with the kernels cached) and then saves ~36 ms per batch of 32 maps
-    for the U-net and ~20 ms for the SNGAN (``benchmarks/train_throughput.py``), so it pays after
-    ~1,300-2,300 batches (docs/method.md#training-schedules)."""
-    if compile_ != "auto":
-        return bool(compile_)
-    if sys.platform == "win32" or (accelerator in ("auto", "gpu", "cuda") and torch.cuda.is_available()):
-        return False
-    if batches is not None and int(batches) < int(min_batches):
-        return False
-    return any(shutil.which(c) for c in (os.environ.get("CXX") or "g++", "c++", "clang++"))
 
 
 def _total_steps(dm: ConditionDataModule, cfg: Mapping[str, Any], world_size: int) -> int:
@@ -611,7 +565,7 @@ def train_model(
         trainer = L.Trainer(
             accelerator=cfg["accelerator"],
             devices=cfg["devices"],
-            strategy=_trainer_strategy(cfg),
+            strategy=trainer_strategy(cfg),
             num_nodes=int(cfg["num_nodes"]),
             use_distributed_sampler=False,  # the data module shares each epoch out itself
             deterministic=cfg["deterministic"],
@@ -629,7 +583,7 @@ def train_model(
             default_root_dir=tmp,
             callbacks=callbacks,
         )
-        _check_strategy(trainer, cfg)
+        check_strategy(trainer, cfg)
         dm.setup()
         module.total_steps = _total_steps(dm, cfg, trainer.world_size)
         compiled = resolve_compile(cfg["compile"], cfg["accelerator"], module.total_steps, cfg["compile_min_batches"])
