@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import hashlib
 import logging
 import math
 import warnings
@@ -169,8 +170,8 @@ def test_output_to_a_file_prints_one_line_per_epoch(tmp_path, train_arrays, val_
     assert a.read_bytes() == b.read_bytes()
 
 
-def _tiny_fit(module, train_arrays, max_steps=2):
-    dm = ConditionDataModule(train_arrays, None, N_CLASSES, batch_size=8, seed=0)
+def _tiny_fit(module, train_arrays, max_steps=2, seed_features=False):
+    dm = ConditionDataModule(train_arrays, None, N_CLASSES, batch_size=8, seed=0, seed_features=seed_features)
     trainer = L.Trainer(
         accelerator="cpu", devices=1, max_steps=max_steps, logger=False, enable_checkpointing=False,
         enable_progress_bar=False, enable_model_summary=False, limit_val_batches=0,
@@ -178,8 +179,18 @@ def _tiny_fit(module, train_arrays, max_steps=2):
     trainer.fit(module, datamodule=dm)
 
 
-def _state_bytes(module):
-    return {k: v.detach().contiguous().numpy().tobytes() for k, v in module.state_dict().items()}
+def state_digest(module) -> str:
+    """SHA-256 of a module's state (names and bytes): equal digests, bit-for-bit equal weights."""
+    h = hashlib.sha256()
+    for key, value in sorted(module.state_dict().items()):
+        h.update(key.encode())
+        h.update(value.detach().contiguous().numpy().tobytes())
+    return h.hexdigest()
+
+
+def checkpoint_digest(path) -> str:
+    """:func:`state_digest` of the generator in checkpoint ``path``."""
+    return state_digest(load_generator(path)[0])
 
 
 @pytest.mark.parametrize("mode", ["sngan", "unet"])
@@ -192,31 +203,23 @@ def test_channels_last_batches_change_no_result(train_arrays, mode):
         module = MapCompletionModule(N_CLASSES, G, mode=mode, seed_propagation=True, **TINY)
         module._channels_last_batches = channels_last_batches
         _tiny_fit(module, train_arrays, max_steps=3)
-        states.append(_state_bytes(module))
+        states.append(state_digest(module))
     assert states[0] == states[1]
 
 
 def test_sngan_step_copies_no_discriminator_input(train_arrays):
     """The discriminator's (2N, 2L + 3, G, G) pairs and the generator's input arrive in the weights'
-    layout: no convolution transposes them (the copies were ~12 % of an SNGAN step on CPU)."""
+    layout: no convolution of a training step transposes them (the copies were ~12 % of an SNGAN
+    step on CPU)."""
     from torch.profiler import ProfilerActivity, profile
 
-    dm = ConditionDataModule(train_arrays, None, N_CLASSES, batch_size=8, seed=0, seed_features=True)
-    dm.setup()
-    batch = next(iter(dm.train_dataloader()))
-    module = MapCompletionModule(N_CLASSES, G, mode="sngan", seed_propagation=True, **TINY)
-    module.configure_optimizers()  # optimizers() needs a trainer: run the step's work by hand
     pair_shapes = {(16, 2 * N_CLASSES + 3, G, G), (8, 2 * N_CLASSES + 3, G, G), (8, 2 * N_CLASSES + 4, G, G)}
 
     def copied_shapes(channels_last_batches):
+        module = MapCompletionModule(N_CLASSES, G, mode="sngan", seed_propagation=True, **TINY)
         module._channels_last_batches = channels_last_batches
-        b = module.on_after_batch_transfer(dict(batch), 0)
-        x, target = b["input"], b["target"]
         with profile(activities=[ProfilerActivity.CPU], record_shapes=True) as prof:
-            logits = module.generator(x, b["seeds"])
-            real, fake = module._real_fake(logits, target)
-            pairs = torch.cat([torch.cat([x, real], 1), torch.cat([x, fake.detach()], 1)], 0)
-            (module.discriminator(pairs).mean() + module.discriminator(torch.cat([x, fake], 1)).mean()).backward()
+            _tiny_fit(module, train_arrays, max_steps=1, seed_features=True)
         return {tuple(e.input_shapes[0]) for e in prof.key_averages(group_by_input_shape=True)
                 if e.key == "aten::copy_" and e.input_shapes}
 

@@ -3,12 +3,11 @@ schedule counts (``ConditionDataModule.train_batches``)."""
 
 from __future__ import annotations
 
-import hashlib
 
 import numpy as np
 import pytest
 import torch
-from test_training import NAMES, TINY, synthetic_maps
+from test_training import NAMES, TINY, checkpoint_digest, synthetic_maps
 
 from spcomapgan.completion import runtime
 from spcomapgan.completion.checkpoint import load_generator
@@ -70,12 +69,6 @@ def test_train_batches_is_what_the_loader_yields(n, batch, world, drop_last, exp
         assert len(dm.train_dataloader()) == expected
 
 
-def _digest(path) -> str:
-    generator, _ = load_generator(path)
-    h = hashlib.sha256()
-    for key, value in sorted(generator.state_dict().items()):
-        h.update(key.encode() + value.numpy().tobytes())
-    return h.hexdigest()
 
 
 @pytest.mark.skipif(not resolve_compile("auto", "cpu"),
@@ -88,7 +81,7 @@ def test_compiled_training_is_deterministic_and_writes_an_eager_checkpoint(tmp_p
                lr=1e-3, lr_schedule="cosine", **TINY)
     eager = train_model(train, val, NAMES, cfg, tmp_path / "eager")
     runs = [train_model(train, val, NAMES, {**cfg, "compile": True}, tmp_path / f"compiled{i}") for i in range(2)]
-    assert _digest(runs[0]) == _digest(runs[1])
+    assert checkpoint_digest(runs[0]) == checkpoint_digest(runs[1])
     (g_eager, meta_eager), (g_comp, meta) = load_generator(eager), load_generator(runs[0])
     assert list(g_comp.state_dict()) == list(g_eager.state_dict())  # in place: no "_orig_mod." names
     assert meta["training"]["compile"] is True and "compile" not in meta_eager["training"]

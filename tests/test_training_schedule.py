@@ -3,7 +3,6 @@ another model's generator, bf16 precision, seed propagation in the DataLoader's 
 
 from __future__ import annotations
 
-import hashlib
 import math
 
 import lightning as L
@@ -11,7 +10,7 @@ import numpy as np
 import pytest
 import torch
 from conftest import ROOT
-from test_training import N_CLASSES, NAMES, TINY, synthetic_maps
+from test_training import N_CLASSES, NAMES, TINY, checkpoint_digest, synthetic_maps
 from test_training_resume import (  # noqa: F401  (raster: a fixture)
     G,
     _crash_in_epoch,
@@ -43,13 +42,6 @@ def _one_thread():
     torch.set_num_threads(threads)
 
 
-def _weights_digest(path) -> str:
-    generator, _ = load_generator(path)
-    h = hashlib.sha256()
-    for key, value in sorted(generator.state_dict().items()):
-        h.update(key.encode())
-        h.update(value.numpy().tobytes())
-    return h.hexdigest()
 
 
 def _cfg(**kw):
@@ -80,7 +72,7 @@ def test_seed_features_come_with_the_batch_and_equal_the_in_network_flood():
 @pytest.mark.parametrize("mode", ["sngan", "unet"])
 def test_weights_do_not_depend_on_num_workers(tmp_path, mode):
     train, val = synthetic_maps(24), synthetic_maps(6, seed=1)
-    digests = {w: _weights_digest(train_model(train, val, NAMES, _cfg(mode=mode, num_workers=w), tmp_path / str(w)))
+    digests = {w: checkpoint_digest(train_model(train, val, NAMES, _cfg(mode=mode, num_workers=w), tmp_path / str(w)))
                for w in (0, 2)}
     assert digests[0] == digests[2]
     assert (tmp_path / "0" / "metrics.csv").read_bytes() == (tmp_path / "2" / "metrics.csv").read_bytes()
@@ -220,7 +212,7 @@ def test_bf16_training_learns_and_is_deterministic(tmp_path):
     train, val = synthetic_maps(24), synthetic_maps(6, seed=1)
     runs = [train_model(train, val, NAMES, _cfg(mode="unet", precision="bf16-mixed", max_epochs=3), tmp_path / str(i))
             for i in range(2)]
-    assert _weights_digest(runs[0]) == _weights_digest(runs[1])
+    assert checkpoint_digest(runs[0]) == checkpoint_digest(runs[1])
     rows = (tmp_path / "0" / "metrics.csv").read_text().splitlines()[1:]
     losses = [float(r.split(",")[4]) for r in rows]
     assert np.isfinite(losses).all() and losses[-1] < losses[0]
