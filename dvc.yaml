@@ -108,7 +108,7 @@ stages:
     cmd: python stages/conditions.py
     deps:
       - src/spcomapgan/completion/conditions.py
-      - src/spcomapgan/completion/test_conditions.py
+      - src/spcomapgan/completion/heldout_conditions.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/geodesic.py
@@ -177,8 +177,8 @@ stages:
       - src/spcomapgan/completion/baselines.py
       - src/spcomapgan/completion/checkpoint.py
       - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/completion/heldout_conditions.py
       - src/spcomapgan/completion/networks.py
-      - src/spcomapgan/completion/test_conditions.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/geodesic.py
@@ -266,13 +266,11 @@ stages:
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
-      - src/spcomapgan/concepts/numpy_registry.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py
       - src/spcomapgan/concepts/simple.py
       - src/spcomapgan/concepts/spcoa.py
       - src/spcomapgan/concepts/spcomapgan.py
-      - src/spcomapgan/concepts/spcomapgan_loop.py
       - src/spcomapgan/concepts/spcomapping.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
@@ -332,13 +330,11 @@ stages:
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
-      - src/spcomapgan/concepts/numpy_registry.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py
       - src/spcomapgan/concepts/simple.py
       - src/spcomapgan/concepts/spcoa.py
       - src/spcomapgan/concepts/spcomapgan.py
-      - src/spcomapgan/concepts/spcomapgan_loop.py
       - src/spcomapgan/concepts/spcomapping.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py

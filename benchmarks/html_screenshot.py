@@ -3,7 +3,7 @@
     PYTHONPATH=src python benchmarks/html_screenshot.py OUT_DIR [--png PATH] [--hover X Y]
         [--word WORD] [--width 1280] [--height 900] [--full]
 
-Opens the page in headless Chromium (:func:`spcomapgan.sessions.viewer.screenshot_page`:
+Opens the page in headless Chromium (:func:`spcomapgan.viewer.page.screenshot_page`:
 ``chromium`` on ``PATH`` or ``$SPCOMAPGAN_CHROMIUM``), optionally clicks ``--word`` in the word
 list (its ``p(word | position)`` overlay), moves the mouse onto ``--hover X Y`` (map-frame
 metres; default the centroid of region 1) and writes the PNG (default
@@ -28,7 +28,7 @@ import cv2
 import numpy as np
 
 from spcomapgan.core import io
-from spcomapgan.sessions.viewer import HTML_NAME, screenshot_page
+from spcomapgan.viewer.page import HTML_NAME, screenshot_page
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -36,14 +36,14 @@ import numpy as np
 import torch
 from scipy import sparse
 
-from spcomapgan.completion.networks import UNetGenerator
+from spcomapgan.completion.networks import ArrayGenerator, UNetGenerator
 from spcomapgan.concepts.base import concept_log_likelihood, log_dirichlet, sample_parameters
 from spcomapgan.concepts.spcomapgan import SpCoMapGAN
 from spcomapgan.concepts.spcomapping import SpCoMapping
 from spcomapgan.core.checks import single_thread_blas
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 from spcomapgan.sessions.mapping import session_counts
-from spcomapgan.sessions.mapserver import read_map
+from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.semantic_map import GridFrame, place_observations
 from spcomapgan.sessions.session import read_session
 
@@ -174,7 +174,7 @@ def bench_gan(args) -> None:
     vocab = names + [f"word{j}" for j in range(V - L)]
     rng = np.random.default_rng(0)
     homes = [synthetic_home(G, rng, K, V, L) for _ in range(args.gan_homes + 1)]
-    model = SpCoMapGAN(gen, [[n] for n in names], random_state=0)
+    model = SpCoMapGAN(ArrayGenerator(gen), [[n] for n in names], random_state=0)
     model.fit(*homes[0], vocab)  # warm-up
     times = []
     for h in homes[1:]:

@@ -42,8 +42,9 @@ import torch
 from spcomapgan.completion.baselines import NearestSeedCompletion
 from spcomapgan.core import io
 from spcomapgan.core.config import compose
-from spcomapgan.sessions.mapping import file_sha256, map_session
-from spcomapgan.sessions.mapserver import read_map
+from spcomapgan.commands.map_session import map_session
+from spcomapgan.sessions.files import file_sha256
+from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.realspace import (
     BASELINE_EUCLIDEAN,
     MethodSpec,

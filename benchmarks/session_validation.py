@@ -34,7 +34,8 @@ from spcomapgan.concepts.registry import sampler_class
 from spcomapgan.core import io
 from spcomapgan.core.config import compose
 from spcomapgan.raster.shards import load_classes
-from spcomapgan.sessions.mapping import class_place_words, file_sha256
+from spcomapgan.sessions.files import file_sha256
+from spcomapgan.sessions.mapping import class_place_words
 from spcomapgan.sessions.realspace import named_checkpoints
 from spcomapgan.sessions.validation import (
     coordinate_search,

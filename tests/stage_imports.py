@@ -2,7 +2,9 @@
 
 ``python tests/stage_imports.py`` prints, per stage of dvc.yaml, the files its command reaches and
 the ones its ``deps`` do not cover; ``tests/test_stage_deps.py`` fails on any such gap, so editing
-a module always reruns every stage whose results it can change.
+a module always reruns every stage whose results it can change. ``python tests/stage_imports.py
+--write`` adds to each stage's code deps in dvc.yaml (its ``src/`` and ``stages/`` ``.py`` lines) the
+files it reaches and drops the listed files that no longer exist, keeping every other dep and comment.
 """
 
 from __future__ import annotations
@@ -116,7 +118,41 @@ def uncovered(script: Path, deps: list[str]) -> list[str]:
     return missing
 
 
+def write_code_deps(dvc_yaml: Path = ROOT / "dvc.yaml") -> list[str]:
+    """Rewrite the ``.py`` deps under ``src/`` and ``stages/`` of every stage of ``dvc_yaml``: the files
+    its script reaches plus the listed ones that still exist (sorted, where the first such line stood);
+    returns the stages whose block was rewritten."""
+    scripts = stage_scripts(dvc_yaml)
+    lines = dvc_yaml.read_text().splitlines(keepends=True)
+    out: list[str] = []
+    stage, in_deps, code_line, changed = None, False, re.compile(r"^(\s+)- (src|stages)/\S+\.py\s*$"), []
+    for line in lines:
+        top = re.match(r"^  ([A-Za-z_][\w-]*):\s*$", line)
+        if top:
+            stage, in_deps = top.group(1), False
+        elif re.match(r"^\s+deps:\s*$", line):
+            in_deps, written = True, False
+        elif in_deps and not re.match(r"^\s+(- |#)", line):
+            in_deps = False
+        m = code_line.match(line) if in_deps and stage in scripts else None
+        if m is None:
+            out.append(line)
+            continue
+        if not written:
+            listed = {d for d in scripts[stage][1] if code_line.match(f"  - {d}") and (ROOT / d).is_file()}
+            files = sorted(listed | {str(f.relative_to(ROOT)) for f in reached_files(scripts[stage][0])})
+            out.extend(f"{m.group(1)}- {f}\n" for f in files)
+            written = True
+            changed.append(stage)
+    text = "".join(out)
+    if text != dvc_yaml.read_text():
+        dvc_yaml.write_text(text)
+    return sorted(set(changed))
+
+
 if __name__ == "__main__":
+    if sys.argv[1:] == ["--write"]:
+        write_code_deps()
     problems = 0
     for name, (script, deps) in stage_scripts().items():
         files = sorted(str(f.relative_to(ROOT)) for f in reached_files(script))

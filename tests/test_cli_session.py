@@ -30,8 +30,10 @@ from test_session_mapping import (
 from spcomapgan.cli import main
 from spcomapgan.concepts.registry import SAMPLERS
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
+from spcomapgan.commands import map_session as map_session_command
 from spcomapgan.sessions import mapping
-from spcomapgan.sessions.mapserver import (
+from spcomapgan.sessions.files import file_sha256
+from spcomapgan.ros.mapserver import (
     occupancy_image,
     read_map,
     read_map_values,
@@ -156,7 +158,7 @@ def test_map_session_outputs(outputs, sigverse, checkpoint, method):
     assert meta["method"] == method and meta["seed"] == 0 and meta["trials"] == [0, 1, 2]
     assert meta["images"]["total"] == len(s.image_xy) and meta["utterances"]["total"] == len(s.word_xy)
     assert meta["vocabulary_size"] == len(smap.vocabulary)
-    assert meta["checkpoint"]["sha256"] == mapping.file_sha256(checkpoint)
+    assert meta["checkpoint"]["sha256"] == file_sha256(checkpoint)
     infer, scfg = smoke_cfg()  # -o experiment=smoke composed, the session's settings merged over it
     assert meta["hyperparameters"] == {**infer[method], **dict(scfg["method_overrides"].get(method, {}))}
     if method in ("spcomapgan", "spcomapgan_mrf"):
@@ -222,7 +224,9 @@ def test_map_session_same_seed_identical_npz_bytes(sigverse, checkpoint, tmp_pat
     session_dir, map_yaml = sigverse
     # the fit taking 0.5 s once and 1.5 s the next time must not change the map file
     for name, step in (("a", 0.5), ("b", 1.5)):
-        monkeypatch.setattr(mapping, "time", types.SimpleNamespace(perf_counter=_FakeClock(step).perf_counter))
+        clock = types.SimpleNamespace(perf_counter=_FakeClock(step).perf_counter)
+        for module in (mapping, map_session_command):
+            monkeypatch.setattr(module, "time", clock)
         assert map_session(session_dir, map_yaml, checkpoint, tmp_path / name, "--method", "spcoa") == 0
     assert (tmp_path / "a" / NPZ_NAME).read_bytes() == (tmp_path / "b" / NPZ_NAME).read_bytes()
 

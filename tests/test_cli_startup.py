@@ -3,7 +3,7 @@
 Each command runs in a fresh interpreter through :func:`spcomapgan.cli.main`, which then prints the heavy
 packages left in ``sys.modules``: ``compose``, ``query`` (both forms), ``export`` and ``map-session`` must
 import none of torch, Lightning and scikit-learn (``query`` took about 2.5 s with them, 0.5 s without;
-``map-session`` runs the generator in numpy, ``sessions/numpy_unet.py``, and counts words without
+``map-session`` runs the generator in numpy, ``completion/numpy_unet.py``, and counts words without
 ``CountVectorizer``, ``observe/counting.py``). The map they answer from is a real map-session output: the
 synthetic two-room home (``synthetic_home`` of ``test_cli_session.py``) mapped with the smoke checkpoint.
 """

@@ -18,7 +18,7 @@ from scipy import ndimage, sparse
 from scipy.special import logsumexp
 from sklearn.metrics import adjusted_rand_score
 
-from spcomapgan.completion.networks import UNetGenerator
+from spcomapgan.completion.networks import ArrayGenerator, UNetGenerator
 from spcomapgan.concepts.alignment import align_concepts, concept_place_names, place_word_class
 from spcomapgan.concepts.base import _logsumexp, log_dirichlet, suff_stats
 from spcomapgan.concepts.potts import PottsSampler
@@ -98,10 +98,10 @@ def sparse_cells(occ, room, rng, per_room=(14, 10), cols=None):
     return np.asarray(sorted(out))
 
 
-def oracle_generator(x: torch.Tensor) -> torch.Tensor:
-    """TEST DOUBLE FOR THE GAN: each 4-connected free region takes its seeds' majority class
-    (one-hot); a region without seeds gets the uniform distribution."""
-    a = x.numpy()
+def oracle_generator(x: np.ndarray) -> np.ndarray:
+    """TEST DOUBLE FOR THE GAN (a concepts.base.Generator): each 4-connected free region takes its
+    seeds' majority class (one-hot); a region without seeds gets the uniform distribution."""
+    a = np.asarray(x)
     N, C, H, W = a.shape
     L = C - 3
     out = np.zeros((N, L, H, W))
@@ -115,10 +115,10 @@ def oracle_generator(x: torch.Tensor) -> torch.Tensor:
             votes = np.bincount(cls[m & seeded], minlength=L)
             p = np.eye(L)[votes.argmax()] if votes.sum() else np.full(L, 1.0 / L)
             out[n][:, m] = p[:, None]
-    return torch.from_numpy(out)
+    return out
 
 
-def columns_generator(x: torch.Tensor) -> torch.Tensor:
+def columns_generator(x: np.ndarray) -> np.ndarray:
     """TEST DOUBLE FOR A GAN that ignores walls: columns < 11 soft kitchen, the rest soft bedroom."""
     N, C, H, W = x.shape
     L = C - 3
@@ -126,7 +126,7 @@ def columns_generator(x: torch.Tensor) -> torch.Tensor:
     out[:, 0, :, :11], out[:, 1, :, :11] = 0.6, 0.3
     out[:, 0, :, 11:], out[:, 1, :, 11:] = 0.3, 0.6
     out[:, 2] = 0.1
-    return torch.from_numpy(out)
+    return out
 
 
 @pytest.fixture
@@ -519,9 +519,9 @@ def test_spcomapgan_with_real_unet_api_and_determinism(home):
     gen = small_unet()
     gen.train()
     kw = dict(burn_in=10, n_cycles=3, n_concepts=4, random_state=123)
-    a = SpCoMapGAN(gen, CLASS_WORDS, **kw).fit(occ, F, S, observed, VOCAB)
+    a = SpCoMapGAN(ArrayGenerator(gen), CLASS_WORDS, **kw).fit(occ, F, S, observed, VOCAB)
     assert gen.training  # mode restored
-    b = SpCoMapGAN(gen, CLASS_WORDS, **kw).fit(occ, F, S, observed, VOCAB)
+    b = SpCoMapGAN(ArrayGenerator(gen), CLASS_WORDS, **kw).fit(occ, F, S, observed, VOCAB)
     np.testing.assert_array_equal(a.labels_, b.labels_)
     np.testing.assert_array_equal(a.class_probs_, b.class_probs_)
     np.testing.assert_array_equal(a.theta_, b.theta_)
@@ -535,22 +535,24 @@ def test_spcomapgan_with_real_unet_api_and_determinism(home):
     assert a.class_of_concept_.shape == (4,)
     assert len(a.place_word_of_class_) == 3
     # soft conditions run as well; a Generator as random_state works
-    SpCoMapGAN(gen, CLASS_WORDS, burn_in=5, n_cycles=2, soft_condition=True,
+    SpCoMapGAN(ArrayGenerator(gen), CLASS_WORDS, burn_in=5, n_cycles=2, soft_condition=True,
                random_state=np.random.default_rng(0)).fit(occ, F, S, observed, VOCAB)
 
 
-def test_spcomapgan_from_checkpoint_and_without_observations(home, tmp_path):
-    from spcomapgan.completion.checkpoint import save_checkpoint
+def test_spcomapgan_on_a_checkpoint_and_without_observations(home, tmp_path):
+    from spcomapgan.completion.checkpoint import load_generator, save_checkpoint
 
     occ, room, F, S, observed = home
     path = save_checkpoint(tmp_path / "g.pt", small_unet(), {"class_names": ["kitchen", "bedroom", "toilet"]})
     words = {"toilet": ["toilet", "restroom"], "bedroom": "bedroom", "kitchen": "kitchen"}
-    m = SpCoMapGAN.from_checkpoint(path, words, grid_size=16, burn_in=5, n_cycles=2, random_state=0)
+    generator, meta = load_generator(path, expected_grid_size=16)
+    m = SpCoMapGAN(ArrayGenerator(generator), words, class_names=list(meta["class_names"]), burn_in=5, n_cycles=2,
+                   random_state=0)
     assert m.resolved_place_words == CLASS_WORDS and m.n_concepts == 3
     m.fit(occ, F, S, observed, VOCAB)
     assert m.class_names_ == ["kitchen", "bedroom", "toilet"]
     with pytest.raises(ValueError, match="32x32"):
-        SpCoMapGAN.from_checkpoint(path, words, grid_size=32)
+        load_generator(path, expected_grid_size=32)
     # no observation at all: the generator completes the bare occupancy
     none = np.zeros(occ.size, bool)
     e = SpCoMapGAN(oracle_generator, CLASS_WORDS, burn_in=3, n_cycles=2, random_state=0)
@@ -564,11 +566,12 @@ def test_spcomapgan_checks_classes_grid_and_inputs(home):
     occ, room, F, S, observed = home
     gen = small_unet(L=4)
     with pytest.raises(ValueError, match="4 classes but class_place_words gives 3"):
-        SpCoMapGAN(gen, CLASS_WORDS)
+        SpCoMapGAN(ArrayGenerator(gen), CLASS_WORDS)
     with pytest.raises(ValueError, match="built for 32x32"):
-        SpCoMapGAN(small_unet(L=3, G=32), CLASS_WORDS, burn_in=1, n_cycles=1).fit(occ, F, S, observed, VOCAB)
+        SpCoMapGAN(ArrayGenerator(small_unet(L=3, G=32)), CLASS_WORDS, burn_in=1, n_cycles=1).fit(
+            occ, F, S, observed, VOCAB)
     with pytest.raises(ValueError, match="output has shape"):
-        SpCoMapGAN(lambda x: torch.zeros(1, 2, 16, 16), CLASS_WORDS, burn_in=1, n_cycles=1).fit(
+        SpCoMapGAN(lambda x: np.zeros((1, 2, 16, 16)), CLASS_WORDS, burn_in=1, n_cycles=1).fit(
             occ, F, S, observed, VOCAB
         )
     m = SpCoMapGAN(oracle_generator, CLASS_WORDS, burn_in=1, n_cycles=1)

@@ -36,7 +36,7 @@ from conftest import ROOT, refuse_writes_to
 from test_session_mapping import smoke_checkpoint_path, two_room_map, two_room_session
 
 from spcomapgan.cli import main
-from spcomapgan.sessions.mapserver import occupancy_image, write_map
+from spcomapgan.ros.mapserver import occupancy_image, write_map
 from spcomapgan.sessions.session import write_csv_session
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")

@@ -34,7 +34,7 @@ from spcomapgan.pipeline.plans import run_plans
 from spcomapgan.pipeline.rasterise import run_rasterise
 from spcomapgan.plans.homes_r2v import list_homes_r2v
 from spcomapgan.plans.store import iter_plan_records
-from spcomapgan.sessions.mapserver import (
+from spcomapgan.ros.mapserver import (
     occupancy_image,
     read_map,
     read_map_values,

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from scipy import ndimage
 
-from spcomapgan.completion import test_conditions as tc
+from spcomapgan.completion import heldout_conditions as tc
 from spcomapgan.completion.baselines import predict_batch
 from spcomapgan.completion.conditions import sample_condition_labels
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN

@@ -1,5 +1,5 @@
-"""``OUT_DIR/semantic_map.html`` (spcomapgan.sessions.viewer) and its headless-Chromium driver
-(spcomapgan.sessions.headless).
+"""``OUT_DIR/semantic_map.html`` (spcomapgan.viewer.page) and its headless-Chromium driver
+(spcomapgan.viewer.headless).
 
 Without a browser: the page is self-contained (no URL, no ``//``, no ``src=``), embeds the
 session vocabulary, the pixel -> cell index, the per-cell words and the ``query --where``
@@ -35,16 +35,13 @@ from test_session_mapping import (
 from spcomapgan.core import io
 from spcomapgan.core.grid import OCCUPIED
 from spcomapgan.core.render import class_colours
-from spcomapgan.sessions import viewer
-from spcomapgan.sessions.headless import HeadlessPage, find_chromium
-from spcomapgan.sessions.mapping import (
-    build_semantic_map,
-    map_session,
-    where_word,
-    write_outputs,
-)
+from spcomapgan.viewer import page as viewer
+from spcomapgan.viewer.headless import HeadlessPage, find_chromium
+from spcomapgan.commands.map_session import map_session, write_outputs
+from spcomapgan.sessions.mapping import build_semantic_map
+from spcomapgan.sessions.query import where_word
 from spcomapgan.sessions.semantic_map import SemanticMap
-from spcomapgan.sessions.viewer import (
+from spcomapgan.viewer.page import (
     HTML_NAME,
     READY,
     semantic_map_html,
@@ -61,8 +58,10 @@ VIEWPORT = (1280, 900)
 def two_room_semantic_map(tmp_path_factory) -> SemanticMap:
     """The two-room home (words: LEFT in the left room, RIGHT in the right one) mapped with SpCoMapGAN."""
     from spcomapgan.completion.checkpoint import load_generator
+    from spcomapgan.completion.networks import ArrayGenerator
 
     gen, meta = load_generator(smoke_checkpoint_path(tmp_path_factory))
+    gen = ArrayGenerator(gen)
     infer, scfg = smoke_cfg()
     m = two_room_map()
     s, _, _ = two_room_session(m, left_word=LEFT, right_word=RIGHT)
@@ -189,8 +188,10 @@ def test_page_bytes_are_deterministic_and_written_atomically(two_rooms, tmp_path
 
 def test_page_of_a_map_without_regions(tmp_path, tmp_path_factory, request):
     from spcomapgan.completion.checkpoint import load_generator
+    from spcomapgan.completion.networks import ArrayGenerator
 
     gen, meta = load_generator(smoke_checkpoint_path(tmp_path_factory))
+    gen = ArrayGenerator(gen)
     infer, scfg = smoke_cfg()
     m = two_room_map()
     s, _, _ = two_room_session(m)

@@ -1,4 +1,4 @@
-"""``spcomapgan import-bag`` (spcomapgan.sessions.bags, .bag_tracks) through :func:`spcomapgan.cli.main`.
+"""``spcomapgan import-bag`` (spcomapgan.ros.bags, .bag_tracks) through :func:`spcomapgan.cli.main`.
 
 Bags are written here with rosbags' writers (ROS 1, ROS 2 sqlite3 and MCAP). The SIGVerse tests
 (skipped without the shared data) publish the recorded session of room1dk5 as a robot would:
@@ -28,8 +28,8 @@ from test_session_mapping import smoke_checkpoint_path
 from spcomapgan.cli import main
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 from spcomapgan.observe.scene_cnn import AlexNet, classify
-from spcomapgan.sessions.bag_tracks import Track, thin_rows
-from spcomapgan.sessions.mapserver import (
+from spcomapgan.ros.bag_tracks import Track, thin_rows
+from spcomapgan.ros.mapserver import (
     OccupancyMap,
     occupancy_image,
     read_map,
@@ -415,10 +415,10 @@ def test_image_path_thinning_and_stamps(tmp_path):
 
 def test_features_path_does_not_load_torch():
     from spcomapgan.observe.scene_cnn import ARCHS
-    from spcomapgan.sessions.bags import SCENE_CNN_ARCHS
+    from spcomapgan.ros.bags import SCENE_CNN_ARCHS
 
     assert SCENE_CNN_ARCHS == ARCHS
-    code = "import sys, spcomapgan.sessions.bags; assert 'torch' not in sys.modules"
+    code = "import sys, spcomapgan.ros.bags; assert 'torch' not in sys.modules"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
 
 
@@ -533,8 +533,8 @@ def test_map_message_with_an_absurd_resolution_names_the_bag():
     from pathlib import Path
     from types import SimpleNamespace
 
-    from spcomapgan.sessions.bag_messages import grid_image
-    from spcomapgan.sessions.bag_tracks import BagError
+    from spcomapgan.ros.bag_messages import grid_image
+    from spcomapgan.ros.bag_tracks import BagError
 
     pose = SimpleNamespace(position=SimpleNamespace(x=0.0, y=0.0), orientation=SimpleNamespace(x=0.0, y=0.0, z=0.0, w=1.0))
     msg = SimpleNamespace(info=SimpleNamespace(height=2, width=2, resolution=1e-9, origin=pose), data=[0, 0, 100, -1])

@@ -17,6 +17,7 @@ import pytest
 from conftest import ROOT
 from test_concepts import small_unet, two_rooms
 
+from spcomapgan.completion.networks import ArrayGenerator
 from spcomapgan.concepts.registry import build_sampler
 from spcomapgan.core.config import compose
 from spcomapgan.core.grid import FREE
@@ -114,7 +115,7 @@ def test_fit_run_uses_the_merged_hyperparameters(home, tmp_path):
 def test_fit_run_is_build_sampler_then_fit(home, method):
     occ, obs = home
     cfg = infer_cfg([method])
-    generators = {"tiny": small_unet()}
+    generators = {"tiny": ArrayGenerator(small_unet())}
     seed = run_seed(0, 0, 1)
     a = fit_run(method, cfg, generators, CLASS_NAMES, PLACE_WORDS, occ, run_counts(obs, cfg), seed)
     F, S, observed, vocab = aggregate_observations(obs, scale=100, tfidf=False)

@@ -1,4 +1,4 @@
-"""Tests for the ROS map_server reader/writer (``spcomapgan.sessions.mapserver``).
+"""Tests for the ROS map_server reader/writer (``spcomapgan.ros.mapserver``).
 
 Real-data tests use ``../shared/data/spcomapping_sigverse`` (skipped when absent); the
 round trips and the bad-input matrix run on small temporary files.
@@ -16,7 +16,7 @@ import yaml
 from conftest import shared_dataset
 
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
-from spcomapgan.sessions.mapserver import (
+from spcomapgan.ros.mapserver import (
     MapError,
     OccupancyMap,
     occupancy_image,

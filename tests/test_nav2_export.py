@@ -1,4 +1,4 @@
-"""The Nav2 navigation layer (spcomapgan.sessions.nav2): ``semantic_regions.yaml``, the zone and keep-out
+"""The Nav2 navigation layer (spcomapgan.ros.nav2): ``semantic_regions.yaml``, the zone and keep-out
 filter masks, ``map-session --keepout`` and ``spcomapgan export``.
 
 Most tests need no checkpoint: a hand-built :class:`SemanticMap` (rooms, furniture, unknown pockets, a
@@ -29,9 +29,9 @@ from test_session_mapping import (
 
 from spcomapgan.cli import main
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.sessions import nav2
-from spcomapgan.sessions.mapping import write_outputs
-from spcomapgan.sessions.mapserver import (
+from spcomapgan.ros import nav2
+from spcomapgan.commands.map_session import write_outputs
+from spcomapgan.ros.mapserver import (
     occupancy_image,
     read_map,
     read_map_values,

@@ -1,5 +1,5 @@
-"""The generator in numpy (``sessions/numpy_unet.py``) and the torch-free checkpoint reader
-(``sessions/checkpoint_reader.py``) against torch.
+"""The generator in numpy (``completion/numpy_unet.py``) and the torch-free checkpoint reader
+(``completion/checkpoint_reader.py``) against torch.
 
 - the layers: :func:`conv_down` / :func:`conv_up` against ``F.conv2d`` / ``F.conv_transpose2d``,
   :func:`seed_channels` against ``propagate_seeds``;
@@ -31,14 +31,14 @@ from test_session_mapping import smoke_cfg, smoke_checkpoint_path
 from spcomapgan.completion import checkpoint as torch_checkpoint
 from spcomapgan.completion.checkpoint import load_generator, save_checkpoint
 from spcomapgan.completion.conditions import encode_batch
-from spcomapgan.completion.networks import UNetGenerator, complete, propagate_seeds
+from spcomapgan.completion.networks import ArrayGenerator, UNetGenerator, complete, propagate_seeds
 from spcomapgan.concepts.registry import SAMPLERS
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
-from spcomapgan.sessions import checkpoint_reader
-from spcomapgan.sessions.checkpoint_reader import NotReadable, load_numpy_generator, load_session_generator
-from spcomapgan.concepts.numpy_registry import NUMPY_SAMPLERS
+from spcomapgan.completion import checkpoint_reader
+from spcomapgan.completion.checkpoint_reader import NotReadable, load_numpy_generator, load_session_generator
+from spcomapgan.concepts.base import Generator
 from spcomapgan.sessions.mapping import build_semantic_map
-from spcomapgan.sessions.numpy_unet import (
+from spcomapgan.completion.numpy_unet import (
     GENERATOR_DEFAULTS,
     NumpyUNet,
     conv_down,
@@ -234,22 +234,26 @@ def test_files_the_reader_refuses_get_load_generators_error(saved, tmp_path):
 # --------------------------------------------------------------------------- map-session
 
 
-def test_numpy_samplers_are_the_registrys_without_torch():
-    assert list(NUMPY_SAMPLERS) == list(SAMPLERS)
-    for name, cls in SAMPLERS.items():
-        assert issubclass(cls, NUMPY_SAMPLERS[name])
-        assert inspect.signature(cls.__init__) == inspect.signature(NUMPY_SAMPLERS[name].__init__)
+def test_one_registry_and_both_generators_keep_the_protocol(saved):
+    # one class per method: the registry's samplers take any concepts.base.Generator, numpy or torch
+    path, _ = saved
+    net, _ = load_numpy_generator(path)
+    wrapped = ArrayGenerator(load_generator(path)[0])
+    assert isinstance(net, Generator) and isinstance(wrapped, Generator)
+    assert net.n_classes == wrapped.n_classes
+    for cls in SAMPLERS.values():
+        assert "Loop" not in cls.__name__ and cls.__module__.startswith("spcomapgan.concepts.")
 
 
 @pytest.mark.parametrize("method", ["spcomapgan", "spcomapgan_mrf"])
 def test_room1dk5_numpy_generator_maps_as_torch(tmp_path_factory, method):
-    from spcomapgan.sessions.mapserver import read_map
+    from spcomapgan.ros.mapserver import read_map
     from spcomapgan.sessions.session import read_session
 
     root = shared_dataset("spcomapping_sigverse")
     path = smoke_checkpoint_path(tmp_path_factory)
     net, meta = load_numpy_generator(path)
-    torch_gen, _ = load_generator(path)
+    torch_gen = ArrayGenerator(load_generator(path)[0])
     session, occ_map = read_session(root / "room1dk5", None), read_map(root / "map" / "room1dk5.yaml")
     maps = []
     for gen in (net, torch_gen):

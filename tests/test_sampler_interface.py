@@ -4,7 +4,7 @@ the callers without per-method branches.
 Each sampler of :data:`~spcomapgan.concepts.registry.SAMPLERS` is built through
 :func:`~spcomapgan.concepts.registry.build_sampler` (as the ``infer`` stage and ``map-session``
 build it) and fitted on the two-room home of ``test_concepts.py`` with a tiny, randomly
-initialised ``UNetGenerator``; then the contract of the module docstring of
+initialised ``UNetGenerator`` (in an ``ArrayGenerator``); then the contract of the module docstring of
 :mod:`spcomapgan.concepts.base` is checked.
 """
 
@@ -18,6 +18,7 @@ import pytest
 from conftest import ROOT
 from test_concepts import CLASS_WORDS, VOCAB, observe, small_unet, sparse_cells, two_rooms
 
+from spcomapgan.completion.networks import ArrayGenerator
 from spcomapgan.concepts.base import ConceptSampler, entropy
 from spcomapgan.concepts.registry import SAMPLERS, build_sampler, sampler_class
 from spcomapgan.core.grid import FREE, NO_LABEL
@@ -49,7 +50,7 @@ def home():
 def fitted(request, home):
     name = request.param
     cfg = {name: {"sampler": name, "generator": "tiny", **SMALL.get(name, {})}}
-    model = build_sampler(name, cfg, {"tiny": small_unet()}, CLASS_NAMES, CLASS_WORDS, seed=5)
+    model = build_sampler(name, cfg, {"tiny": ArrayGenerator(small_unet())}, CLASS_NAMES, CLASS_WORDS, seed=5)
     assert isinstance(model, ConceptSampler) and type(model) is SAMPLERS[name]
     occ, F, S, observed = home
     assert model.fit(occ, F, S, observed, vocabulary=VOCAB) is model

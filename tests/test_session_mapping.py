@@ -22,14 +22,10 @@ from scipy import ndimage
 
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.concepts.registry import SAMPLERS
-from spcomapgan.sessions.mapping import (
-    build_semantic_map,
-    class_place_words,
-    session_counts,
-    where_word,
-    write_outputs,
-)
-from spcomapgan.sessions.mapserver import OccupancyMap
+from spcomapgan.commands.map_session import write_outputs
+from spcomapgan.sessions.mapping import build_semantic_map, class_place_words, session_counts
+from spcomapgan.sessions.query import where_word
+from spcomapgan.sessions.occupancy import OccupancyMap
 from spcomapgan.sessions.semantic_map import (
     GridFrame,
     SemanticMap,
@@ -89,8 +85,10 @@ def smoke_checkpoint(tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def smoke_generator(smoke_checkpoint):
     from spcomapgan.completion.checkpoint import load_generator
+    from spcomapgan.completion.networks import ArrayGenerator
 
     gen, meta = load_generator(smoke_checkpoint)
+    gen = ArrayGenerator(gen)
     assert meta["class_names"] == CLASSES and meta["grid_size"] == 32
     return gen, meta["class_names"]
 
@@ -275,7 +273,7 @@ def test_doorway_wider_than_two_blocks_stays_open_narrower_than_one_closes(G, sh
 
 @pytest.mark.parametrize("G", [32, 64])
 def test_real_map_room1dk5_is_one_home_with_walls(G):
-    from spcomapgan.sessions.mapserver import read_map
+    from spcomapgan.ros.mapserver import read_map
     from spcomapgan.sessions.session import read_session
 
     root = shared_dataset("spcomapping_sigverse")
@@ -638,7 +636,7 @@ def test_place_utterances_filters_whole_place_names_and_trials():
 
 @pytest.fixture(scope="module")
 def room1ldk4():
-    from spcomapgan.sessions.mapserver import read_map
+    from spcomapgan.ros.mapserver import read_map
     from spcomapgan.sessions.session import read_session
 
     root = shared_dataset("spcomapping_sigverse")

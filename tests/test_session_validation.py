@@ -184,7 +184,7 @@ def test_poisoned_held_out_trial_never_reaches_the_fit():
     from dataclasses import replace
 
     from spcomapgan.completion.baselines import NearestSeedCompletion
-    from spcomapgan.sessions.mapserver import read_map
+    from spcomapgan.ros.mapserver import read_map
     from spcomapgan.sessions.realspace import MethodSpec, leave_one_trial_out, place_utterances
     from spcomapgan.sessions.session import read_session
 

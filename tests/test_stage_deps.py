@@ -18,7 +18,8 @@ from spcomapgan.core.config import load_params
 STAGES = stage_scripts()
 PACKAGE = SRC / "spcomapgan"
 # a module may import only from its own subpackage and the ones before it
-LAYERS = ["core", "plans", "raster", "completion", "observe", "concepts", "evaluation", "sessions", "pipeline", "cli"]
+LAYERS = ["core", "plans", "raster", "completion", "observe", "concepts", "evaluation", "sessions", "viewer", "ros",
+          "pipeline", "commands", "cli"]
 MAX_MODULE_LINES = 650
 
 

@@ -128,7 +128,7 @@ def test_local_evidence_overrides_a_wrong_generator_near_utterances():
     occ, room, F, S, observed = words_only_home()
 
     def always_toilet(x):
-        out = torch.full((x.shape[0], 3) + tuple(x.shape[2:]), 0.1, dtype=torch.float64)
+        out = np.full((x.shape[0], 3) + tuple(x.shape[2:]), 0.1)
         out[:, 2] = 0.8
         return out
 

@@ -3,7 +3,7 @@
 
 Each command imports what it needs when it runs (marked ``# lazy``): ``compose``, ``query``, ``export`` and
 ``map-session`` import none of torch, Lightning and scikit-learn (``tests/test_cli_startup.py`` checks; ``map-session``
-runs the generator in numpy, ``sessions/numpy_unet.py``, and falls back to torch only for a checkpoint its reader
+runs the generator in numpy, ``completion/numpy_unet.py``, and falls back to torch only for a checkpoint its reader
 does not accept); ``evaluate`` and ``complete`` import torch (about 1-2.5 s) for the generator.
 """
 
@@ -83,7 +83,7 @@ def _session_config(args: argparse.Namespace) -> tuple[dict, dict]:
 
 
 def _cmd_map_session(args: argparse.Namespace) -> int:
-    from spcomapgan.sessions.mapping import map_session  # lazy
+    from spcomapgan.commands.map_session import map_session  # lazy
 
     if args.seed < 0:
         raise ValueError(f"--seed: expected an integer >= 0, got {args.seed}")
@@ -107,8 +107,8 @@ def _keepout_classes(text: str | None, checkpoint: Path) -> list[str] | None:
     """``--keepout`` of map-session: the class names, checked against the checkpoint's classes."""
     if text is None:
         return None
-    from spcomapgan.sessions.checkpoint_reader import load_session_generator  # lazy
-    from spcomapgan.sessions.nav2 import keepout_indices, parse_classes  # lazy
+    from spcomapgan.completion.checkpoint_reader import load_session_generator  # lazy
+    from spcomapgan.ros.nav2 import keepout_indices, parse_classes  # lazy
 
     names = parse_classes(text)
     keepout_indices(names, load_session_generator(checkpoint)[1]["class_names"])
@@ -117,7 +117,7 @@ def _keepout_classes(text: str | None, checkpoint: Path) -> list[str] | None:
 
 def _report_keepout(out_dir: Path, smap, names: list[str]) -> None:
     """What map-session wrote for ``--keepout``, and the classes the map does not show."""
-    from spcomapgan.sessions.nav2 import KEEPOUT_NAME  # lazy
+    from spcomapgan.ros.nav2 import KEEPOUT_NAME  # lazy
 
     labels = smap.labels
     for name in names:
@@ -128,7 +128,7 @@ def _report_keepout(out_dir: Path, smap, names: list[str]) -> None:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from spcomapgan.sessions.nav2 import export, parse_classes  # lazy
+    from spcomapgan.ros.nav2 import export, parse_classes  # lazy
 
     names = None if args.keepout is None else parse_classes(args.keepout)
     smap, paths = export(args.out_dir, names)
@@ -180,7 +180,7 @@ def _cmd_query(args: argparse.Namespace) -> int:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from spcomapgan.sessions import evaluate  # lazy
+    from spcomapgan.commands import evaluate  # lazy
 
     cfg = evaluate.evaluation_config(_conf_dir(args.conf), args.source, args.override or [])
     if args.out is not None:
@@ -199,7 +199,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _cmd_complete(args: argparse.Namespace) -> int:
-    from spcomapgan.sessions.complete import describe, run_complete  # lazy
+    from spcomapgan.commands.complete import describe, run_complete  # lazy
 
     cfg = compose_cached(_conf_dir(args.conf), args.override or [])
     cmap = run_complete(args.checkpoint, args.map, args.labels, args.out, session_cfg=cfg["session"])
@@ -212,7 +212,7 @@ def _cmd_complete(args: argparse.Namespace) -> int:
 
 
 def _cmd_import_bag(args: argparse.Namespace) -> int:
-    from spcomapgan.sessions.bags import ImportOptions, import_bags  # lazy
+    from spcomapgan.ros.bags import ImportOptions, import_bags  # lazy
 
     t0 = time.perf_counter()
     opts = ImportOptions(map_topic=args.map_topic, map_yaml=args.map, pose_topic=args.pose_topic,
@@ -239,12 +239,12 @@ def _cmd_import_bag(args: argparse.Namespace) -> int:
 
 
 def _sampler_name(value: str) -> str:
-    """``--method``: a sampler of the registry (checked only when map-session runs; its names without torch)."""
-    from spcomapgan.concepts.numpy_registry import NUMPY_SAMPLERS  # lazy
+    """``--method``: a sampler of the registry (checked only when map-session runs; the registry imports no torch)."""
+    from spcomapgan.concepts.registry import SAMPLERS  # lazy
 
-    if value not in NUMPY_SAMPLERS:
+    if value not in SAMPLERS:
         raise argparse.ArgumentTypeError(f"invalid choice: {value!r} (choose from "
-                                         f"{', '.join(map(repr, NUMPY_SAMPLERS))})")
+                                         f"{', '.join(map(repr, SAMPLERS))})")
     return value
 
 

@@ -35,6 +35,7 @@ from spcomapgan.core.geodesic import geodesic_seeds
 from spcomapgan.core.grid import NO_LABEL
 
 __all__ = [
+    "ArrayGenerator",
     "UNetGenerator",
     "PatchDiscriminator",
     "HingeGANLoss",
@@ -392,6 +393,48 @@ def complete(generator: nn.Module, inputs: torch.Tensor) -> torch.Tensor:
     """
     logits = generator(inputs)
     return overwrite_known(torch.softmax(logits, dim=1), inputs)
+
+
+class ArrayGenerator:
+    """A torch generator as a :class:`spcomapgan.concepts.base.Generator`: numpy condition batches
+    in, numpy class probabilities out, for the semantic-mapping samplers.
+
+    ``module``: a :class:`UNetGenerator` (any ``torch.nn.Module`` giving ``(N, L, G, G)`` logits),
+    run through :func:`complete` in eval mode without gradients on the module's device and dtype,
+    its mode restored afterwards; or any callable mapping an ``(N, L+3, G, G)`` float tensor to
+    ``(N, L, G, G)`` class probabilities (tensor or array). A call takes the ``(N, L+3, G, G)``
+    float32 array and returns ``(N, L, G, G)`` float64. ``n_classes`` and ``grid_size`` are the
+    module's, when it has them.
+    """
+
+    def __init__(self, module) -> None:
+        if not callable(module):
+            raise ValueError(f"generator: expected a torch module or a callable, got {type(module).__name__}")
+        self.module = module
+        for name in ("n_classes", "grid_size"):
+            if hasattr(module, name):
+                setattr(self, name, getattr(module, name))
+
+    def __call__(self, condition: np.ndarray) -> np.ndarray:
+        t = torch.from_numpy(condition)
+        gen = self.module
+        if isinstance(gen, nn.Module):
+            try:
+                param = next(gen.parameters())
+                t = t.to(device=param.device, dtype=param.dtype)
+            except StopIteration:
+                pass
+            was = gen.training
+            gen.eval()
+            try:
+                with torch.no_grad():
+                    out = complete(gen, t)
+            finally:
+                gen.train(was)
+        else:
+            with torch.no_grad():
+                out = gen(t)
+        return out.detach().cpu().double().numpy() if isinstance(out, torch.Tensor) else np.asarray(out, np.float64)
 
 
 def class_argmax(logits: torch.Tensor) -> torch.Tensor:

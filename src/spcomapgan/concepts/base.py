@@ -60,7 +60,7 @@ reference :meth:`~spcomapgan.concepts.potts.PottsSampler.sweep_loop`.
 from __future__ import annotations
 
 import copy
-from typing import ClassVar
+from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from scipy import sparse
@@ -74,6 +74,7 @@ __all__ = [
     "MAX_LABELS",
     "ConceptLabelSampler",
     "ConceptSampler",
+    "Generator",
     "HomeData",
     "check_grid",
     "check_init",
@@ -97,6 +98,23 @@ MAX_LABELS = np.iinfo(np.int16).max
 
 INITS = ("kmeans++", "random")
 """Initialisations of the concept assignments (:func:`init_labels`)."""
+
+
+@runtime_checkable
+class Generator(Protocol):
+    """The completion generator a sampler with ``needs_generator`` is given: the one protocol
+    between the samplers and the trained networks (docs/method.md#spcomapgan).
+
+    A call maps a condition batch, an ``(N, L+3, G, G)`` float32 numpy array (``L`` class
+    channels of seeds, then occupied, unknown, free; :func:`spcomapgan.completion.conditions.encode_condition`),
+    to ``(N, L, G, G)`` class probabilities, an array (float32 or float64). An ``n_classes``
+    attribute (``L``), when present, is checked against the sampler's classes. Two
+    implementations wrap the trained U-Net: :class:`spcomapgan.completion.numpy_unet.NumpyUNet`
+    (numpy, no torch) and :class:`spcomapgan.completion.networks.ArrayGenerator` (a torch
+    module in eval mode without gradients); a test double is any such function.
+    """
+
+    def __call__(self, condition: np.ndarray) -> np.ndarray: ...
 
 
 # =========================================================================== checks

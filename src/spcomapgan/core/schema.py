@@ -130,7 +130,7 @@ class RasteriseParams(Params):
 
 
 class ConditionsParams(Params):
-    """``conditions`` (conf/conditions/default.yaml): the test conditions C_tmp (completion.test_conditions)."""
+    """``conditions`` (conf/conditions/default.yaml): the test conditions C_tmp (completion.heldout_conditions)."""
 
     rates: Annotated[list[Rate], Field(min_length=1)]
     noise: Noise

@@ -19,7 +19,7 @@ __all__ = ["cross_problems", "rate_token"]
 
 
 def rate_token(rate: float) -> str:
-    """``0.1 -> 'r10'`` (completion.test_conditions.rate_token)."""
+    """``0.1 -> 'r10'`` (completion.heldout_conditions.rate_token)."""
     return f"r{round(float(rate) * 100.0, 6):g}"
 
 

@@ -3,7 +3,7 @@
 Every inference model -- the learned generators and the rule-based baselines -- is
 given the same condition maps ``C_tmp`` of the test plans and scored per plan:
 
-1. :func:`spcomapgan.completion.test_conditions.make_test_conditions` draws the fixed
+1. :func:`spcomapgan.completion.heldout_conditions.make_test_conditions` draws the fixed
    conditions (conditions stage): one per plan, rate and clean/noisy x complete/missing variant.
 2. :func:`evaluate` runs each predictor (a callable ``(occupancy, cond) -> pred`` on
    ``(n, G, G)`` batches) on every condition and records per plan the per-cell
@@ -17,7 +17,7 @@ given the same condition maps ``C_tmp`` of the test plans and scored per plan:
 
 Condition keys
 --------------
-See :mod:`spcomapgan.completion.test_conditions` (``r10_noisy_missing``). The flat metric keys
+See :mod:`spcomapgan.completion.heldout_conditions` (``r10_noisy_missing``). The flat metric keys
 use the same parts: ``<method>/r<percent>/<clean|noisy>_<complete|missing>/<stat>``
 with ``stat`` in ``acc``, ``acc_std``, ``ari``, ``ari_std``.
 
@@ -59,7 +59,7 @@ from tqdm import tqdm
 
 from spcomapgan.completion.baselines import predict_batch
 from spcomapgan.completion.conditions import encode_batch
-from spcomapgan.completion.test_conditions import (
+from spcomapgan.completion.heldout_conditions import (
     VARIANTS,
     check_split_arrays,
     condition_key,
@@ -148,7 +148,7 @@ def check_conditions(conditions: Mapping[str, Any], shape: tuple[int, ...]) -> d
 
     Each value must be an integer array of ``shape`` (``(N, G, G)``, the occupancy's) with
     labels in ``[-1, 127]``; each key a condition key
-    (:func:`spcomapgan.completion.test_conditions.parse_condition_key`).
+    (:func:`spcomapgan.completion.heldout_conditions.parse_condition_key`).
     """
     if not isinstance(conditions, Mapping) or not conditions:
         raise ValueError("conditions: expected a non-empty mapping {condition key: (N, G, G) labels}")

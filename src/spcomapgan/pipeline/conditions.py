@@ -6,7 +6,7 @@ import logging
 from pathlib import Path
 from typing import Any, Mapping
 
-from spcomapgan.completion.test_conditions import make_test_conditions
+from spcomapgan.completion.heldout_conditions import make_test_conditions
 from spcomapgan.core import io
 from spcomapgan.raster.shards import load_classes, load_split
 
@@ -18,7 +18,7 @@ def run_conditions(cfg: Mapping[str, Any], raster_dir: str | Path = "data/raster
     """Test conditions ``C_tmp`` for every rate x {clean, noisy} x {complete, missing}, per split.
 
     ``<split>.npz`` holds one ``(N, G, G)`` int8 condition-label array per condition key
-    (see :func:`spcomapgan.completion.test_conditions.condition_key`) and ``plan_ids``.
+    (see :func:`spcomapgan.completion.heldout_conditions.condition_key`) and ``plan_ids``.
     """
     classes = load_classes(raster_dir)
     with io.atomic_dir(out_dir) as tmp:

@@ -34,7 +34,7 @@ import torch
 from tqdm import tqdm
 
 from spcomapgan.completion.checkpoint import load_generator
-from spcomapgan.completion.networks import inference_copy
+from spcomapgan.completion.networks import ArrayGenerator, inference_copy
 from spcomapgan.concepts.base import ConceptSampler
 from spcomapgan.concepts.registry import build_sampler
 from spcomapgan.core import io
@@ -50,10 +50,12 @@ log = logging.getLogger(__name__)
 
 def load_generators(cfg: Mapping[str, Any], models_dir: Path, class_names: list[str], grid_size: int) -> dict:
     """Every generator the configured methods name, loaded (and checked) once, as
-    :func:`~spcomapgan.completion.networks.inference_copy` (the same outputs, faster forwards)."""
+    :func:`~spcomapgan.completion.networks.inference_copy` (the same outputs, faster forwards) in an
+    :class:`~spcomapgan.completion.networks.ArrayGenerator` (the samplers' generator protocol)."""
     names = sorted({cfg[m]["generator"] for m in cfg["methods"] if cfg[m].get("generator")})
-    return {n: inference_copy(load_generator(Path(models_dir) / n / "generator.pt", expected_grid_size=grid_size,
-                                             expected_classes=class_names)[0]) for n in names}
+    return {n: ArrayGenerator(inference_copy(load_generator(Path(models_dir) / n / "generator.pt",
+                                                            expected_grid_size=grid_size,
+                                                            expected_classes=class_names)[0])) for n in names}
 
 
 def method_outputs(model: ConceptSampler, place_words: list[list[str]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -7,7 +7,7 @@ from typing import Any, Mapping
 
 from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.completion.networks import inference_copy, predict_labels
-from spcomapgan.completion.test_conditions import load_conditions
+from spcomapgan.completion.heldout_conditions import load_conditions
 from spcomapgan.core import io
 from spcomapgan.evaluation.inference_models import (
     baseline_predictors,

@@ -1,1 +1,2 @@
-"""Recorded robot sessions: ROS maps, session readers, map-session / query, real-space evaluation."""
+"""Recorded robot sessions: session readers, the occupancy map, the semantic map, mapping a session,
+``query``, the real-space evaluation and session validation."""

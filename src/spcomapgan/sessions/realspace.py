@@ -35,6 +35,7 @@ from scipy.spatial import cKDTree
 from tqdm import tqdm
 
 from spcomapgan.completion.checkpoint import load_generator
+from spcomapgan.completion.networks import ArrayGenerator
 from spcomapgan.core.geodesic import geodesic_seeds
 from spcomapgan.core.grid import FREE
 from spcomapgan.sessions.mapping import build_semantic_map
@@ -130,7 +131,7 @@ def named_checkpoints(items: Sequence[str]) -> dict[str, tuple[Any, list[str], P
         if not path:
             raise ValueError(f"--checkpoint {item}: expected NAME=PATH")
         generator, meta = load_generator(path)
-        out[name] = (generator, list(meta["class_names"]), Path(path))
+        out[name] = (ArrayGenerator(generator), list(meta["class_names"]), Path(path))
     return out
 
 

@@ -23,7 +23,7 @@ import numpy as np
 from scipy import ndimage
 
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
-from spcomapgan.sessions.mapserver import OccupancyMap
+from spcomapgan.sessions.occupancy import OccupancyMap
 
 __all__ = [
     "NPZ_NAME",

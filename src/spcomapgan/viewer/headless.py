@@ -1,7 +1,7 @@
 """A headless Chromium page driven through the Chrome DevTools Protocol over a pipe.
 
 Used to screenshot and test the map-session page ``semantic_map.html``
-(:mod:`spcomapgan.sessions.viewer`) without any package beyond the standard library:
+(:mod:`spcomapgan.viewer.page`) without any package beyond the standard library:
 Chromium is started with ``--remote-debugging-pipe``, reads protocol commands from its file
 descriptor 3 and writes replies and events to descriptor 4, each message one JSON object
 followed by a NUL byte. Every wait is bounded by a timeout (``TimeoutError`` naming what it

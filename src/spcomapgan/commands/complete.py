@@ -1,6 +1,6 @@
 """One occupancy map completed from a few labelled points (``spcomapgan complete``).
 
-Input: a trained generator checkpoint, a ROS map_server map (:mod:`spcomapgan.sessions.mapserver`)
+Input: a trained generator checkpoint, a ROS map_server map (:mod:`spcomapgan.ros.mapserver`)
 and a CSV of labelled points (:func:`read_labelled_points`: columns ``x``, ``y`` in metres in
 the map frame and ``class``, a class name of the checkpoint). The map goes onto the model's
 ``G x G`` grid exactly as ``map-session`` puts it there (steps 1-3 and 5 of
@@ -29,12 +29,12 @@ The result is a :class:`~spcomapgan.sessions.semantic_map.SemanticMap` whose "wo
 checkpoint's class names (``word_probs`` = the class distribution per grid cell,
 ``cell_names`` the class name), so ``spcomapgan query OUT_DIR --positions ...`` answers the
 most probable classes at positions and ``--where CLASS`` draws ``p(CLASS | position)``.
-:func:`~spcomapgan.sessions.mapping.write_outputs` writes it to ``OUT_DIR``, every file
+:func:`~spcomapgan.commands.map_session.write_outputs` writes it to ``OUT_DIR``, every file
 atomically (the npz last) and byte-deterministic: ``semantic_map.png`` (a colour per class,
 walls dark, region ids, legend), ``uncertainty.png`` (entropy of the class distribution, nats),
 ``regions.csv`` / ``regions.md`` (regions with their most probable classes),
 ``semantic_map.yaml`` + ``semantic_map_layer.png`` (the ROS map_server layer,
-:func:`~spcomapgan.sessions.mapping.semantic_layer`: value ``k < 100`` = class ``k``),
+:func:`~spcomapgan.commands.map_session.semantic_layer`: value ``k < 100`` = class ``k``),
 ``session.json`` (the run record) and ``semantic_map.npz`` (``SemanticMap.to_arrays`` plus
 ``class_probs`` ``(G*G, L)`` float32 and the points: ``label_xy`` ``(N, 2)`` metres,
 ``label_class`` ``(N,)``, ``label_cell`` ``(N,)`` flat grid cell), and whatever else
@@ -61,9 +61,11 @@ from spcomapgan.core import io
 from spcomapgan.core.grid import FREE, NO_LABEL
 from spcomapgan.core.render import caption, colour_map, with_legend
 from spcomapgan.sessions.files import file_sha256, read_point_rows
-from spcomapgan.sessions.mapping import display_scale, write_outputs
+from spcomapgan.commands.map_session import write_outputs
+from spcomapgan.sessions.query import display_scale
 from spcomapgan.sessions.outdir import check_out_dir, owned_dir
-from spcomapgan.sessions.mapserver import OccupancyMap, read_map
+from spcomapgan.ros.mapserver import read_map
+from spcomapgan.sessions.occupancy import OccupancyMap
 from spcomapgan.sessions.semantic_map import (
     SemanticMap,
     check_on_map,

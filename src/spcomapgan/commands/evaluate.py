@@ -20,7 +20,7 @@ the same as the stage's:
    composed ``plans.splits`` and ``plans.seed``, in the store's order, so ``test`` on the
    pipeline's own folder gives exactly the stage's test plans (and, with its settings, its
    table). A skipped plan keeps its place in the split: the split is the stage's.
-3. **conditions**: :func:`spcomapgan.completion.test_conditions.make_test_conditions` with
+3. **conditions**: :func:`spcomapgan.completion.heldout_conditions.make_test_conditions` with
    ``conditions.rates`` / ``noise`` / ``seed`` on the scored plans in order (plan ``i`` of the
    scored list gets the conditions stage's seed ``(seed, r, v, i)``).
 4. **scores**: :func:`spcomapgan.evaluation.inference_models.evaluate` of the checkpoint
@@ -52,7 +52,7 @@ from tqdm import tqdm
 
 from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.completion.networks import predict_labels
-from spcomapgan.completion.test_conditions import make_test_conditions
+from spcomapgan.completion.heldout_conditions import make_test_conditions
 from spcomapgan.core import io
 from spcomapgan.core.config import compose
 from spcomapgan.evaluation.inference_models import (

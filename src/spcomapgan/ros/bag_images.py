@@ -14,7 +14,7 @@ import numpy as np
 from tqdm import tqdm
 
 from spcomapgan.observe.scene_cnn import classify, load_scene_cnn, read_state_dict
-from spcomapgan.sessions.bag_messages import decode_image, open_bag, stamp_of
+from spcomapgan.ros.bag_messages import decode_image, open_bag, stamp_of
 
 
 def scene_cnn(weights: Path, arch: str = "auto"):

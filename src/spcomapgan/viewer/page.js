@@ -1,7 +1,7 @@
-/* semantic_map.html: the behaviour (inlined by spcomapgan.sessions.viewer).
+/* semantic_map.html: the behaviour (inlined by spcomapgan.viewer.page).
    Draws the semantic map from the JSON in #spco-data on a canvas; hover shows the grid cell
    behind a pixel; a word of the list draws p(word | position). Field meanings: the docstring
-   of spcomapgan.sessions.viewer. window.spcoViewer is the page's small API (used by tests). */
+   of spcomapgan.viewer.page. window.spcoViewer is the page's small API (used by tests). */
 (function () {
   'use strict';
   var D = JSON.parse(document.getElementById('spco-data').textContent);

@@ -59,7 +59,8 @@ import yaml
 from scipy import ndimage
 
 from spcomapgan.core import io
-from spcomapgan.sessions.mapserver import OccupancyMap, write_map
+from spcomapgan.ros.mapserver import write_map
+from spcomapgan.sessions.occupancy import OccupancyMap
 from spcomapgan.sessions.outdir import check_writable_result
 from spcomapgan.sessions.semantic_map import SemanticMap
 

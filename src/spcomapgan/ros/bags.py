@@ -19,11 +19,11 @@ Bag k of the list is trial k. Per bag, messages of these topics are read (names 
 Stamps: ``header.stamp`` where the message has a header, else the bag's receive time (the
 ``--clock receive`` option uses the receive time for every message). Every image / feature row
 and every utterance gets the robot position interpolated linearly in x, y at its stamp
-(:meth:`spcomapgan.sessions.bag_tracks.Track.locate`). A row stamped before the first or after
+(:meth:`spcomapgan.ros.bag_tracks.Track.locate`). A row stamped before the first or after
 the last pose is an **error** naming the bag, topic and stamp; ``--drop-unposed`` drops such rows
 instead and counts them (``session.json``: ``dropped_before_first_pose`` /
 ``dropped_after_last_pose``). ``--image-every`` / ``--min-move`` thin the image / feature rows of
-each trial (:func:`~spcomapgan.sessions.bag_tracks.thin_rows`); utterances are never thinned.
+each trial (:func:`~spcomapgan.ros.bag_tracks.thin_rows`); utterances are never thinned.
 
 Output, built in a temporary sibling folder and renamed into place (an existing non-empty
 SESSION_DIR is refused unless its ``session.json`` marks it as import-bag output; it is then
@@ -48,7 +48,7 @@ from tqdm import tqdm
 
 from spcomapgan.core import io
 from spcomapgan.sessions.files import file_sha256
-from spcomapgan.sessions.bag_messages import (
+from spcomapgan.ros.bag_messages import (
     FEATURE_TYPES,
     IMAGE_TYPES,
     MAP_TYPES,
@@ -66,7 +66,7 @@ from spcomapgan.sessions.bag_messages import (
     topic_name,
     unit_quaternion,
 )
-from spcomapgan.sessions.bag_tracks import (
+from spcomapgan.ros.bag_tracks import (
     NS,
     BagError,
     TfEdge,
@@ -76,7 +76,7 @@ from spcomapgan.sessions.bag_tracks import (
     tf_track,
     thin_rows,
 )
-from spcomapgan.sessions.mapserver import read_map, write_map
+from spcomapgan.ros.mapserver import read_map, write_map
 from spcomapgan.sessions.session import Origin, Session, write_csv_session
 from spcomapgan.sessions.outdir import check_out_dir, owned_dir
 
@@ -386,7 +386,7 @@ def import_bags(bags, out, options: ImportOptions | None = None, show_progress: 
         read_map(opts.map_yaml)  # validate before any work
     arch, model, n_classes = None, None, None
     if opts.image_topic is not None:
-        from spcomapgan.sessions import bag_images  # lazy (torch, 2-3 s)
+        from spcomapgan.ros import bag_images  # lazy (torch, 2-3 s)
 
         arch, model, n_classes = bag_images.scene_cnn(opts.scene_cnn, opts.scene_cnn_arch)
 

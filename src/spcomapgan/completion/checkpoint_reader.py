@@ -9,7 +9,7 @@ from its storage, offset, size and strides. Nothing else is loaded (no code from
 
 :func:`load_numpy_generator` then checks the metadata and the weights as
 :func:`~spcomapgan.completion.checkpoint.load_generator` does and returns a
-:class:`~spcomapgan.sessions.numpy_unet.NumpyUNet`. A file it does not accept -- missing, not a
+:class:`~spcomapgan.completion.numpy_unet.NumpyUNet`. A file it does not accept -- missing, not a
 zip, another pickle, a format version or dtype it does not know, metadata or weights
 ``load_generator`` would refuse -- raises :class:`NotReadable`, and the caller falls back to
 ``load_generator`` (torch), which reads what it can and otherwise names the problem in its own
@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from spcomapgan.sessions.numpy_unet import NumpyUNet
+from spcomapgan.completion.numpy_unet import NumpyUNet
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "NotReadable", "load_numpy_generator", "load_session_generator", "read_checkpoint"]
 
@@ -161,7 +161,8 @@ def load_numpy_generator(path: str | Path) -> tuple[NumpyUNet, dict[str, Any]]:
 
 def load_session_generator(path: str | Path, torch_threads: int = 1) -> tuple[Any, dict[str, Any]]:
     """``(generator, meta)`` for ``map-session``: a :class:`NumpyUNet` when :func:`load_numpy_generator`
-    reads ``path``, else :func:`~spcomapgan.completion.checkpoint.load_generator`'s torch module (on
+    reads ``path``, else :func:`~spcomapgan.completion.checkpoint.load_generator`'s torch module in an
+    :class:`~spcomapgan.completion.networks.ArrayGenerator` (on
     ``torch_threads`` threads), which reads what this reader does not and raises the one-line
     ``FileNotFoundError`` / ``ValueError`` for a file that is no checkpoint."""
     try:
@@ -170,7 +171,8 @@ def load_session_generator(path: str | Path, torch_threads: int = 1) -> tuple[An
         import torch  # lazy: only for a checkpoint the numpy reader does not accept
 
         from spcomapgan.completion.checkpoint import load_generator  # lazy: torch
+        from spcomapgan.completion.networks import ArrayGenerator  # lazy: torch
 
         generator, meta = load_generator(path)
         torch.set_num_threads(int(torch_threads))
-        return generator, meta
+        return ArrayGenerator(generator), meta

@@ -1,6 +1,6 @@
 """The robot's track in a bag: clock checks, the tf chain, position interpolation, row thinning.
 
-The numerical half of ``spcomapgan import-bag`` (:mod:`spcomapgan.sessions.bags` reads the
+The numerical half of ``spcomapgan import-bag`` (:mod:`spcomapgan.ros.bags` reads the
 messages). Time stamps are ``int64`` nanoseconds throughout (ROS time: ``sec * 1e9 + nanosec``),
 so that no precision is lost at 1.7e18 ns; only differences of stamps become floats.
 

@@ -1,11 +1,11 @@
 """``OUT_DIR/semantic_map.html``: one self-contained page to look at a mapped session.
 
 The page (written by :func:`write_semantic_map_html`, called from
-:func:`spcomapgan.sessions.mapping.write_outputs`) needs no server and loads nothing: its
-script and style are inline (``viewer.js`` and ``viewer.css`` next to this module) and the
+:func:`spcomapgan.commands.map_session.write_outputs`) needs no server and loads nothing: its
+script and style are inline (``page.js`` and ``page.css`` next to this module) and the
 map is drawn on a canvas from JSON embedded in the page. It shows
 
-* the semantic map of the crop (the window of :func:`~spcomapgan.sessions.mapping.semantic_map_png`),
+* the semantic map of the crop (the window of :func:`~spcomapgan.commands.map_session.semantic_map_png`),
   a colour per class as in ``semantic_map.png`` (:func:`spcomapgan.core.render.class_colours`),
   walls dark, outside grey, each listed region (area at least ``session.min_region_m2``)
   labelled at its centroid with its id, class and place name, and a legend;
@@ -49,7 +49,7 @@ import numpy as np
 from spcomapgan.core import io
 from spcomapgan.core.grid import FREE, OCCUPIED
 from spcomapgan.core.render import UNKNOWN_BGR, UNLABELLED_BGR, WALL_BGR, class_colours
-from spcomapgan.sessions.headless import HeadlessPage
+from spcomapgan.viewer.headless import HeadlessPage
 from spcomapgan.sessions.semantic_map import TIMING_KEYS, SemanticMap, most_probable_regions
 
 __all__ = ["HTML_NAME", "READY", "page_data", "screenshot_page", "semantic_map_html", "where_regions",
@@ -183,7 +183,7 @@ def _json_for_script(obj: Any) -> str:
 
 
 def _asset(name: str) -> str:
-    return resources.files("spcomapgan.sessions").joinpath(name).read_text(encoding="utf-8")
+    return resources.files("spcomapgan.viewer").joinpath(name).read_text(encoding="utf-8")
 
 
 def semantic_map_html(smap: SemanticMap, title: str, region: np.ndarray | None = None,
@@ -205,7 +205,7 @@ def semantic_map_html(smap: SemanticMap, title: str, region: np.ndarray | None =
 <meta name="viewport" content="width=device-width, initial-scale=1">
 <title>{esc(data["title"])}</title>
 <style>
-{_asset("viewer.css")}</style>
+{_asset("page.css")}</style>
 </head>
 <body>
 <header>
@@ -239,7 +239,7 @@ with p(word | cell), its entropy, and the position in metres (map frame).</p><di
 </main>
 <script type="application/json" id="spco-data">{_json_for_script(data)}</script>
 <script>
-{_asset("viewer.js")}</script>
+{_asset("page.js")}</script>
 </body>
 </html>
 """

@@ -20,7 +20,7 @@ in eval mode (``tests/test_numpy_unet.py`` compares the two: max abs logit diffe
 Calling a :class:`NumpyUNet` on a condition batch gives what
 :func:`~spcomapgan.completion.networks.complete` gives (the softmax, the input's class channels on
 occupied and unknown cells): the generator interface of
-:class:`~spcomapgan.concepts.spcomapgan_loop.SpCoMapGANLoop`. Everything is float32, as torch runs it.
+:class:`~spcomapgan.concepts.spcomapgan.SpCoMapGAN`. Everything is float32, as torch runs it.
 """
 
 from __future__ import annotations
@@ -191,7 +191,7 @@ class NumpyUNet:
     logits (:meth:`logits`) or completed class probabilities (``__call__``), float32.
 
     Build it with :meth:`from_state_dict` from a checkpoint's ``meta["generator"]`` settings and
-    its ``state_dict`` (numpy arrays; :func:`spcomapgan.sessions.checkpoint_reader.load_numpy_generator`).
+    its ``state_dict`` (numpy arrays; :func:`spcomapgan.completion.checkpoint_reader.load_numpy_generator`).
     Attributes: ``config`` (the settings), ``in_channels``, ``n_classes``, ``grid_size``, ``depth``.
     """
 

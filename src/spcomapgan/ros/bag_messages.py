@@ -3,7 +3,7 @@
 Shapes and units: stamps are int64 nanoseconds; positions metres; images come back as OpenCV
 arrays (``(H, W, 3)`` BGR or ``(H, W)`` grey uint8); an ``OccupancyGrid`` becomes a map_server
 trinary image ``(H, W)`` uint8 (row 0 the top) as ``map_saver`` writes it: cell values 0..25 free,
-65..100 occupied, the rest (and -1) unknown. Errors are :class:`~spcomapgan.sessions.bag_tracks.BagError`.
+65..100 occupied, the rest (and -1) unknown. Errors are :class:`~spcomapgan.ros.bag_tracks.BagError`.
 """
 
 from __future__ import annotations
@@ -19,8 +19,9 @@ from rosbags.typesys import Stores, get_typestore
 
 from spcomapgan.core import io
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
-from spcomapgan.sessions.bag_tracks import NS, BagError
-from spcomapgan.sessions.mapserver import MapError, check_origin, check_resolution, occupancy_image
+from spcomapgan.ros.bag_tracks import NS, BagError
+from spcomapgan.ros.mapserver import occupancy_image
+from spcomapgan.sessions.occupancy import MapError, check_origin, check_resolution
 
 POSE_TYPES = ("geometry_msgs/msg/PoseWithCovarianceStamped", "geometry_msgs/msg/PoseStamped", "nav_msgs/msg/Odometry")
 IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
