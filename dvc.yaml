@@ -7,6 +7,7 @@ stages:
     cmd: python stages/check_params.py
     deps:
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/console.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/schema.py
@@ -25,6 +26,7 @@ stages:
     deps:
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/console.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
@@ -59,6 +61,7 @@ stages:
     deps:
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/console.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
@@ -111,6 +114,7 @@ stages:
       - src/spcomapgan/completion/heldout_conditions.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/console.py
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
@@ -146,6 +150,7 @@ stages:
         - src/spcomapgan/completion/training.py
         - src/spcomapgan/core/checks.py
         - src/spcomapgan/core/config.py
+        - src/spcomapgan/core/console.py
         - src/spcomapgan/core/geodesic.py
         - src/spcomapgan/core/grid.py
         - src/spcomapgan/core/io.py
@@ -181,6 +186,7 @@ stages:
       - src/spcomapgan/completion/networks.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/console.py
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
@@ -225,6 +231,7 @@ stages:
     deps:
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/console.py
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
@@ -274,6 +281,7 @@ stages:
       - src/spcomapgan/concepts/spcomapping.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/console.py
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
@@ -338,6 +346,7 @@ stages:
       - src/spcomapgan/concepts/spcomapping.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/console.py
       - src/spcomapgan/core/geodesic.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
@@ -379,6 +388,7 @@ stages:
     deps:
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/console.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
@@ -425,6 +435,7 @@ stages:
     deps:
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
+      - src/spcomapgan/core/console.py
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py

@@ -16,6 +16,7 @@ import sys
 from typing import Any, Callable
 
 from spcomapgan.core.config import section
+from spcomapgan.core.console import one_line_warnings
 from spcomapgan.core.memory import keep_freed_memory
 from spcomapgan.core.schema import ParamsError
 
@@ -32,6 +33,7 @@ def run_stage(name: str, body: Callable[[], Any], reuse_freed_memory: bool = Fal
     """Run ``body`` (the stage) with logging set up; user errors as one line and exit status 2.
     ``reuse_freed_memory``: :func:`~spcomapgan.core.memory.keep_freed_memory` first."""
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    one_line_warnings(f"stage {name}")
     if reuse_freed_memory:
         keep_freed_memory()
     try:

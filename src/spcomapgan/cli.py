@@ -21,6 +21,7 @@ from pathlib import Path
 import yaml
 
 from spcomapgan.core.config import compose, compose_cached, dump, load_params, write_params
+from spcomapgan.core.console import one_line_warnings
 from spcomapgan.sessions.files import read_point_rows
 
 # errors a user can fix: printed as one line, exit status 2. The commands raise ValueError /
@@ -396,6 +397,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
     warnings.simplefilter("default")
+    one_line_warnings(f"spcomapgan {args.command}")
     try:
         return int(args.func(args) or 0)
     except _USER_ERRORS as exc:
