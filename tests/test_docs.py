@@ -1,4 +1,4 @@
-"""docs/method.md is the method's account that code, config and README cite: the citations must resolve."""
+"""docs/method.md is the method's account that code, config, README and the docs/ pages cite: the citations must resolve."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ def _anchors(markdown: str) -> set[str]:
 
 def _cited_files():
     return ([*sorted((ROOT / "src").rglob("*.py")), *sorted((ROOT / "conf").rglob("*.yaml")),
-             ROOT / "README.md", ROOT / "CONTRIBUTING.md"])
+             ROOT / "README.md", ROOT / "CONTRIBUTING.md", *sorted((ROOT / "docs").glob("*.md"))])
 
 
 def test_every_cited_anchor_exists():
