@@ -1,19 +1,65 @@
 # The SpCoMapGAN pipeline. Parameters come from params.yaml (composed from conf/).
 stages:
-  # params.yaml checked against spcomapgan.core.schema before any stage runs: a bad value stops
-  # `dvc repro` / `dvc exp run` here, naming its key, before DVC removes any other stage's outputs.
-  # Its output never changes, so passing the check reruns nothing downstream.
+  # params.yaml checked as a whole (spcomapgan.pipeline.params: every section's model and the checks
+  # across sections) before any stage runs: a bad value stops `dvc repro` / `dvc exp run` here,
+  # naming its key, before DVC removes any other stage's outputs. Its output never changes, so
+  # passing the check reruns nothing downstream; each stage depends on its own section's model only.
   check_params:
     cmd: python stages/check_params.py
     deps:
+      - src/spcomapgan/completion/baselines.py
+      - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/completion/conditions_params.py
+      - src/spcomapgan/completion/heldout_conditions.py
+      - src/spcomapgan/completion/numpy_unet.py
+      - src/spcomapgan/completion/train_params.py
+      - src/spcomapgan/concepts/alignment.py
+      - src/spcomapgan/concepts/anchoring.py
+      - src/spcomapgan/concepts/base.py
+      - src/spcomapgan/concepts/params.py
+      - src/spcomapgan/concepts/potts.py
+      - src/spcomapgan/concepts/registry.py
+      - src/spcomapgan/concepts/simple.py
+      - src/spcomapgan/concepts/spcoa.py
+      - src/spcomapgan/concepts/spcomapgan.py
+      - src/spcomapgan/concepts/spcomapping.py
+      - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/console.py
+      - src/spcomapgan/core/geodesic.py
+      - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
-      - src/spcomapgan/core/schema.py
-      - src/spcomapgan/core/schema_base.py
-      - src/spcomapgan/core/schema_cross.py
-      - src/spcomapgan/core/schema_methods.py
+      - src/spcomapgan/core/params.py
+      - src/spcomapgan/core/vocabulary.py
+      - src/spcomapgan/evaluation/inference_params.py
+      - src/spcomapgan/evaluation/report_params.py
+      - src/spcomapgan/evaluation/semantic_params.py
+      - src/spcomapgan/evaluation/semantic_stats.py
+      - src/spcomapgan/evaluation/tune_params.py
+      - src/spcomapgan/observe/checks.py
+      - src/spcomapgan/observe/features.py
+      - src/spcomapgan/observe/params.py
+      - src/spcomapgan/observe/scene_cnn.py
+      - src/spcomapgan/observe/session_files.py
+      - src/spcomapgan/observe/tour.py
+      - src/spcomapgan/observe/words.py
+      - src/spcomapgan/pipeline/params.py
+      - src/spcomapgan/pipeline/params_cross.py
+      - src/spcomapgan/plans/__init__.py
+      - src/spcomapgan/plans/homes_r2v.py
+      - src/spcomapgan/plans/houseexpo.py
+      - src/spcomapgan/plans/model.py
+      - src/spcomapgan/plans/params.py
+      - src/spcomapgan/plans/procedural/config.py
+      - src/spcomapgan/plans/procedural/corridor.py
+      - src/spcomapgan/plans/procedural/doors.py
+      - src/spcomapgan/plans/procedural/generator.py
+      - src/spcomapgan/plans/procedural/layout.py
+      - src/spcomapgan/plans/procedural/studio.py
+      - src/spcomapgan/plans/sources.py
+      - src/spcomapgan/raster/params.py
+      - src/spcomapgan/sessions/params.py
       - stages/_common.py
       - stages/check_params.py
     params:
@@ -30,15 +76,13 @@ stages:
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
-      - src/spcomapgan/core/schema.py
-      - src/spcomapgan/core/schema_base.py
-      - src/spcomapgan/core/schema_cross.py
-      - src/spcomapgan/core/schema_methods.py
+      - src/spcomapgan/core/params.py
       - src/spcomapgan/pipeline/plans.py
       - src/spcomapgan/plans/__init__.py
       - src/spcomapgan/plans/homes_r2v.py
       - src/spcomapgan/plans/houseexpo.py
       - src/spcomapgan/plans/model.py
+      - src/spcomapgan/plans/params.py
       - src/spcomapgan/plans/procedural/config.py
       - src/spcomapgan/plans/procedural/corridor.py
       - src/spcomapgan/plans/procedural/doors.py
@@ -66,11 +110,8 @@ stages:
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/parallel.py
+      - src/spcomapgan/core/params.py
       - src/spcomapgan/core/render.py
-      - src/spcomapgan/core/schema.py
-      - src/spcomapgan/core/schema_base.py
-      - src/spcomapgan/core/schema_cross.py
-      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/pipeline/rasterise.py
       - src/spcomapgan/plans/__init__.py
       - src/spcomapgan/plans/homes_r2v.py
@@ -84,6 +125,7 @@ stages:
       - src/spcomapgan/plans/procedural/studio.py
       - src/spcomapgan/plans/sources.py
       - src/spcomapgan/plans/store.py
+      - src/spcomapgan/raster/params.py
       - src/spcomapgan/raster/rasterise.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
@@ -111,6 +153,7 @@ stages:
     cmd: python stages/conditions.py
     deps:
       - src/spcomapgan/completion/conditions.py
+      - src/spcomapgan/completion/conditions_params.py
       - src/spcomapgan/completion/heldout_conditions.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
@@ -119,10 +162,7 @@ stages:
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
-      - src/spcomapgan/core/schema.py
-      - src/spcomapgan/core/schema_base.py
-      - src/spcomapgan/core/schema_cross.py
-      - src/spcomapgan/core/schema_methods.py
+      - src/spcomapgan/core/params.py
       - src/spcomapgan/pipeline/conditions.py
       - src/spcomapgan/raster/shards.py
       - stages/_common.py
@@ -145,8 +185,10 @@ stages:
         - src/spcomapgan/completion/conditions.py
         - src/spcomapgan/completion/datamodule.py
         - src/spcomapgan/completion/networks.py
+        - src/spcomapgan/completion/numpy_unet.py
         - src/spcomapgan/completion/open_plan.py
         - src/spcomapgan/completion/runtime.py
+        - src/spcomapgan/completion/train_params.py
         - src/spcomapgan/completion/training.py
         - src/spcomapgan/core/checks.py
         - src/spcomapgan/core/config.py
@@ -156,10 +198,7 @@ stages:
         - src/spcomapgan/core/io.py
         - src/spcomapgan/core/memory.py
         - src/spcomapgan/core/metrics.py
-        - src/spcomapgan/core/schema.py
-        - src/spcomapgan/core/schema_base.py
-        - src/spcomapgan/core/schema_cross.py
-        - src/spcomapgan/core/schema_methods.py
+        - src/spcomapgan/core/params.py
         - src/spcomapgan/pipeline/train.py
         - src/spcomapgan/raster/shards.py
         - stages/_common.py
@@ -184,6 +223,7 @@ stages:
       - src/spcomapgan/completion/conditions.py
       - src/spcomapgan/completion/heldout_conditions.py
       - src/spcomapgan/completion/networks.py
+      - src/spcomapgan/completion/numpy_unet.py
       - src/spcomapgan/core/checks.py
       - src/spcomapgan/core/config.py
       - src/spcomapgan/core/console.py
@@ -192,12 +232,10 @@ stages:
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/metrics.py
+      - src/spcomapgan/core/params.py
       - src/spcomapgan/core/render.py
-      - src/spcomapgan/core/schema.py
-      - src/spcomapgan/core/schema_base.py
-      - src/spcomapgan/core/schema_cross.py
-      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/evaluation/inference_models.py
+      - src/spcomapgan/evaluation/inference_params.py
       - src/spcomapgan/evaluation/tables.py
       - src/spcomapgan/pipeline/inference_models.py
       - src/spcomapgan/raster/shards.py
@@ -236,14 +274,12 @@ stages:
       - src/spcomapgan/core/grid.py
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
-      - src/spcomapgan/core/schema.py
-      - src/spcomapgan/core/schema_base.py
-      - src/spcomapgan/core/schema_cross.py
-      - src/spcomapgan/core/schema_methods.py
+      - src/spcomapgan/core/params.py
       - src/spcomapgan/core/vocabulary.py
       - src/spcomapgan/observe/checks.py
       - src/spcomapgan/observe/features.py
       - src/spcomapgan/observe/observations.py
+      - src/spcomapgan/observe/params.py
       - src/spcomapgan/observe/scene_cnn.py
       - src/spcomapgan/observe/session_files.py
       - src/spcomapgan/observe/tour.py
@@ -270,9 +306,11 @@ stages:
       - src/spcomapgan/completion/checkpoint.py
       - src/spcomapgan/completion/conditions.py
       - src/spcomapgan/completion/networks.py
+      - src/spcomapgan/completion/numpy_unet.py
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
+      - src/spcomapgan/concepts/params.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py
       - src/spcomapgan/concepts/simple.py
@@ -288,14 +326,13 @@ stages:
       - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/metrics.py
       - src/spcomapgan/core/parallel.py
+      - src/spcomapgan/core/params.py
       - src/spcomapgan/core/render.py
-      - src/spcomapgan/core/schema.py
-      - src/spcomapgan/core/schema_base.py
-      - src/spcomapgan/core/schema_cross.py
-      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/core/vocabulary.py
       - src/spcomapgan/evaluation/semantic_mapping.py
+      - src/spcomapgan/evaluation/semantic_stats.py
       - src/spcomapgan/evaluation/tables.py
+      - src/spcomapgan/evaluation/tune_params.py
       - src/spcomapgan/evaluation/tuning.py
       - src/spcomapgan/observe/checks.py
       - src/spcomapgan/observe/counting.py
@@ -335,9 +372,11 @@ stages:
       - src/spcomapgan/completion/checkpoint.py
       - src/spcomapgan/completion/conditions.py
       - src/spcomapgan/completion/networks.py
+      - src/spcomapgan/completion/numpy_unet.py
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
+      - src/spcomapgan/concepts/params.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py
       - src/spcomapgan/concepts/simple.py
@@ -352,10 +391,7 @@ stages:
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/parallel.py
-      - src/spcomapgan/core/schema.py
-      - src/spcomapgan/core/schema_base.py
-      - src/spcomapgan/core/schema_cross.py
-      - src/spcomapgan/core/schema_methods.py
+      - src/spcomapgan/core/params.py
       - src/spcomapgan/core/vocabulary.py
       - src/spcomapgan/observe/checks.py
       - src/spcomapgan/observe/counting.py
@@ -393,13 +429,12 @@ stages:
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/metrics.py
+      - src/spcomapgan/core/params.py
       - src/spcomapgan/core/render.py
-      - src/spcomapgan/core/schema.py
-      - src/spcomapgan/core/schema_base.py
-      - src/spcomapgan/core/schema_cross.py
-      - src/spcomapgan/core/schema_methods.py
       - src/spcomapgan/evaluation/semantic_figures.py
       - src/spcomapgan/evaluation/semantic_mapping.py
+      - src/spcomapgan/evaluation/semantic_params.py
+      - src/spcomapgan/evaluation/semantic_stats.py
       - src/spcomapgan/evaluation/tables.py
       - src/spcomapgan/pipeline/semantic_mapping.py
       - src/spcomapgan/raster/shards.py
@@ -440,13 +475,12 @@ stages:
       - src/spcomapgan/core/io.py
       - src/spcomapgan/core/memory.py
       - src/spcomapgan/core/metrics.py
-      - src/spcomapgan/core/schema.py
-      - src/spcomapgan/core/schema_base.py
-      - src/spcomapgan/core/schema_cross.py
-      - src/spcomapgan/core/schema_methods.py
+      - src/spcomapgan/core/params.py
       - src/spcomapgan/evaluation/comparison.py
       - src/spcomapgan/evaluation/report.py
+      - src/spcomapgan/evaluation/report_params.py
       - src/spcomapgan/evaluation/semantic_mapping.py
+      - src/spcomapgan/evaluation/semantic_stats.py
       - src/spcomapgan/evaluation/tables.py
       - src/spcomapgan/pipeline/report.py
       - stages/_common.py

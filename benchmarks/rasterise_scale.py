@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from spcomapgan.core.config import compose  # noqa: E402
+from spcomapgan.pipeline.compose import compose  # noqa: E402
 from spcomapgan.pipeline.plans import run_plans  # noqa: E402
 from spcomapgan.pipeline.rasterise import run_rasterise  # noqa: E402
 from spcomapgan.raster.rasterise import resolve_n_jobs  # noqa: E402

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from spcomapgan.core.config import compose  # noqa: E402
+from spcomapgan.pipeline.compose import compose  # noqa: E402
 from spcomapgan.pipeline.plans import run_plans  # noqa: E402
 from spcomapgan.pipeline.rasterise import run_rasterise  # noqa: E402
 from spcomapgan.plans.homes_r2v import list_homes_r2v, read_homes_r2v  # noqa: E402

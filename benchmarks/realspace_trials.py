@@ -41,7 +41,7 @@ import torch
 
 from spcomapgan.completion.baselines import NearestSeedCompletion
 from spcomapgan.core import io
-from spcomapgan.core.config import compose
+from spcomapgan.pipeline.compose import compose
 from spcomapgan.commands.map_session import map_session
 from spcomapgan.sessions.files import file_sha256
 from spcomapgan.ros.mapserver import read_map

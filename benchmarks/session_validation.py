@@ -32,7 +32,7 @@ import torch
 
 from spcomapgan.concepts.registry import sampler_class
 from spcomapgan.core import io
-from spcomapgan.core.config import compose
+from spcomapgan.pipeline.compose import compose
 from spcomapgan.raster.shards import load_classes
 from spcomapgan.sessions.files import file_sha256
 from spcomapgan.sessions.mapping import class_place_words

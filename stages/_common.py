@@ -1,10 +1,13 @@
 """Shared start-up of the stage scripts: logging, one section of params.yaml, and user errors as one line.
 
-A stage script is ``run_stage("<stage>", lambda: run_<stage>(main_section("<stage>")))``: the
-section is checked (:func:`spcomapgan.core.config.section`) before the stage touches an output,
-and a mistake the user can fix (:data:`USER_ERRORS`: bad parameters, a missing input) ends the
-stage with ``stage <name>: error: <what, naming the key or file>`` on stderr and exit status 2,
-without a traceback (``SPCOMAPGAN_TRACEBACK=1`` shows it). Any other exception keeps its traceback.
+A stage script is ``run_stage("<stage>", lambda: run_<stage>(main_section("<stage>", <Model>)))``,
+``<Model>`` the section's model, imported from the section's owner
+(``spcomapgan.raster.params.RasteriseParams``), so that a stage depends on its own section's
+schema only. The section is checked (:func:`spcomapgan.core.config.section`) before the stage
+touches an output, and a mistake the user can fix (:data:`USER_ERRORS`: bad parameters, a
+missing input) ends the stage with ``stage <name>: error: <what, naming the key or file>`` on
+stderr and exit status 2, without a traceback (``SPCOMAPGAN_TRACEBACK=1`` shows it). Any other
+exception keeps its traceback.
 The stages that train or run the networks on batches (``train``, ``inference_models``) keep their freed
 memory for reuse (``reuse_freed_memory``, :func:`spcomapgan.core.memory.keep_freed_memory`: faster
 steps, the same outputs).
@@ -18,15 +21,15 @@ from typing import Any, Callable
 from spcomapgan.core.config import section
 from spcomapgan.core.console import one_line_warnings
 from spcomapgan.core.memory import keep_freed_memory
-from spcomapgan.core.schema import ParamsError
+from spcomapgan.core.params import ParamsError
 
 USER_ERRORS = (ParamsError, ValueError, FileNotFoundError, KeyError)
 """Errors printed as one line (exit status 2); ``ParamsError`` is a ``ValueError``, listed for the reader."""
 
 
-def main_section(name: str) -> dict:
-    """The checked section ``name`` of params.yaml."""
-    return section(name)
+def main_section(name: str, model: Any) -> dict:
+    """Section ``name`` of params.yaml, checked as ``model`` (the section owner's)."""
+    return section(name, model)
 
 
 def run_stage(name: str, body: Callable[[], Any], reuse_freed_memory: bool = False) -> None:

@@ -1,17 +1,19 @@
-"""Stage `check_params`: the whole of params.yaml checked (spcomapgan.core.schema), before any other stage.
+"""Stage `check_params`: the whole of params.yaml checked (spcomapgan.pipeline.params: every
+section's model and the checks across sections), before any other stage.
 
 On success it writes ``data/params_checked.txt`` with constant content, so that a stage depending
-on it reruns only when the check itself changes, not on every parameter change (each stage
-declares its own ``params:``).
+on it reruns only when that text changes, not on a parameter or schema change (each stage
+declares its own ``params:`` and depends on its own section's model).
 """
 
 from _common import run_stage
 
 from spcomapgan.core import io
 from spcomapgan.core.config import load_params
-from spcomapgan.core.schema import validate_params
+from spcomapgan.pipeline.params import validate_params
 
 CHECKED = "data/params_checked.txt"
+# the text of before the sections moved to their owners: another text would rerun every stage
 TEXT = "params.yaml passed spcomapgan.core.schema\n"
 
 

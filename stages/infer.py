@@ -2,7 +2,8 @@
 
 from _common import main_section, run_stage
 
+from spcomapgan.concepts.params import InferParams
 from spcomapgan.pipeline.infer import run_infer
 
 if __name__ == "__main__":
-    run_stage("infer", lambda: run_infer(main_section("infer")))
+    run_stage("infer", lambda: run_infer(main_section("infer", InferParams)))

@@ -2,7 +2,8 @@
 
 from _common import main_section, run_stage
 
+from spcomapgan.observe.params import ObserveParams
 from spcomapgan.pipeline.observe import run_observe
 
 if __name__ == "__main__":
-    run_stage("observe", lambda: run_observe(main_section("observe")))
+    run_stage("observe", lambda: run_observe(main_section("observe", ObserveParams)))

@@ -3,6 +3,7 @@
 from _common import main_section, run_stage
 
 from spcomapgan.pipeline.plans import run_plans
+from spcomapgan.plans.params import PlansParams
 
 if __name__ == "__main__":
-    run_stage("plans", lambda: run_plans(main_section("plans")))
+    run_stage("plans", lambda: run_plans(main_section("plans", PlansParams)))

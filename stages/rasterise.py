@@ -3,6 +3,7 @@
 from _common import main_section, run_stage
 
 from spcomapgan.pipeline.rasterise import run_rasterise
+from spcomapgan.raster.params import RasteriseParams
 
 if __name__ == "__main__":
-    run_stage("rasterise", lambda: run_rasterise(main_section("rasterise")))
+    run_stage("rasterise", lambda: run_rasterise(main_section("rasterise", RasteriseParams)))

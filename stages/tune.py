@@ -2,7 +2,8 @@
 
 from _common import main_section, run_stage
 
+from spcomapgan.evaluation.tune_params import TuneParams
 from spcomapgan.pipeline.tune import run_tune
 
 if __name__ == "__main__":
-    run_stage("tune", lambda: run_tune(main_section("tune")))
+    run_stage("tune", lambda: run_tune(main_section("tune", TuneParams)))

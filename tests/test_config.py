@@ -5,7 +5,8 @@ from __future__ import annotations
 import yaml
 from conftest import ROOT
 
-from spcomapgan.core.config import compose, load_params
+from spcomapgan.core.config import load_params
+from spcomapgan.pipeline.compose import compose
 
 
 def test_committed_params_yaml_is_fresh():
@@ -51,7 +52,7 @@ def test_every_stage_param_exists_in_params():
 def test_compose_cached_equals_compose_and_follows_every_input(tmp_path, monkeypatch):
     import shutil
 
-    from spcomapgan.core.config import compose_cached
+    from spcomapgan.pipeline.compose import compose_cached
 
     monkeypatch.setenv("SPCOMAPGAN_CACHE_DIR", str(tmp_path / "cache"))
     conf = tmp_path / "conf"
@@ -72,7 +73,7 @@ def test_compose_cached_equals_compose_and_follows_every_input(tmp_path, monkeyp
 def test_compose_cached_checks_stores_only_good_compositions_and_survives_a_bad_cache(tmp_path, monkeypatch):
     import pytest
 
-    from spcomapgan.core.config import compose_cached
+    from spcomapgan.pipeline.compose import compose_cached
 
     cache = tmp_path / "cache"
     monkeypatch.setenv("SPCOMAPGAN_CACHE_DIR", str(cache))

@@ -14,7 +14,7 @@ import sys
 import pytest
 from conftest import ROOT
 
-from spcomapgan.core.config import write_params
+from spcomapgan.pipeline.compose import write_params
 
 
 def _stage_deps(tmp_path, overrides) -> dict[str, set[str]]:

@@ -26,7 +26,7 @@ from test_session_mapping import CLASSES, smoke_checkpoint_path, two_room_map
 from spcomapgan.cli import main
 from spcomapgan.completion.checkpoint import save_checkpoint
 from spcomapgan.completion.networks import UNetGenerator
-from spcomapgan.core.config import compose
+from spcomapgan.pipeline.compose import compose
 from spcomapgan.core.grid import FREE
 from spcomapgan.pipeline.conditions import run_conditions
 from spcomapgan.pipeline.inference_models import run_inference_models

@@ -19,7 +19,7 @@ from test_concepts import small_unet, two_rooms
 
 from spcomapgan.completion.networks import ArrayGenerator
 from spcomapgan.concepts.registry import build_sampler
-from spcomapgan.core.config import compose
+from spcomapgan.pipeline.compose import compose
 from spcomapgan.core.grid import FREE
 from spcomapgan.observe.counts import aggregate_observations
 from spcomapgan.observe.features import PlaceModelFeatures

@@ -19,7 +19,7 @@ from test_infer import infer_cfg, store  # noqa: F401  (store: the fixture)
 from spcomapgan.completion.checkpoint import save_checkpoint
 from spcomapgan.completion.networks import UNetGenerator
 from spcomapgan.core import parallel
-from spcomapgan.core.config import compose
+from spcomapgan.pipeline.compose import compose
 from spcomapgan.pipeline.infer import run_infer
 from spcomapgan.pipeline.tune import run_tune
 from spcomapgan.raster.shards import load_classes, load_split

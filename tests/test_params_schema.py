@@ -1,10 +1,12 @@
-"""Parameters are checked before anything runs: spcomapgan.core.schema, at composition and per stage.
+"""Parameters are checked before anything runs: each section's model (its owner's params module,
+brought together by spcomapgan.pipeline.params), at composition and per stage.
 
 A bad parameter is one line naming its full key (``params.yaml: rasterise.grid_size: expected a
 power of two >= 16, got 48``), from ``compose`` (so ``spcomapgan compose`` and every ``-o``), from
-``config.section`` (every stage, before it touches an output) and from ``stages/check_params.py``
-(the whole file). The schema's choices and defaults mirror registries of later layers, which
-``core`` may not import: the last tests fail when one of them drifts.
+``config.section`` (every stage, before it touches an output, with its own section's model) and
+from ``stages/check_params.py`` (the whole file). The models take their choices from the owners'
+registries and their defaults from the owners' code; the last tests check that every parameter
+an owner takes is typed, and that conf/infer states no sampler default.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import copy
 import inspect
 import subprocess
 import sys
+import typing
 from pathlib import Path
 
 import pytest
@@ -20,11 +23,16 @@ import yaml
 from conftest import ROOT
 
 from spcomapgan.cli import main
-from spcomapgan.core import schema_base
-from spcomapgan.core.config import compose, dump, load_params, section
-from spcomapgan.core.schema import (FEATURES, TOURS, GeneratorParams, ModelSettings, ParamsError, WordsParams,
-                                    validate_params, validate_section)
-from spcomapgan.core.schema_methods import SAMPLER_SECTIONS
+from spcomapgan.completion.train_params import DEFAULTS, ModelSettings
+from spcomapgan.concepts.params import SAMPLER_SECTIONS
+from spcomapgan.core.config import dump, load_params, section
+from spcomapgan.core.params import ParamsError
+from spcomapgan.evaluation.inference_params import InferenceModelsParams
+from spcomapgan.observe.params import FEATURES, TOURS, WordsParams
+from spcomapgan.pipeline.compose import compose
+from spcomapgan.pipeline.params import SECTIONS, validate_params, validate_section
+from spcomapgan.plans.params import GeneratorParams, PlansParams
+from spcomapgan.raster.params import RasteriseParams
 
 sys.path.insert(0, str(ROOT / "stages"))
 import _common  # noqa: E402  (stages/ is not a package)
@@ -177,9 +185,9 @@ def test_validate_section_and_section_check_one_section(params, tmp_path):
         validate_section("rasterize", {})
     path = tmp_path / "params.yaml"
     path.write_text(dump(_set(params, "rasterise.grid_size", 48)))
-    assert section("plans", path) == params["plans"]  # another section's mistake is the check stage's
+    assert section("plans", PlansParams, path) == params["plans"]  # another section's mistake is the check stage's
     with pytest.raises(ParamsError, match=r"params\.yaml: rasterise\.grid_size: expected a power of two >= 16, got 48"):
-        section("rasterise", path)
+        section("rasterise", RasteriseParams, path)
     assert issubclass(ParamsError, ValueError)
 
 
@@ -258,65 +266,114 @@ def test_run_stage_prints_user_errors_and_keeps_other_tracebacks(capsys, monkeyp
         _common.run_stage("s", fails(ValueError("shown with its traceback")))
 
 
-# --------------------------------------------------------------------------- the schema mirrors the code
+# --------------------------------------------------------------------------- names and defaults from the owners
 
 
-def test_choices_match_the_registries():
-    from spcomapgan.completion import baselines, networks, training
-    from spcomapgan.concepts import base, registry
-    from spcomapgan.evaluation import report, semantic_mapping
-    from spcomapgan.observe import features, scene_cnn, tour
+def test_choices_are_the_owners_registries():
+    """The models name no choice of their own: each is the registry of the code it configures."""
+    from spcomapgan.concepts import registry
+    from spcomapgan.observe import features, scene_cnn, tour, words
     from spcomapgan.pipeline import observe
     from spcomapgan.plans import sources
-    from spcomapgan.plans.procedural import config
 
-    sb = schema_base
-    assert sb.PLAN_SOURCES == tuple(sources.SOURCES)
-    assert sb.PLAN_ROLES == config.ROLES and sb.OUTLINE_KINDS == config.OUTLINE_KINDS
-    assert sb.TRAIN_MODES == training.MODES and sb.NORMS == networks._NORMS and sb.BASELINES == baselines.METHODS
-    assert {k: tuple(v[1]) for k, v in tour.TOUR_POLICIES.items()} == sb.TOUR_PARAMS
-    assert {k: tuple(m.model_fields)[1:] for k, m in TOURS.items()} == sb.TOUR_PARAMS
-    assert sb.DEFAULT_TOUR == observe.DEFAULT_TOUR and set(observe.SPLIT_CODES) == {"val", "test"}
-    assert sb.SCENE_ARCHS == scene_cnn.ARCHS and sb.SAMPLERS == tuple(registry.SAMPLERS) == tuple(SAMPLER_SECTIONS)
-    assert sb.INITS == base.INITS and sb.MAX_LABELS == base.MAX_LABELS
-    assert sb.SEMANTIC_STATS == tuple(semantic_mapping.STATS) and sb.SEMANTIC_CONDITIONS == tuple(semantic_mapping.CONDITIONS)
-    assert sb.PARTS == observe.PARTS and sb.IMAGE_SUFFIXES == report.IMAGE_SUFFIXES
+    assert tuple(SAMPLER_SECTIONS) == tuple(registry.SAMPLERS)  # one section model per sampler
+    assert tuple(TOURS) == tuple(tour.TOUR_POLICIES)
+    assert observe.DEFAULT_TOUR == tour.DEFAULT_TOUR and observe.PARTS == tour.PARTS
+    assert typing.get_args(PlansParams.model_fields["source"].annotation) == tuple(sources.SOURCES)
+    with pytest.raises(ParamsError, match=r"observe\.features\.arch: expected one of 'resnet18', 'alexnet', got 'vgg'"):
+        validate_params(_set(compose(CONF, ["observe/features=bank"]), "observe.features",
+                             {"name": "cnn", "image_root": "x", "weights": "y", "arch": "vgg", "dep": "x",
+                              "weights_dep": "y"}))
+    assert scene_cnn.ARCHS == ("resnet18", "alexnet")
+    # a features model and the utterance model take exactly their constructors' keyword arguments
     keys = {"place_model": features._PLACE_KEYS, "bank": features._BANK_KEYS, "cnn": features._CNN_KEYS}
     for name, model in FEATURES.items():
         assert set(model.model_fields) == keys[name] | {"name", *features.DEP_KEYS}, name
-    from spcomapgan.observe import words
     assert set(WordsParams.model_fields) == words._WORD_KEYS
 
 
-def test_defaults_match_the_code():
-    from spcomapgan.completion.training import DEFAULTS
+def _owner_typed_models():
+    """Every model that takes its defaults from its owner (core.params.defaults_from)."""
+    models = [ModelSettings, GeneratorParams, WordsParams, *FEATURES.values(), *SAMPLER_SECTIONS.values()]
+    return [m for m in models if hasattr(m, "owner_defaults")]
+
+
+@pytest.mark.parametrize("model", _owner_typed_models(), ids=lambda m: m.__name__)
+def test_every_parameter_of_the_owner_is_typed_and_defaults_there(model):
+    """A model types every parameter its owner's code takes (a new one would be refused in params.yaml
+    as unknown), and every such field defaults to the owner's value: no default is stated twice."""
+    untyped = sorted(set(model.owner_defaults) - set(model.model_fields))
+    assert not untyped, (f"{model.__name__} gives no type to {untyped}, parameters of the code it configures: "
+                         "add a field (type only, no default) to its params module")
+    for key, default in model.owner_defaults.items():
+        assert model.model_fields[key].default is default, (model.__name__, key)
+
+
+def test_sampler_sections_default_as_their_constructors():
     from spcomapgan.concepts.registry import SAMPLERS
-    from spcomapgan.observe.features import PlaceModelFeatures
-    from spcomapgan.plans.procedural.config import DEFAULT_GENERATOR
 
-    def defaults(model):
-        return {k: (list(f.default) if isinstance(f.default, tuple) else f.default)
-                for k, f in model.model_fields.items() if not f.is_required()}
-
-    ours = defaults(ModelSettings)
-    assert set(DEFAULTS) <= set(ours), "train_model reads keys the schema would refuse"
-    assert {k: ours[k] for k in DEFAULTS} == {k: list(v) if isinstance(v, tuple) else v for k, v in DEFAULTS.items()}
-    assert defaults(GeneratorParams) == DEFAULT_GENERATOR
     for name, model in SAMPLER_SECTIONS.items():
         sig = {k: p.default for k, p in inspect.signature(SAMPLERS[name].__init__).parameters.items()
-               if p.default is not inspect.Parameter.empty and k != "random_state"}
-        if name == "spcomapgan_mrf":  # the rest are SpCoMapGAN's (**kwargs)
-            sig = {**{k: p.default for k, p in inspect.signature(SAMPLERS["spcomapgan"].__init__).parameters.items()
-                      if p.default is not inspect.Parameter.empty and k != "random_state"}, **sig}
-        sig.pop("class_place_words", None), sig.pop("class_names", None)
-        ours = {k: v for k, v in defaults(model).items() if k not in ("tuned", "generator")}
+               if p.default is not inspect.Parameter.empty and k not in ("random_state", "class_place_words",
+                                                                          "class_names")}
+        ours = {k: f.default for k, f in model.model_fields.items() if k in sig}
         assert ours == sig, name
-    sig = {k: p.default for k, p in inspect.signature(PlaceModelFeatures.__init__).parameters.items()
-           if p.default is not inspect.Parameter.empty}
-    assert {k: v for k, v in defaults(FEATURES["place_model"]).items() if k not in ("name", "dep", "weights_dep")} == sig
+    assert set(DEFAULTS) <= set(ModelSettings.model_fields), "train_model reads keys the schema would refuse"
+
+
+# Values conf/infer/default.yaml states at their sampler's default: the committed results were made with
+# them in params.yaml (reports/index.md prints the hash of every section, data/tuned/best.json holds the
+# base sections of the tuned methods, and a tuned grid's keys must be keys of its base section), so
+# dropping one changes those outputs. Drop a key from conf and from here together, with the outputs.
+_GAN = {"alpha", "chi", "beta", "burn_in", "n_cycles"}
+PINNED_AT_DEFAULT = {
+    "spcomapgan": _GAN, "spcomapgan_noise": _GAN, "spcomapgan_path": _GAN, "spcomapgan_words": _GAN,
+    "spcomapgan_fallback": _GAN | {"name_fallback"},  # the ablation's one change, said where it is made
+    "spcomapgan_mrf": _GAN | {"gamma", "n_mrf_sweeps", "mrf_burn_in"},
+    "spcomapping": {"n_concepts", "alpha", "chi", "beta", "gamma", "n_sweeps"},
+    "spcoa": {"n_concepts", "n_positions", "alpha", "chi", "beta", "n_sweeps"},
+}
+
+
+def test_conf_infer_states_no_sampler_default():
+    """conf/infer/default.yaml states a hyperparameter only where it differs from the sampler's
+    constructor default (the one place it is stated), but for the recorded :data:`PINNED_AT_DEFAULT`."""
+    conf = yaml.safe_load((CONF / "infer" / "default.yaml").read_text())
+    restated, stale = [], []
+    for method, spec in conf.items():
+        if not (isinstance(spec, dict) and "sampler" in spec):
+            continue
+        defaults = SAMPLER_SECTIONS[spec["sampler"]].owner_defaults
+        pinned = PINNED_AT_DEFAULT.get(method, set())
+        for key, value in spec.items():
+            if isinstance(value, str) and value.startswith("${"):
+                continue  # another section's value (session.method_overrides)
+            at_default = key in defaults and value == defaults[key] and type(value) is type(defaults[key])
+            if at_default and key not in pinned:
+                restated.append(f"infer.{method}.{key}: {value!r}")
+            if key in pinned and not at_default:
+                stale.append(f"infer.{method}.{key}")
+    assert not restated, f"conf/infer/default.yaml restates its samplers' defaults (drop them): {restated}"
+    assert not stale, f"no longer at the sampler's default: drop them from PINNED_AT_DEFAULT: {stale}"
 
 
 def test_every_section_of_params_yaml_has_a_model():
-    from spcomapgan.core.schema import SECTIONS
-
     assert list(SECTIONS) == list(yaml.safe_load((ROOT / "params.yaml").read_text()))
+
+
+def test_a_stage_checks_its_section_with_its_owners_model():
+    """Each stage script reads its section through ``main_section(name, Model)``, ``Model`` imported
+    from its owner's params module and the model of pipeline.params.SECTIONS, so its deps hold
+    that section's params module only (tests/test_schema_rerun.py runs DVC on it)."""
+    import importlib
+    import re
+
+    seen = set()
+    for script in sorted(STAGES.glob("*.py")):
+        text = script.read_text()
+        for name, model in re.findall(r'main_section\("(\w+)", (\w+)\)', text):
+            module = re.search(rf"^from (spcomapgan\.[\w.]+) import {model}$", text, re.M).group(1)
+            assert getattr(importlib.import_module(module), model) is SECTIONS[name], (script.name, name)
+            seen.add(name)
+    assert seen == set(SECTIONS) - {"session", "seed"}
+    assert InferenceModelsParams is SECTIONS["inference_models"]

@@ -8,7 +8,7 @@ import pytest
 from conftest import ROOT
 
 from spcomapgan.core import io
-from spcomapgan.core.config import compose
+from spcomapgan.pipeline.compose import compose
 from spcomapgan.pipeline.plans import run_plans
 from spcomapgan.pipeline.rasterise import run_rasterise
 from spcomapgan.plans import PlanError

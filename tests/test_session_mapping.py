@@ -95,7 +95,7 @@ def smoke_generator(smoke_checkpoint):
 
 @functools.lru_cache(maxsize=None)
 def _smoke_cfg_cached() -> tuple:
-    from spcomapgan.core.config import compose
+    from spcomapgan.pipeline.compose import compose
 
     cfg = compose(CONF, ["experiment=smoke"])
     return cfg["infer"], cfg["session"]

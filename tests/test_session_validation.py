@@ -168,7 +168,7 @@ def test_session_infer_config_merges_overrides():
 
 def test_committed_session_overrides_are_the_validation_choice():
     """conf/session/default.yaml's method_overrides are what benchmarks/session_validation.py chose."""
-    from spcomapgan.core.config import compose
+    from spcomapgan.pipeline.compose import compose
 
     best = json.loads((ROOT / "reports/sigverse/validation_best.json").read_text())["method_overrides"]
     cfg = compose(ROOT / "conf")
@@ -193,7 +193,7 @@ def test_poisoned_held_out_trial_never_reaches_the_fit():
     occ_map = read_map(root / "map" / "room1ldk4.yaml")
     cfg_infer = {"count_scale": 100, "spcomapgan": {"sampler": "spcomapgan", "generator": "g", "burn_in": 10,
                                                     "n_cycles": 2, "condition": "words", "name_fallback": False}}
-    from spcomapgan.core.config import compose
+    from spcomapgan.pipeline.compose import compose
 
     scfg = {**dict(compose(ROOT / "conf")["session"]), "method_overrides": {}}
     classes = ["living_room", "kitchen", "bedroom", "bathroom", "toilet", "washroom", "closet", "balcony",

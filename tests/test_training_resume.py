@@ -23,7 +23,7 @@ import spcomapgan.pipeline.train as stage
 from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.completion.training import MapCompletionModule
 from spcomapgan.core import io
-from spcomapgan.core.config import compose
+from spcomapgan.pipeline.compose import compose
 from spcomapgan.pipeline.train import RESUME_CHECKPOINT, run_train
 
 G = 32

@@ -27,8 +27,8 @@ from spcomapgan.completion.datamodule import ConditionDataModule
 from spcomapgan.completion.networks import propagate_seeds
 from spcomapgan.completion.runtime import resolve_precision
 from spcomapgan.completion.training import MapCompletionModule, train_model
-from spcomapgan.core.config import compose
-from spcomapgan.core.schema_base import ParamsError
+from spcomapgan.core.params import ParamsError
+from spcomapgan.pipeline.compose import compose
 from spcomapgan.pipeline.train import run_train
 
 pytestmark = pytest.mark.filterwarnings("ignore::UserWarning", "ignore::DeprecationWarning", "ignore::FutureWarning")

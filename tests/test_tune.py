@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 from conftest import ROOT
 
-from spcomapgan.core.config import compose
+from spcomapgan.pipeline.compose import compose
 from spcomapgan.evaluation.semantic_mapping import STATS
 from spcomapgan.evaluation.tuning import (
     FIT_COLUMNS,

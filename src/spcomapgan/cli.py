@@ -20,8 +20,9 @@ from pathlib import Path
 
 import yaml
 
-from spcomapgan.core.config import compose, compose_cached, dump, load_params, write_params
+from spcomapgan.core.config import dump, load_params
 from spcomapgan.core.console import one_line_warnings
+from spcomapgan.pipeline.compose import compose, compose_cached, write_params
 from spcomapgan.sessions.files import read_point_rows
 
 # errors a user can fix: printed as one line, exit status 2. The commands raise ValueError /

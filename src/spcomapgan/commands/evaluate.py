@@ -54,7 +54,6 @@ from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.completion.networks import predict_labels
 from spcomapgan.completion.heldout_conditions import make_test_conditions
 from spcomapgan.core import io
-from spcomapgan.core.config import compose
 from spcomapgan.evaluation.inference_models import (
     baseline_predictors,
     evaluate,
@@ -65,6 +64,7 @@ from spcomapgan.evaluation.inference_models import (
     summarise_table,
     write_reports,
 )
+from spcomapgan.pipeline.compose import compose
 from spcomapgan.plans.model import Plan, PlanError
 from spcomapgan.plans.sources import SOURCES, iter_plans
 from spcomapgan.raster.rasterise import SKIPPED_COLUMNS, rasterise_plan

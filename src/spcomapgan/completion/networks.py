@@ -31,6 +31,7 @@ from torch import nn
 from torch.nn.utils import parametrize
 from torch.nn.utils.parametrizations import spectral_norm as _spectral_norm
 
+from spcomapgan.completion.numpy_unet import NORMS
 from spcomapgan.core.geodesic import geodesic_seeds
 from spcomapgan.core.grid import NO_LABEL
 
@@ -52,7 +53,7 @@ __all__ = [
     "inference_copy",
 ]
 
-_NORMS = ("batch", "instance", "none")
+_NORMS = NORMS  # the torch-free twin's (completion.numpy_unet)
 
 
 def _sn(module: nn.Module, enabled: bool) -> nn.Module:

@@ -15,10 +15,9 @@ import torch
 from lightning.pytorch.strategies import DDPStrategy
 from lightning.pytorch.strategies.launchers import _MultiProcessingLauncher
 
-__all__ = ["COMPILES", "PRECISIONS", "check_strategy", "resolve_compile", "resolve_precision", "trainer_strategy"]
+from spcomapgan.completion.train_params import COMPILES, PRECISIONS
 
-PRECISIONS = ("auto", "32-true", "bf16-mixed")
-COMPILES = ("auto", True, False)
+__all__ = ["COMPILES", "PRECISIONS", "check_strategy", "resolve_compile", "resolve_precision", "trainer_strategy"]
 
 
 def trainer_strategy(cfg: Mapping[str, Any]) -> Any:

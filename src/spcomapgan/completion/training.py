@@ -50,9 +50,19 @@ from spcomapgan.completion.callbacks import METRIC_COLUMNS, EpochProgressLine, M
 from spcomapgan.completion.checkpoint import load_generator, save_checkpoint
 from spcomapgan.completion.datamodule import ConditionDataModule, check_arrays
 from spcomapgan.completion.open_plan import zone_of_class
-from spcomapgan.completion.runtime import (
+from spcomapgan.completion.train_params import (
     COMPILES,
+    DEFAULT_BASE_CHANNELS,
+    DEFAULT_D_BASE_CHANNELS,
+    DEFAULT_D_MAX_CHANNELS,
+    DEFAULT_D_N_LAYERS,
+    DEFAULT_MAX_CHANNELS,
+    DEFAULTS,
+    LR_SCHEDULES,
+    MODES,
     PRECISIONS,
+)
+from spcomapgan.completion.runtime import (
     check_strategy,
     resolve_compile,
     resolve_precision,
@@ -79,82 +89,6 @@ __all__ = [
     "MetricsCSVWriter",
     "train_model",
 ]
-
-MODES = ("sngan", "unet")
-LR_SCHEDULES = ("constant", "cosine")
-
-# Network sizes chosen for >= 100 maps/s of SNGAN training at G = 64 on 2 CPU cores
-# (benchmarks/train_throughput.py).
-DEFAULT_BASE_CHANNELS = 24
-DEFAULT_MAX_CHANNELS = 128
-DEFAULT_D_BASE_CHANNELS = 16
-DEFAULT_D_MAX_CHANNELS = 128
-DEFAULT_D_N_LAYERS = 3
-
-
-#: Keys :func:`train_model` reads from ``cfg`` and their defaults.
-DEFAULTS: dict[str, Any] = {
-    # run
-    "seed": 0,
-    "mode": "sngan",
-    "max_epochs": 30,
-    "max_steps": None,  # training batches; when set it ends training first if reached earlier
-    "check_val_every_n_epoch": 1,
-    "accelerator": "auto",
-    "devices": "auto",
-    "strategy": "auto",  # lightning.Trainer(strategy=...); "ddp": several processes (module docstring)
-    "num_nodes": 1,
-    "resume": True,  # read by pipeline.train: continue a killed run from its resume folder
-    "deterministic": True,  # lightning.Trainer(deterministic=...); "warn" if a CUDA op has no deterministic kernel
-    "progress_bar": True,  # Lightning's bar on a terminal; one line per epoch when stderr is a file or pipe
-    "log_every_n_steps": 10,
-    "num_threads": None,  # torch.set_num_threads; None leaves torch's default
-    "precision": "32-true",  # lightning.Trainer(precision=...); "auto": bf16-mixed where the hardware has bf16 units
-    "compile": False,  # torch.compile the networks' training forwards; "auto": where a C++ compiler is found (resolve_compile)
-    "compile_min_batches": 0,  # "auto" compiles only a run of at least this many training batches (resolve_compile)
-    "checkpoint_name": "generator.pt",
-    # optimisation
-    "lr": 2e-4,
-    "lr_d": None,  # discriminator learning rate; None: lr
-    "betas": (0.5, 0.999),
-    "lr_schedule": "constant",  # or "cosine": both rates follow a half cosine to 0 over the run's batches
-    "warm_start": None,  # the name of the model whose generator weights start this one (train_model's init_generator)
-    "lambda_rec": 10.0,
-    "lambda_adv": 1.0,
-    # networks
-    "base_channels": DEFAULT_BASE_CHANNELS,
-    "max_channels": DEFAULT_MAX_CHANNELS,
-    "bottleneck_size": 2,
-    "norm": "batch",
-    "dropout": 0.0,
-    "seed_propagation": False,
-    "spectral_norm": True,
-    "channels_last": True,
-    "d_base_channels": DEFAULT_D_BASE_CHANNELS,
-    "d_max_channels": DEFAULT_D_MAX_CHANNELS,
-    "d_n_layers": DEFAULT_D_N_LAYERS,
-    # data (ConditionDataModule)
-    "batch_size": 32,
-    "val_batch_size": None,
-    "num_workers": 0,
-    "seeds_in_loader": True,  # seed propagation by the data loader (False: in the forward pass, as before #14)
-    "drop_last": False,
-    "rho": 0.10,
-    "rho_min": None,
-    "noise": 0.0,
-    "p_missing": 0.5,
-    "p_path": 0.0,
-    "path_steps": None,
-    "path_radius": 0,
-    "augment": True,
-    # the open-plan prior (docs/method.md#open-plan-prior): class-name groups whose shared walls go
-    "p_open": 0.0,
-    "p_open_all": 0.0,
-    "open_zones": None,
-    "val_rho": None,
-    "val_noise": None,
-    "val_missing": False,
-}
 
 # cfg keys that do not change the trained weights (left out of the checkpoint's metadata)
 _OPERATIONAL = {"progress_bar", "log_every_n_steps", "num_threads", "num_workers", "seeds_in_loader", "checkpoint_name",

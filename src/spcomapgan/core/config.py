@@ -5,10 +5,12 @@ from ``conf/``, resolves interpolations and dumps the result to ``params.yaml``.
 ``dvc repro`` does not compose, so the committed ``params.yaml`` must be kept in sync:
 ``spcomapgan compose`` rewrites it and a test fails when it is stale.
 
-Every composition and every section a stage reads is checked by :mod:`spcomapgan.core.schema`
-(:class:`~spcomapgan.core.schema.ParamsError`, one line naming the full key), and Hydra's own
-errors (an override of a key that does not exist, a config group option that does not exist)
-become one-line ``ValueError``s naming the override.
+Hydra's own errors (an override of a key that does not exist, a config group option that does
+not exist) become one-line ``ValueError``s naming the override. What a composition is checked
+with is the caller's ``check`` (``core`` does not know the sections: their models live with the
+code that reads them): :mod:`spcomapgan.pipeline.compose` composes and checks the whole file
+(:func:`spcomapgan.pipeline.params.validate_params`), and :func:`section` checks the one section
+a stage reads with the model it passes (:func:`spcomapgan.core.params.validate_section`).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import hashlib
 import importlib.util
 import os
 import re
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -25,31 +28,32 @@ import yaml
 
 from spcomapgan.core import io
 
+Check = Callable[[dict[str, Any], str], None]
+"""``check(params, where)``: raise (a ``ParamsError``, naming the key) unless a composition is valid."""
+
 HEADER = "# Composed from conf/ by `spcomapgan compose` (or `dvc exp run`). Edit conf/, not this file.\n"
 
 
-def compose(conf_dir: str | Path = "conf", overrides: Sequence[str] = (), config_name: str = "config",
-            validate: bool = True) -> dict[str, Any]:
-    """The resolved config as plain Python containers, checked by :func:`~spcomapgan.core.schema.validate_params`
-    (``validate=False``: unchecked, for tests of a stage's own checks).
+def compose(conf_dir: str | Path = "conf", overrides: Sequence[str] = (), config_name: str = "config", *,
+            check: Check | None) -> dict[str, Any]:
+    """The resolved config as plain Python containers, checked by ``check(params, where)``
+    (``None``: unchecked, for tests of a stage's own checks).
 
     ``ValueError`` for a composition Hydra refuses, naming the override
-    (``override 'foo.bar=1': no such parameter``); :class:`~spcomapgan.core.schema.ParamsError`
-    (a ``ValueError``) for bad parameters.
+    (``override 'foo.bar=1': no such parameter``); ``check``'s ``ParamsError`` (a ``ValueError``)
+    for bad parameters.
     """
     # lazy: only `compose` needs Hydra (~0.2 s to import), not every stage's start-up
     from hydra.errors import HydraException  # lazy
     from omegaconf.errors import OmegaConfBaseException  # lazy
-
-    from spcomapgan.core.schema import validate_params  # lazy: pydantic (~0.3 s) only where parameters are read
 
     overrides = list(overrides)
     try:
         params = _hydra_compose(conf_dir, overrides, config_name)
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
         raise ValueError(_composition_error(exc, overrides, conf_dir, config_name)) from None
-    if validate:
-        validate_params(params, where="composed parameters" + (f" (overrides {' '.join(overrides)})" if overrides else ""))
+    if check is not None:
+        check(params, "composed parameters" + (f" (overrides {' '.join(overrides)})" if overrides else ""))
     return params
 
 
@@ -65,43 +69,47 @@ def cache_dir() -> Path:
 
 
 def _composition_key(conf_dir: Path, overrides: Sequence[str], config_name: str) -> str:
-    """sha256 of everything a composition depends on: every file under ``conf_dir`` (names and bytes),
-    the overrides and config name, this package's parameter code (this module and the schema) and
-    the installed Hydra and OmegaConf (their ``__init__.py``, which carries the version)."""
+    """sha256 of everything a composition and its check depend on: every file under ``conf_dir``
+    (names and bytes), the overrides and config name, this package's code (every ``.py`` file of
+    ``spcomapgan``: every section's params module and the registries and signatures it reads;
+    ~5 ms) and the installed Hydra and OmegaConf (their ``__init__.py``, which carries the version)."""
     h = hashlib.sha256(repr((list(overrides), config_name)).encode())
-    code = sorted(Path(__file__).parent.glob("schema*.py")) + [Path(__file__)]
+    package = Path(__file__).resolve().parents[1]
+    code = [(str(p.relative_to(package)), p) for p in sorted(package.rglob("*.py"))]
     for name in ("hydra", "omegaconf"):
         spec = importlib.util.find_spec(name)
-        code.append(Path(spec.origin) if spec and spec.origin else Path(name))
+        path = Path(spec.origin) if spec and spec.origin else Path(name)
+        code.append((path.name, path))
     named = [(str(p.relative_to(conf_dir)), p) for p in sorted(conf_dir.rglob("*")) if p.is_file()]
-    for name, path in named + [(p.name, p) for p in code]:
+    for name, path in named + code:
         h.update(name.encode() + b"\0" + (path.read_bytes() if path.is_file() else b"-") + b"\0")
     return h.hexdigest()
 
 
-def compose_cached(conf_dir: str | Path = "conf", overrides: Sequence[str] = (),
-                   config_name: str = "config") -> dict[str, Any]:
-    """:func:`compose`, kept in :func:`cache_dir` under a key of everything it depends on.
+def compose_cached(conf_dir: str | Path = "conf", overrides: Sequence[str] = (), config_name: str = "config", *,
+                   check: Check) -> dict[str, Any]:
+    """:func:`compose` checked by ``check``, kept in :func:`cache_dir` under a key of everything it
+    depends on.
 
     Composing and checking take ~0.8-1 s (Hydra's defaults list, pydantic's models), most of a
-    command such as ``map-session``; a cache hit reads one YAML file instead (~10 ms) and gives
+    command such as ``map-session``; a cache hit reads one YAML file instead (~15 ms) and gives
     the same dict (``tests/test_config.py``). Any edit under ``conf_dir``, another override, or
-    another version of the schema, Hydra or OmegaConf is another key. Only successful, checked
-    compositions are stored; a cache that cannot be read or written is skipped silently.
+    another version of the package's code, Hydra or OmegaConf is another key. Only successful,
+    checked compositions are stored; a cache that cannot be read or written is skipped silently.
     """
     conf_dir = Path(conf_dir)
     overrides = list(overrides)
     try:
         path = cache_dir() / "compose" / f"{_composition_key(conf_dir, overrides, config_name)}.yaml"
     except OSError:  # an unreadable conf/ file: let compose name it
-        return compose(conf_dir, overrides, config_name)
+        return compose(conf_dir, overrides, config_name, check=check)
     try:
         cached = yaml.load(path.read_bytes(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
         if isinstance(cached, dict):
             return cached
     except (OSError, yaml.YAMLError):
         pass
-    params = compose(conf_dir, overrides, config_name)
+    params = compose(conf_dir, overrides, config_name, check=check)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         io.write_text(path, yaml.safe_dump(params, sort_keys=False))
@@ -174,9 +182,9 @@ def dump(params: dict[str, Any]) -> str:
     return HEADER + yaml.safe_dump(params, sort_keys=False, default_flow_style=None, width=100)
 
 
-def write_params(path: str | Path = "params.yaml", conf_dir: str | Path = "conf",
-                 overrides: Sequence[str] = ()) -> dict[str, Any]:
-    params = compose(conf_dir, overrides)
+def write_params(path: str | Path = "params.yaml", conf_dir: str | Path = "conf", overrides: Sequence[str] = (), *,
+                 check: Check | None) -> dict[str, Any]:
+    params = compose(conf_dir, overrides, check=check)
     io.write_text(path, dump(params))
     return params
 
@@ -191,13 +199,14 @@ def load_params(path: str | Path = "params.yaml") -> dict[str, Any]:
         raise ValueError(f"{path}: not valid YAML ({' '.join(str(exc).split())})") from None
 
 
-def section(name: str, path: str | Path = "params.yaml") -> dict[str, Any]:
-    """One stage's section of ``params.yaml`` (each stage reads only its own), checked by
-    :func:`~spcomapgan.core.schema.validate_section` before it is returned."""
-    from spcomapgan.core.schema import validate_section  # lazy, as in compose
+def section(name: str, model: Any, path: str | Path = "params.yaml") -> dict[str, Any]:
+    """One stage's section of ``params.yaml`` (each stage reads only its own), checked as ``model``
+    (its owner's, e.g. :class:`spcomapgan.raster.params.RasteriseParams`) by
+    :func:`~spcomapgan.core.params.validate_section` before it is returned."""
+    from spcomapgan.core.params import validate_section  # lazy: pydantic, only where a section is read
 
     params = load_params(path)
     if name not in params:
         raise KeyError(f"{path}: no '{name}' section (is params.yaml composed from conf/?)")
-    validate_section(name, params[name], where=str(path))
+    validate_section(name, params[name], model, where=str(path))
     return params[name]

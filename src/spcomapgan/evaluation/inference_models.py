@@ -72,6 +72,7 @@ from spcomapgan.core.checks import int_param
 from spcomapgan.core.grid import NO_LABEL
 from spcomapgan.core.metrics import ari as _ari
 from spcomapgan.core.metrics import cell_accuracy, summarise
+from spcomapgan.evaluation.inference_params import STATS
 from spcomapgan.evaluation.tables import (
     best_mean,
     check_columns,
@@ -331,17 +332,16 @@ def flat_metrics(summary: pd.DataFrame) -> dict[str, float | None]:
     """Flat numbers for ``dvc metrics diff``, rounded to 4 decimals (``None`` for NaN).
 
     Keys ``<method>/r<percent>/<clean|noisy>_<complete|missing>/<stat>``, ``stat`` one of
-    ``acc``, ``acc_std``, ``ari``, ``ari_std`` (means and standard deviations over plans);
+    :data:`~spcomapgan.evaluation.inference_params.STATS`: ``acc``, ``acc_std``, ``ari``, ``ari_std``
+    (means and standard deviations over plans);
     e.g. ``"sngan/r10/clean_complete/acc"``. Sorted by key.
     """
     check_columns("summary", summary, SUMMARY_COLUMNS)
     out: dict[str, float | None] = {}
     for row in summary.itertuples(index=False):
         base = f"{row.method}/{rate_token(row.rate)}/{variant_name(row.noisy, row.missing)}"
-        out[f"{base}/acc"] = round_metric(row.acc_mean)
-        out[f"{base}/acc_std"] = round_metric(row.acc_std)
-        out[f"{base}/ari"] = round_metric(row.ari_mean)
-        out[f"{base}/ari_std"] = round_metric(row.ari_std)
+        values = (row.acc_mean, row.acc_std, row.ari_mean, row.ari_std)
+        out.update({f"{base}/{stat}": round_metric(v) for stat, v in zip(STATS, values, strict=True)})
     return dict(sorted(out.items()))
 
 

@@ -59,6 +59,7 @@ import yaml
 from spcomapgan.core import io
 from spcomapgan.core.config import load_params
 from spcomapgan.evaluation.comparison import check_comparison, comparison_lines
+from spcomapgan.evaluation.report_params import IMAGE_SUFFIXES
 from spcomapgan.evaluation.semantic_mapping import CONDITIONS, STATS
 from spcomapgan.evaluation.tables import label, table_lines
 
@@ -102,9 +103,6 @@ INFERENCE_VARIANTS = ["clean_complete", "clean_missing", "noisy_complete", "nois
 
 SEMANTIC_CONDITIONS = list(CONDITIONS)
 """Observation conditions of the semantic-mapping table, one bar-plot file each."""
-
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".svg", ".webp")
-"""Files of a by-hand section embedded as figures; ``.md`` files are embedded as text."""
 
 _INFERENCE_STATS = ["acc", "ari"]
 

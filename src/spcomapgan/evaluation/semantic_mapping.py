@@ -106,6 +106,7 @@ from spcomapgan.evaluation.tables import (
     table_lines,
     write_table_files,
 )
+from spcomapgan.evaluation.semantic_stats import CONDITIONS, FAR_RADIUS_M, STATS
 
 __all__ = [
     "CONDITIONS",
@@ -126,24 +127,8 @@ __all__ = [
     "write_reports",
 ]
 
-CONDITIONS = {
-    "all": "all observations",
-    "half": "observations up to T/2",
-    "detour_all": "detour tour: all observations",
-    "detour_half": "detour tour: up to T/2",
-}
-"""Observation conditions (docs/method.md#missing-observation), in table order: the greedy
-tour's (``all``, ``half``), then the detour tour's."""
-
-STATS = ["word_acc", "class_f1", "ari", "word_acc_far", "ari_far", "class_acc"]
-"""The scores of a run, in table order (class accuracy last: dominated by true negatives)."""
-
 _STAT_TITLES = {"word_acc": "word acc.", "class_f1": "class F1", "ari": "ARI", "word_acc_far": "far word acc.",
                 "ari_far": "far ARI", "class_acc": "class acc."}
-
-FAR_RADIUS_M = 1.0
-"""Default radius (metres) beyond which a cell is far from the observations
-(``semantic_mapping.far_radius_m``)."""
 
 PER_RUN_COLUMNS = ["method", "condition", "home", "plan_id", "seed", *STATS, "far_frac"]
 SUMMARY_COLUMNS = ["method", "condition",

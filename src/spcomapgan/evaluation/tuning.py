@@ -59,6 +59,7 @@ from spcomapgan.core import io, metrics
 from spcomapgan.core.checks import float_param
 from spcomapgan.core.render import class_colours
 from spcomapgan.evaluation.semantic_mapping import FAR_RADIUS_M, STATS
+from spcomapgan.evaluation.tune_params import DEFAULT_CRITERION
 from spcomapgan.evaluation.tables import (
     check_columns,
     check_image,
@@ -69,6 +70,7 @@ from spcomapgan.evaluation.tables import (
     table_lines,
     write_table_files,
 )
+from spcomapgan.observe.tour import DEFAULT_TOUR
 
 __all__ = [
     "DEFAULT_CRITERION",
@@ -86,9 +88,6 @@ __all__ = [
     "tuned_section",
     "write_outputs",
 ]
-
-DEFAULT_CRITERION = ["word_acc", "ari"]
-"""The criterion stats when ``tune.criterion`` is not given."""
 
 FIT_COLUMNS = ["method", "point", "condition", "home", "plan_id", "seed", *STATS, "criterion", "n_nan"]
 """Columns of the fitted-run table (one row per method x grid point x val run x part)."""
@@ -184,7 +183,7 @@ def check_tune_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
     if unknown or len(set(criterion)) != len(criterion):
         raise ValueError(f"tune.criterion: unknown or repeated stats {unknown or list(criterion)}; "
                          f"expected distinct stats of {STATS}")
-    tour = cfg.get("tour", "greedy")
+    tour = cfg.get("tour", DEFAULT_TOUR)
     if not isinstance(tour, str) or not tour:
         raise ValueError(f"tune.tour: expected a tour name, got {tour!r}")
     try:

@@ -26,7 +26,6 @@ import numpy as np
 
 from spcomapgan.core.checks import as_rng, check_features, float_param, int_param
 from spcomapgan.core.vocabulary import name_tokens, norm_key
-from spcomapgan.observe import scene_cnn
 from spcomapgan.observe.checks import class_indices, class_list, plain_containers
 from spcomapgan.observe.session_files import read_spcomapping_files
 
@@ -385,6 +384,8 @@ class CnnFeatures:
         if not self.image_root.is_dir():
             raise FileNotFoundError(f"image_root: no image folder at {self.image_root}")
         self.batch_size = int_param("batch_size", batch_size, 1)
+        from spcomapgan.observe import scene_cnn  # lazy: torch and OpenCV (~1-2 s), for these features only
+
         if model is None:
             if weights is None:
                 raise ValueError("weights: a local weights file is required (nothing is downloaded)")

@@ -29,7 +29,8 @@ keeps another one) is moved there, so every visited room keeps at least one step
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+import re
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -39,7 +40,29 @@ from spcomapgan.core.geodesic import geodesic_distance, greedy_room_tour, shorte
 from spcomapgan.core.grid import FREE, NO_LABEL
 from spcomapgan.observe.checks import square_grid
 
-__all__ = ["TOUR_POLICIES", "detour_room_tour", "robot_path", "tour_policy"]
+__all__ = ["DEFAULT_TOUR", "PARTS", "TOUR_NAME", "TOUR_POLICIES", "detour_room_tour", "observation_condition",
+           "observation_conditions", "robot_path", "tour_policy"]
+
+PARTS = ("all", "half")
+"""The parts of a run: every step, or the steps of the *missing* condition (``half`` of runs.csv)."""
+DEFAULT_TOUR = "greedy"
+"""The tour whose conditions are plain ``all`` / ``half`` and whose test runs keep the original seeds."""
+TOUR_NAME = re.compile(r"[a-z][a-z0-9]*")
+"""A tour's name (a key of ``observe.tours``): lower-case letters and digits."""
+
+
+def observation_condition(tour: str, part: str) -> str:
+    """The observation-condition key of ``part`` (``all`` / ``half``) of a ``tour``'s runs:
+    ``part`` for the greedy tour (:data:`DEFAULT_TOUR`), ``f"{tour}_{part}"`` otherwise."""
+    if part not in PARTS:
+        raise ValueError(f"unknown part '{part}' of a run (expected one of {PARTS})")
+    return part if tour == DEFAULT_TOUR else f"{tour}_{part}"
+
+
+def observation_conditions(tours: Iterable[str]) -> list[str]:
+    """Every condition key of ``tours`` (names, in order), the greedy tour's first."""
+    ordered = sorted(tours, key=lambda t: t != DEFAULT_TOUR)  # stable: the rest keep their order
+    return [observation_condition(t, p) for t in ordered for p in PARTS]
 
 
 def tour_policy(tour: Mapping[str, Any] | None, where: str = "tour") -> dict[str, Any]:

@@ -27,7 +27,6 @@ steps or the first ``half``, :data:`PARTS`) of a tour, keyed by :func:`observati
 from __future__ import annotations
 
 import json
-import re
 import zlib
 from pathlib import Path
 from typing import Any, Mapping
@@ -40,34 +39,21 @@ from spcomapgan.core import io
 from spcomapgan.core.checks import int_param
 from spcomapgan.observe.features import features_model_from_config
 from spcomapgan.observe.observations import Observations, synthesise
-from spcomapgan.observe.tour import tour_policy
+from spcomapgan.observe.tour import (  # noqa: F401 - observation_condition(s): re-exported, the stages' names
+    DEFAULT_TOUR,
+    PARTS,
+    TOUR_NAME,
+    observation_condition,
+    observation_conditions,
+    tour_policy,
+)
 from spcomapgan.observe.words import word_model_from_config
 from spcomapgan.raster.shards import load_classes, load_split
 
-PARTS = ("all", "half")
-"""The parts of a run: every step, or the steps of the *missing* condition (``half`` of runs.csv)."""
 CONDITIONS = PARTS  # the parts' former name
-DEFAULT_TOUR = "greedy"
-"""The tour whose conditions are plain ``all`` / ``half`` and whose test runs keep the original seeds."""
 SPLIT_CODES = {"val": 1, "test": 2}
 """Split -> its code in the seed of a run (:func:`observation_seed`)."""
 RUN_COLUMNS = ["file", "split", "tour", "home", "plan_id", "seed", "steps", "half", "local_names"]
-TOUR_NAME = re.compile(r"[a-z][a-z0-9]*")
-
-
-def observation_condition(tour: str, part: str) -> str:
-    """The observation-condition key of ``part`` (``all`` / ``half``) of a ``tour``'s runs:
-    ``part`` for the greedy tour (:data:`DEFAULT_TOUR`), ``f"{tour}_{part}"`` otherwise."""
-    if part not in PARTS:
-        raise ValueError(f"unknown part '{part}' of a run (expected one of {PARTS})")
-    return part if tour == DEFAULT_TOUR else f"{tour}_{part}"
-
-
-def observation_conditions(tours) -> list[str]:
-    """Every condition key of ``tours`` (names, in order), the greedy tour's first."""
-    ordered = sorted(tours, key=lambda t: t != DEFAULT_TOUR)  # stable: the rest keep their order
-    return [observation_condition(t, p) for t in ordered for p in PARTS]
-
 
 def observation_seed(seed: int, home: int, split: str, tour: str) -> np.random.SeedSequence:
     """The seed of run (``seed``, ``home`` index in ``split``, ``tour``) (module docstring)."""

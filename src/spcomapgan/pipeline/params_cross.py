@@ -1,9 +1,10 @@
-"""The checks of :mod:`spcomapgan.core.schema` across sections: a name or a value one section
-gives that another section must know (a generator that is a key of ``train``, a table's rate
-that is one of ``conditions.rates``, a tour of ``observe.tours``, ...).
+"""The checks of params.yaml across sections (:func:`spcomapgan.pipeline.params.validate_params`): a
+name or a value one section gives that another section must know (a generator that is a key of
+``train``, a table's rate that is one of ``conditions.rates``, a tour of ``observe.tours``, ...).
 
-:func:`cross_problems` takes the *validated* sections (the models of :data:`~spcomapgan.core.schema.SECTIONS`);
+:func:`cross_problems` takes the *validated* sections (the models of :data:`~spcomapgan.pipeline.params.SECTIONS`);
 each check runs only when the sections it reads are valid, so a broken section is reported once.
+Only ``check_params`` (and the compositions of the commands) run them: a stage checks its own section.
 """
 
 from __future__ import annotations
@@ -12,15 +13,12 @@ import math
 from collections.abc import Iterator, Mapping
 from typing import Any
 
-from spcomapgan.core.schema_base import BASELINES, Loc, Problem, listed, show
-from spcomapgan.core.schema_methods import InferParams, method_problems
+from spcomapgan.completion.baselines import METHODS as BASELINES
+from spcomapgan.completion.heldout_conditions import rate_token
+from spcomapgan.concepts.params import InferParams, method_problems
+from spcomapgan.core.params import Loc, Problem, listed, show
 
-__all__ = ["cross_problems", "rate_token"]
-
-
-def rate_token(rate: float) -> str:
-    """``0.1 -> 'r10'`` (completion.heldout_conditions.rate_token)."""
-    return f"r{round(float(rate) * 100.0, 6):g}"
+__all__ = ["CROSS_CHECKS", "cross_problems"]
 
 
 def _train_problems(v: Mapping[str, Any]) -> Iterator[Problem]:

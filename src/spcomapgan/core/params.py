@@ -1,13 +1,29 @@
-"""The parts of :mod:`spcomapgan.core.schema` every section uses: the choices, scalar types, the
-:class:`Params` base model, :func:`check` / :func:`dispatch` and the one-line error messages.
+"""What every section of ``params.yaml`` is checked with: scalar types, the :class:`Params` base
+model, :func:`check` / :func:`dispatch`, one section's validation and the one-line errors.
 
-The choices mirror registries in later layers, which ``core`` may not import (each line names
-its source); ``tests/test_params_schema.py`` fails when one of them drifts.
+Each section's model lives with the code that reads the section (``plans/params.py``,
+``raster/params.py``, ``completion/train_params.py``, ``concepts/params.py``, ...; the list is
+:data:`spcomapgan.pipeline.params.SECTIONS`), so a stage depends on its own section's model and
+on this module only: editing one section's schema reruns only that section's stages. The types
+refuse what YAML would silently turn into something else (``true`` for an integer, ``'64'`` for
+a number); ``extra="forbid"`` names a misspelt key; a model's ``checks()`` says what one field
+cannot say alone. Errors are one :class:`ParamsError` (a ``ValueError``) on one line, naming every
+full key (at most five)::
+
+    params.yaml: rasterise.grid_size: expected a power of two >= 16, got 48
+
+A choice is the ``Literal`` of the names its owner registers (``Literal[tuple(SOURCES)]``), and a
+default is the one the owner's code states: :func:`defaults_from` fills a model's defaults from
+the owner's defaults dict or from :func:`signature_defaults` of the constructor the section
+configures, and a field no check reads may default to ``None``, meaning "absent: the code's
+default" (an explicit ``null`` is still refused unless its type allows it). The models add types
+and checks, not copies.
 """
 
 from __future__ import annotations
 
 import difflib
+import inspect
 import math
 import types
 import typing
@@ -15,7 +31,7 @@ from collections.abc import Iterator, Mapping
 from typing import Annotated, Any
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, Strict, StringConstraints, \
-    TypeAdapter, ValidationError
+    TypeAdapter, ValidationError, create_model
 
 MAX_SHOWN = 5
 """At most this many problems in one message (then ``... and N more``)."""
@@ -32,27 +48,6 @@ class ParamsError(ValueError):
         self.problems = problems or []
 
 
-# --------------------------------------------------------------------------- choices (registries elsewhere)
-
-PLAN_SOURCES = ("procedural", "houseexpo", "homes_r2v")  # plans.sources.SOURCES
-PLAN_ROLES = ("living_room", "kitchen", "bedroom", "bathroom", "toilet", "washroom", "closet", "balcony",
-              "corridor", "entrance")  # plans.procedural.config.ROLES
-OUTLINE_KINDS = ("rect", "L", "T", "U")  # plans.procedural.config.OUTLINE_KINDS
-TRAIN_MODES = ("sngan", "unet")  # completion.training.MODES
-NORMS = ("batch", "instance", "none")  # completion.networks._NORMS
-BASELINES = ("nn", "nn_wall")  # completion.baselines.METHODS
-TOUR_PARAMS = {"greedy": (), "detour": ("p_detour", "p_revisit")}  # observe.tour.TOUR_POLICIES
-DEFAULT_TOUR = "greedy"  # pipeline.observe.DEFAULT_TOUR
-SCENE_ARCHS = ("resnet18", "alexnet")  # observe.scene_cnn.ARCHS
-SAMPLERS = ("spcomapgan", "spcomapgan_mrf", "spcomapping", "spcoa")  # concepts.registry.SAMPLERS
-INITS = ("kmeans++", "random")  # concepts.base.INITS
-SEMANTIC_STATS = ("word_acc", "class_f1", "ari", "word_acc_far", "ari_far", "class_acc")  # evaluation.semantic_mapping
-PARTS = ("all", "half")  # pipeline.observe.PARTS: every step of a run, or the first half
-SEMANTIC_CONDITIONS = ("all", "half", "detour_all", "detour_half")  # evaluation.semantic_mapping.CONDITIONS
-INFERENCE_STATS = ("acc", "acc_std", "ari", "ari_std")  # evaluation.inference_models.flat_metrics
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".svg", ".webp")  # evaluation.report.IMAGE_SUFFIXES
-MAX_LABELS = 32767  # concepts.base.MAX_LABELS (int16 label grids)
-
 # --------------------------------------------------------------------------- scalar types
 
 
@@ -62,64 +57,23 @@ def _power_of_two(v: int) -> int:
     return v
 
 
-def _whole(v: Any) -> Any:
-    return int(v) if isinstance(v, float) and v.is_integer() else v  # the generator takes 3.0 rooms
-
-
-def _number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _devices(v: Any) -> Any:
-    ok = ((isinstance(v, str) and v.strip() != "")
-          or (isinstance(v, int) and not isinstance(v, bool) and (v >= 1 or v == -1))
-          or (isinstance(v, list) and v and all(isinstance(d, int) and not isinstance(d, bool) and d >= 0 for d in v)))
-    if not ok:
-        raise ValueError("expected 'auto', a device count >= 1 (-1: all), a list of device indices or a string")
-    return v
-
-
-def _deterministic(v: Any) -> Any:
-    if not isinstance(v, bool) and v != "warn":
-        raise ValueError("expected true, false or 'warn'")
-    return v
-
-
-def _concentration(v: Any) -> Any:
-    if not ((_number(v) and v > 0) or (isinstance(v, list) and v and all(_number(x) and x > 0 for x in v))):
-        raise ValueError("expected a number > 0 or a non-empty list of them (one per label)")
-    return v
-
-
-def _psi0(v: Any) -> Any:
-    matrix = (isinstance(v, list) and len(v) == 2
-              and all(isinstance(r, list) and len(r) == 2 and all(_number(x) for x in r) for r in v))
-    if not ((_number(v) and v > 0) or matrix):
-        raise ValueError("expected a number > 0 or a 2 x 2 matrix")
-    return v
-
-
-def _stop_words(v: Any) -> Any:
-    if not (v is None or v in ("english", "templates") or (isinstance(v, list) and all(isinstance(w, str) for w in v))):
-        raise ValueError("expected 'english', 'templates', a list of words or null")
-    return v
-
-
 def _one_or_more(v: Any) -> Any:
     return [v] if isinstance(v, str) else v  # a single word for a list of one
 
 
-PATTERNS = {
-    r"^[^/\s]+$": "expected a name without '/' or spaces",
-    r"^[a-z][a-z0-9]*$": "expected a tour name of lower-case letters and digits",
-    r"^r\d+(\.\d+)?$": "expected a rate token such as 'r10' (100 x a rate of conditions.rates)",
-    r"^r\d+(\.\d+)?_(clean|noisy)_(complete|missing)$":
-        "expected a condition key 'r<percent>_<clean|noisy>_<complete|missing>', e.g. 'r10_clean_missing'",
-}
+def finite_number(v: Any) -> bool:
+    """``v`` is an int or float (not a bool), and finite."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def Pattern(pattern: str):  # noqa: N802 - a type
-    assert pattern in PATTERNS, pattern
+PATTERNS: dict[str, str] = {}
+"""Regular expression of a :func:`Pattern` -> its error message (registered by :func:`Pattern`)."""
+
+
+def Pattern(pattern: str, message: str):  # noqa: N802 - a type
+    """A string matching ``pattern``; a mismatch reads ``<message>, got '<value>'``."""
+    if PATTERNS.setdefault(pattern, message) != message:
+        raise ValueError(f"pattern {pattern!r} registered twice with different messages")
     return Annotated[str, Strict(), StringConstraints(pattern=pattern)]
 
 
@@ -127,7 +81,7 @@ Int = Annotated[int, Strict()]
 Float = Annotated[float, Strict()]  # an integer is a number too
 Bool = Annotated[bool, Strict()]
 Str = Annotated[str, Strict(), StringConstraints(min_length=1)]
-Name = Pattern(r"^[^/\s]+$")
+Name = Pattern(r"^[^/\s]+$", "expected a name without '/' or spaces")
 Seed = Annotated[Int, Field(ge=0)]
 PosInt = Annotated[Int, Field(ge=1)]
 NonNegInt = Annotated[Int, Field(ge=0)]
@@ -137,31 +91,67 @@ Prob = Annotated[Float, Field(ge=0, le=1)]
 Rate = Annotated[Float, Field(gt=0, le=1)]
 Noise = Annotated[Float, Field(ge=0, lt=1)]
 PowerOfTwo = Annotated[Int, AfterValidator(_power_of_two)]
-RoomCount = Annotated[Int, BeforeValidator(_whole), Field(ge=2, le=16)]
-Labels = Annotated[Int, Field(ge=1, le=MAX_LABELS)]
 Names = list[Str]
 Words = Annotated[Names, BeforeValidator(_one_or_more)]
 Zones = list[list[Str]]
 NameMap = dict[Name, Str]  # {id: printed name}
-Devices = Annotated[Any, AfterValidator(_devices)]
-Deterministic = Annotated[Any, AfterValidator(_deterministic)]
-Concentration = Annotated[Any, AfterValidator(_concentration)]
-PsiValue = Annotated[Any, AfterValidator(_psi0)]
-StopWords = Annotated[Any, AfterValidator(_stop_words)]
 
 
 def listed(values) -> str:
     return ", ".join(repr(v) for v in values)
 
 
-def zone_problems(zones, loc: Loc) -> Iterator[Problem]:
-    """A class in two zones of ``zones`` (completion.open_plan.zone_of_class)."""
-    seen: dict[str, int] = {}
-    for z, group in enumerate(zones or []):
-        for name in group:
-            if seen.get(name, z) != z:
-                yield loc + (z,), f"class '{name}' is in two zones"
-            seen[name] = z
+def n_jobs_problems(n_jobs: int | None) -> Iterator[Problem]:
+    """A section's ``n_jobs`` (``rasterise``, ``infer``, ``tune``): a count >= 1 or a negative count of cores
+    (core.parallel.resolve_n_jobs)."""
+    if n_jobs == 0:
+        yield ("n_jobs",), "expected a count >= 1, or -1 for every core (-2 all but one, ...), got 0"
+
+
+def signature_defaults(cls: type | Any, skip: tuple[str, ...] = ()) -> dict[str, Any]:
+    """The keyword defaults of ``cls``'s constructor (or of a function), the one place a model's
+    defaults are stated: a section model's field reads ``alpha: PosFloat = DEFAULTS["alpha"]``.
+
+    A constructor taking ``**kwargs`` passes them on to its base class's, so the bases' defaults
+    follow (the class's own first). Parameters without a default, ``self`` and ``skip`` are left out.
+    """
+    fns = [c.__dict__["__init__"] for c in cls.__mro__ if "__init__" in c.__dict__] if isinstance(cls, type) else [cls]
+    out: dict[str, Any] = {}
+    for fn in fns:
+        params = inspect.signature(fn).parameters.values()
+        for p in params:
+            if p.name != "self" and p.name not in skip and p.default is not p.empty:
+                out.setdefault(p.name, p.default)
+        if not any(p.kind is p.VAR_KEYWORD for p in params):
+            break
+    return out
+
+
+def defaults_from(defaults: Mapping[str, Any]):
+    """Class decorator of a :class:`Params` model: each of its fields named in ``defaults`` (the
+    owner's, e.g. :func:`signature_defaults` of the class the section configures) defaults to that value.
+
+    The class body gives those fields a type and no default (``alpha: PosFloat``), so the value is
+    stated once, in the code that uses it; a field the body gives a default of its own as well is a
+    ``TypeError`` at import. The model keeps ``defaults`` as ``owner_defaults``: a name there that
+    is not a field (a new constructor parameter the model does not type yet) is refused in
+    params.yaml as an unknown parameter, and ``tests/test_params_schema.py`` names it.
+    """
+
+    def apply(model: type[BaseModel]) -> type[BaseModel]:
+        fields = model.model_fields
+        own = vars(model).get("__annotations__", {})
+        twice = sorted(k for k in defaults if k in own and not fields[k].is_required())
+        if twice:
+            raise TypeError(f"{model.__name__}: {twice} have a default of their own and the owner's")
+        typed = {k: (Annotated[(fields[k].annotation, *fields[k].metadata)] if fields[k].metadata
+                     else fields[k].annotation, v) for k, v in defaults.items() if k in fields}
+        out = create_model(model.__name__, __base__=model, __module__=model.__module__, __doc__=model.__doc__,
+                           **typed)
+        out.owner_defaults = dict(defaults)
+        return out
+
+    return apply
 
 
 # --------------------------------------------------------------------------- base model and checking
@@ -194,16 +184,15 @@ def _nested(value: Any, loc: Loc) -> Iterator[Problem]:
             yield from _nested(v, loc + (i,))
 
 
-_ADAPTERS: dict[str, TypeAdapter] = {}
+_ADAPTERS: dict[int, tuple[Any, TypeAdapter]] = {}  # id(type) -> (the type, kept alive; its adapter)
 
 
 def check(tp: Any, value: Any, loc: Loc = ()) -> tuple[Any, list[Problem]]:
     """``(validated value or None, problems)`` of ``value`` as type ``tp``, keys below ``loc``."""
-    key = repr(tp)
-    if key not in _ADAPTERS:
-        _ADAPTERS[key] = TypeAdapter(tp)
+    if id(tp) not in _ADAPTERS:
+        _ADAPTERS[id(tp)] = (tp, TypeAdapter(tp))
     try:
-        out = _ADAPTERS[key].validate_python(value)
+        out = _ADAPTERS[id(tp)][1].validate_python(value)
     except ValidationError as exc:
         return None, [_pydantic_problem(err, tp, loc) for err in exc.errors(include_url=False)]
     return out, [(loc + sub, msg) for sub, msg in _nested(out, ())]
@@ -229,6 +218,21 @@ def missing_values(value: Any, loc: Loc = ()) -> list[Problem]:
     if isinstance(value, list):
         return [p for i, v in enumerate(value) for p in missing_values(v, loc + (i,))]
     return []
+
+
+def section_problems(name: str, model: Any, value: Any) -> tuple[Any, list[Problem]]:
+    """``(validated section or None, problems)`` of section ``name`` of params.yaml as type ``model``;
+    a ``???`` left unset is named once (not again as a bad value)."""
+    unset = missing_values(value, (name,))
+    out, problems = check(model, value, (name,))
+    shadowed = {loc for loc, _ in unset}
+    return out, unset + [p for p in problems if p[0] not in shadowed]
+
+
+def validate_section(name: str, value: Any, model: Any, where: str = "params.yaml") -> None:
+    """Raise :class:`ParamsError` unless ``value`` is a valid section ``name`` (type ``model``, from
+    the section's owner) of params.yaml."""
+    raise_problems(where, section_problems(name, model, value)[1])
 
 
 # --------------------------------------------------------------------------- messages
