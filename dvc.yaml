@@ -16,6 +16,7 @@ stages:
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
+      - src/spcomapgan/concepts/naming.py
       - src/spcomapgan/concepts/params.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py
@@ -310,6 +311,7 @@ stages:
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
+      - src/spcomapgan/concepts/naming.py
       - src/spcomapgan/concepts/params.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py
@@ -376,6 +378,7 @@ stages:
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
       - src/spcomapgan/concepts/base.py
+      - src/spcomapgan/concepts/naming.py
       - src/spcomapgan/concepts/params.py
       - src/spcomapgan/concepts/potts.py
       - src/spcomapgan/concepts/registry.py

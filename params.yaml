@@ -491,6 +491,8 @@ session:
   stop_words: english
   min_region_m2: 0.25
   top_words: 5
+  dictionary: false
+  place_as_read: false
   eval_place_names: [kitchen, living, bedroom, entrance, toilet, washroom, shower]
   method_overrides:
     spcoa: {n_concepts: 10, n_positions: 10, word_weight: 10.0}
@@ -498,6 +500,11 @@ session:
       local_scale: 4.0, naming: region, output: mean, word_weight: 1.0}
     spcomapgan_mrf: {condition: words, gamma: 3.0, local_rho: 0.9, naming: region, word_weight: 10.0}
     spcomapping: {gamma: 3.0, n_concepts: 120, word_weight: 1.0}
+  taught_homes:
+    session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0}
+    method_overrides:
+      spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 2.0, name_prior: 0.1, name_metric: euclidean,
+        name_pooling: max}
   generator: sngan_path
   validation:
     homes: 10

@@ -197,7 +197,7 @@ def test_validate_section_and_section_check_one_section(params, tmp_path):
 @pytest.mark.parametrize("override,expected", [
     ("foo.bar=1", "spcomapgan compose: error: override 'foo.bar=1': no such parameter"),
     ("session/aliases=nonexistent", "spcomapgan compose: error: override 'session/aliases=nonexistent': "
-                                    "no config 'nonexistent' in group session/aliases (choices: sigverse)"),
+                                    "no config 'nonexistent' in group session/aliases (choices: ja, sigverse)"),
     ("train.sngan.lrr=1", "override 'train.sngan.lrr=1': no such parameter; did you mean 'train.sngan.lr'?"),
     ("rasterise.grid_size=48", "rasterise.grid_size: expected a power of two >= 16, got 48"),
 ])

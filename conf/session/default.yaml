@@ -16,6 +16,13 @@ stop_words: english
 min_region_m2: 0.25
 # words listed per region in regions.md/csv
 top_words: 5
+# the room-type dictionary: every word of the aliases file is a word the map can name a room with,
+# heard or not (docs/method.md#room-type-dictionary); off: a map names rooms only with words it heard
+dictionary: false
+# an observation whose grid cell is not free is placed on the cell a question at the same position
+# reads (the cell behind its pixel, or the nearest labelled pixel's within snap_radius_m) instead of
+# the nearest free grid cell (SemanticMap.cells_at)
+place_as_read: false
 # the place names scored by the leave-one-trial-out evaluation
 eval_place_names: [kitchen, living, bedroom, entrance, toilet, washroom, shower]
 # Per method, settings merged over infer.<method> when mapping a session (map-session and the
@@ -28,6 +35,16 @@ method_overrides:
   spcomapgan: {alignment: one_to_one, completion: sample, condition: words, image_weight: 1.0, local_rho: 0.5, local_scale: 4.0, naming: region, output: mean, word_weight: 1.0}
   spcomapgan_mrf: {condition: words, gamma: 3.0, local_rho: 0.9, naming: region, word_weight: 10.0}
   spcomapping: {gamma: 3.0, n_concepts: 120, word_weight: 1.0}
+# Taught homes (a person named the room at many positions: the SpCoTMHP layout; map-session on such a
+# folder, benchmarks/taught_homes.py): settings merged over the ones above and over method_overrides,
+# chosen on the shared taught homes 3LDK_01-04 (docs/method.md#taught-homes): cell naming (a name
+# per cell from the map's tempered prior and the nearest teaching of each name), the room-type
+# dictionary, observations placed where questions read.
+taught_homes:
+  session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0}
+  method_overrides:
+    spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 2.0, name_prior: 0.1, name_metric: euclidean,
+                 name_pooling: max}
 # the trained model whose checkpoint map-session uses (data/models/<generator>/generator.pt), chosen
 # on the same validation homes (its SpCoMapGAN scores best); also the generator of the
 # `spcomapgan_words` row of the semantic-mapping table

@@ -93,7 +93,7 @@ def _cmd_map_session(args: argparse.Namespace) -> int:
     keepout = _keepout_classes(args.keepout, args.checkpoint)  # checked before the run
     smap = map_session(args.session_dir, args.map, args.checkpoint, args.out, method=args.method,
                        trials=args.trials, seed=args.seed, infer_cfg=infer_cfg, session_cfg=session_cfg,
-                       show_progress=not args.quiet, keepout=keepout)
+                       show_progress=not args.quiet, keepout=keepout, teach=args.teach)
     m = smap.meta
     print(f"mapped {m['session']} on {m['map']} with {m['method']} (trials {m['trials']}, seed {m['seed']}): "
           f"{m['images']['total'] - m['images']['dropped']} images, "
@@ -163,8 +163,8 @@ def _cmd_query(args: argparse.Namespace) -> int:
     smap = SemanticMap.load(args.out_dir)
     xy, lines = _read_positions(args.positions)
     top = min(5, len(smap.vocabulary)) if args.top is None else args.top
-    rows, cols, n_snapped = smap.pixels_of(xy, where=lambda i: f"{args.positions} row {lines[i]}")
-    answers = smap.top_words(smap.word_probs[smap.source[rows, cols]].astype(float), top)
+    cells, n_snapped = smap.cells_at(xy, where=lambda i: f"{args.positions} row {lines[i]}")
+    answers = smap.top_words(smap.word_probs[cells].astype(float), top)
     if n_snapped:
         print(f"note: {n_snapped} position(s) lie on no labelled pixel (wall, unknown or outside the home) "
               "and were answered from the nearest labelled pixel", file=sys.stderr)
@@ -271,8 +271,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("map-session", help="map a recorded robot session with a trained generator",
                        description="Crop and resample the map to the checkpoint's grid, run the method on the "
                                    "session's observations, write the semantic map to OUT_DIR.")
-    p.add_argument("session_dir", type=Path, help="session folder (SpCoMapping layout or observations.csv)")
-    p.add_argument("--map", required=True, type=Path, help="ROS map_server yaml of the home")
+    p.add_argument("session_dir", type=Path,
+                   help="session folder (SpCoMapping layout, observations.csv, or a taught home: position/, name/)")
+    p.add_argument("--map", default=None, type=Path,
+                   help="ROS map_server yaml of the home (required but for a taught home, which has its own)")
+    p.add_argument("--teach", default=None, metavar="SPEC",
+                   help="a taught home's taught positions: all (default), random:<fraction> (drawn with --seed) "
+                        "or first:<fraction> (in the data set's visiting order)")
     p.add_argument("--trials", type=int, nargs="+", default=None, help="trials to use (default: all)")
     p.add_argument("--checkpoint", required=True, type=Path, help="generator checkpoint (data/models/<m>/generator.pt)")
     p.add_argument("--out", required=True, type=Path, help="output folder")

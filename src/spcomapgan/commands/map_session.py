@@ -34,6 +34,8 @@ from spcomapgan.sessions.outdir import check_out_dir, owned_dir
 from spcomapgan.sessions.query import display_scale, heat_png
 from spcomapgan.sessions.semantic_map import NPZ_NAME, SemanticMap
 from spcomapgan.sessions.session import read_session
+from spcomapgan.sessions.taught_homes import (is_taught_home, read_taught_home, taught_session, taught_settings,
+                                              teach_index)
 from spcomapgan.viewer.page import HTML_NAME, write_semantic_map_html
 
 
@@ -130,14 +132,35 @@ def write_outputs(out_dir: str | Path, smap: SemanticMap, title: str) -> list[Pa
                               "semantic_map.yaml", "semantic_map_layer.png", "session.json", HTML_NAME, NPZ_NAME)] + nav_paths
 
 
+def read_session_folder(session_dir, map_yaml=None, trials=None, teach: str | None = None, seed: int = 0):
+    """``(session, map yaml)`` of a session folder: a recorded session (SpCoMapping layout or our
+    CSV format, :func:`~spcomapgan.sessions.session.read_session`; ``map_yaml`` required) or a
+    taught home (:mod:`spcomapgan.sessions.taught_homes`: the positions taught under ``teach``,
+    drawn with ``seed``; its own map unless ``map_yaml`` is given)."""
+    if is_taught_home(session_dir):
+        if trials is not None:
+            raise ValueError(f"--trials: a taught home ({session_dir}) has no trials; choose positions with --teach")
+        home = read_taught_home(session_dir)
+        session = taught_session(home, teach_index(len(home), teach or "all", seed))
+        return session, Path(map_yaml) if map_yaml is not None else home.map_yaml
+    if teach is not None:
+        raise ValueError(f"--teach: only for a taught-home folder (position/ and name/per_100/), not {session_dir}")
+    if map_yaml is None:
+        raise ValueError(f"--map: required for the session folder {session_dir} (the ROS map_server yaml of the home)")
+    return read_session(session_dir, trials), Path(map_yaml)
+
+
 def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcomapgan", trials=None, seed: int = 0,
                 infer_cfg: Mapping[str, Any] | None = None, session_cfg: Mapping[str, Any] | None = None,
-                show_progress: bool = True, keepout: Sequence[str] | None = None) -> SemanticMap:
+                show_progress: bool = True, keepout: Sequence[str] | None = None,
+                teach: str | None = None) -> SemanticMap:
     """``spcomapgan map-session``: read, map, write ``out_dir``; returns the :class:`SemanticMap`.
 
     ``out_dir`` is checked before any work and replaced as a whole in one rename
     (:mod:`spcomapgan.sessions.outdir`); ``keepout`` names classes for a Nav2 keep-out mask
-    written with the rest.
+    written with the rest. ``map_yaml`` may be ``None`` for a taught home (its own map), whose
+    taught positions ``teach`` chooses (:func:`read_session_folder`) and which is mapped with the
+    taught-homes settings (:func:`~spcomapgan.sessions.taught_homes.taught_settings`).
     """
     if method not in SAMPLERS:
         raise ValueError(f"--method: expected one of {', '.join(SAMPLERS)}, got {method!r}")
@@ -146,7 +169,9 @@ def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcom
     check_out_dir(out_dir, legacy=(NPZ_NAME, "session.json"))
     t0 = time.perf_counter()
     with tqdm(total=5, desc="read session", unit="step", disable=not show_progress) as bar:
-        session = read_session(session_dir, trials)
+        session, map_yaml = read_session_folder(session_dir, map_yaml, trials, teach, seed)
+        if session.fmt == "spcotmhp":
+            session_cfg = taught_settings(session_cfg)
         occ_map = read_map(map_yaml)
         generator, ck_meta = load_session_generator(checkpoint, int(infer_cfg.get("torch_threads", 1)))
         bar.update(1)
@@ -156,9 +181,13 @@ def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcom
                                    "grid_size": int(ck_meta["grid_size"]), "class_names": list(ck_meta["class_names"])}
         bar.set_description("write outputs")
         home = Path(str(session.source)).name or str(session.source)
-        trials_txt = " ".join(str(t) for t in smap.meta["trials"])
+        if session.fmt == "spcotmhp":
+            smap.meta["teach"] = teach or "all"
+            what = f"taught {smap.meta['teach']} ({len(session.word_xy)} positions)"
+        else:
+            what = "trials " + " ".join(str(t) for t in smap.meta["trials"])
         with owned_dir(out_dir, "map-session") as tmp:
-            write_outputs(tmp, smap, f"{home}, {method}, trials {trials_txt}, seed {seed}")
+            write_outputs(tmp, smap, f"{home}, {method}, {what}, seed {seed}")
             if keepout is not None:
                 write_keepout(tmp, smap, keepout)
         bar.update(1)

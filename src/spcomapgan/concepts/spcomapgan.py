@@ -38,6 +38,7 @@ from spcomapgan.concepts.base import (
     set_modality_weights,
     word_means,
 )
+from spcomapgan.concepts.naming import NAME_METRICS, NAME_POOLINGS, cell_name_posterior
 from spcomapgan.concepts.potts import PottsSampler
 from spcomapgan.concepts.simple import SimpleConceptModel
 from spcomapgan.core.checks import as_rng, check_random_state, float_param, int_param, single_thread_blas
@@ -48,6 +49,9 @@ __all__ = ["CONDITIONS", "SpCoMapGAN", "SpCoMapGANMRF"]
 
 CONDITIONS = ("concepts", "words")
 """How ``C_tmp`` is made: the paper's argmax concept per observed cell, or word-anchored."""
+
+NAMINGS = ("concept", "region", "cell")
+"""How the map's cells get their place names (the ``naming`` argument)."""
 
 
 def _choice(name: str, value, allowed: tuple[str, ...]) -> str:
@@ -123,9 +127,19 @@ class SpCoMapGAN(ConceptSampler):
         local_rho, local_scale: the local evidence of heard place names
             (:class:`~spcomapgan.concepts.anchoring.LocalEvidence`; ``local_rho = 0``: none):
             every cycle's class probabilities are multiplied by it before ``C`` is taken.
-        naming: ``"concept"`` (a class is named by its concept's most heard place word) or
+        naming: ``"concept"`` (a class is named by its concept's most heard place word),
             ``"region"`` (by the most heard of its own place words in the cells the final
-            map gives it; docs/method.md#place-names).
+            map gives it; docs/method.md#place-names) or ``"cell"`` (every cell by its own
+            posterior over the place names: the map's class prior times the local evidence of
+            the names heard nearby, :func:`~spcomapgan.concepts.naming.cell_name_posterior`,
+            docs/method.md#cell-naming).
+        name_rho, name_scale: ``naming="cell"``'s local evidence of a heard name: it names a
+            cell ``d`` steps away with probability ``name_rho * exp(-d / name_scale)``.
+        name_prior: ``naming="cell"``'s power of the map's prior over the names (1: as it is,
+            0: the local evidence alone).
+        name_metric, name_pooling: ``naming="cell"``'s distance (``"geodesic"`` through free cells
+            or ``"euclidean"``) and how a name's hearings combine (``"sum"``: all of them;
+            ``"max"``: the nearest one).
         alignment: ``"one_to_one"`` (Hungarian) or ``"best"`` (each concept to its best
             class; several concepts may share a class).
 
@@ -171,6 +185,11 @@ class SpCoMapGAN(ConceptSampler):
         local_scale: float = 3.0,
         naming: str = "concept",
         alignment: str = "one_to_one",
+        name_rho: float = 0.9,
+        name_scale: float = 3.0,
+        name_prior: float = 1.0,
+        name_metric: str = "geodesic",
+        name_pooling: str = "sum",
         random_state=None,
     ) -> None:
         if not callable(generator):
@@ -213,7 +232,12 @@ class SpCoMapGAN(ConceptSampler):
         self.completion = _choice("completion", completion, ("argmax", "sample"))
         self.local_rho = float_param("local_rho", local_rho, strict=False, maximum=0.999)
         self.local_scale = float_param("local_scale", local_scale)
-        self.naming = _choice("naming", naming, ("concept", "region"))
+        self.naming = _choice("naming", naming, NAMINGS)
+        self.name_rho = float_param("name_rho", name_rho, strict=False, maximum=0.999)
+        self.name_scale = float_param("name_scale", name_scale)
+        self.name_prior = float_param("name_prior", name_prior, strict=False)
+        self.name_metric = _choice("name_metric", name_metric, NAME_METRICS)
+        self.name_pooling = _choice("name_pooling", name_pooling, NAME_POOLINGS)
         self.alignment = _choice("alignment", alignment, ("one_to_one", "best"))
         check_random_state(random_state)
         self.random_state = random_state
@@ -312,9 +336,14 @@ class SpCoMapGAN(ConceptSampler):
         rng = as_rng(self.random_state if random_state is None else random_state)
         with single_thread_blas():
             self._run(data, rng)
-            if self.naming == "region":
+            if self.naming in ("region", "cell"):
                 self.place_word_of_class_ = region_place_names(self.labels_, data.cells, data.S, data.vocabulary,
                                                                self._words, self.n_classes)
+            self.name_columns_, self.name_probs_ = None, None
+            if self.naming == "cell":
+                self.name_columns_, self.name_probs_ = cell_name_posterior(
+                    self.class_probs_, self.labels_, occ == FREE, data.cells, data.S, data.vocabulary, self._words,
+                    self.name_rho, self.name_scale, self.beta, self.name_prior, self.name_metric, self.name_pooling)
         return self
 
     def _run(self, data: HomeData, rng: np.random.Generator) -> None:
@@ -460,6 +489,10 @@ class SpCoMapGAN(ConceptSampler):
         place-name words were given to the constructor.
         """
         self._check_fitted()
+        if self.name_probs_ is not None and self.name_columns_.size:
+            names = np.asarray(self.vocabulary_, dtype=object)[self.name_columns_]
+            best = names[np.argmax(self.name_probs_, axis=1)].reshape(self.shape_)
+            return np.where(self.occupancy_ == FREE, best, "").astype(object)
         table = np.asarray(self.place_word_of_class_ + [""], dtype=object)
         return table[np.where(self.labels_ >= 0, self.labels_, self.n_classes)]
 
@@ -486,7 +519,12 @@ class SpCoMapGAN(ConceptSampler):
         coc = self.concept_of_class_
         per_class = np.where((coc >= 0)[:, None], wbar[np.maximum(coc, 0)], 1.0 / V)  # (L, V)
         probs = self.class_probs_.reshape(self.n_classes, -1).astype(np.float64)
-        return probs.T @ per_class
+        mass = probs.T @ per_class
+        if self.name_probs_ is not None and self.name_columns_.size:
+            # naming="cell": the place names share their mass as the cell's name posterior says
+            cols = self.name_columns_
+            mass[:, cols] = mass[:, cols].sum(axis=1, keepdims=True) * self.name_probs_
+        return mass
 
 
 class SpCoMapGANMRF(SpCoMapGAN):

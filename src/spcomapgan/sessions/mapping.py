@@ -131,6 +131,14 @@ def class_place_words(class_names: Sequence[str], aliases: Mapping[str, Sequence
     return out
 
 
+def dictionary_vocabulary(utterances: Sequence[str], place_words: list[list[str]], stop_words="english") -> list[str]:
+    """The session's words plus every place-name word of the classes (the room-type dictionary,
+    docs/method.md#room-type-dictionary), sorted: a word of the dictionary nobody said is a column of
+    the counts too, so a map can name (and ``query`` rank) a room of that class where nothing was heard."""
+    _, heard = count_words(list(utterances), stop_words=stop_words)
+    return sorted(set(heard) | {w for words in place_words for w in words})
+
+
 def check_method(method: str, infer_cfg: Mapping[str, Any]) -> None:
     """Raise unless ``method`` names a registered sampler with a section in ``infer_cfg``."""
     if method not in SAMPLERS:
@@ -181,7 +189,8 @@ def cell_posteriors(model: ConceptSampler, occupancy: np.ndarray, place_words: l
 
 def _session_defaults(session_cfg: Mapping[str, Any] | None) -> dict[str, Any]:
     cfg = {"margin_m": 0.3, "snap_radius_m": 0.5, "count_scale": 100, "stop_words": "english",
-           "min_region_m2": 0.25, "top_words": 5, "aliases": {}, "method_overrides": {}}
+           "min_region_m2": 0.25, "top_words": 5, "aliases": {}, "method_overrides": {}, "dictionary": False,
+           "place_as_read": False}
     cfg.update(dict(session_cfg or {}))
     return cfg
 
@@ -228,12 +237,18 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
     grid_occ = frame.resample(occ_map.occupancy)
     step("place observations")
     snap = float(cfg["snap_radius_m"])
-    img = place_observations(session.image_xy, occ_map, frame, grid_occ, snap, lambda i: session.where("image", i))
-    wrd = place_observations(session.word_xy, occ_map, frame, grid_occ, snap, lambda i: session.where("word", i))
+    source = full_resolution_source(frame, occ_map.occupancy, grid_occ)
+    read = source if cfg["place_as_read"] else None
+    img = place_observations(session.image_xy, occ_map, frame, grid_occ, snap, lambda i: session.where("image", i),
+                             read)
+    wrd = place_observations(session.word_xy, occ_map, frame, grid_occ, snap, lambda i: session.where("word", i),
+                             read)
     for kind, p in (("image", img), ("word", wrd)):
         if p.n_dropped:
             warnings.warn(f"{session.source}: {p.n_dropped} of {p.cells.size} {kind} observations lie more than "
                           f"{snap} m from the home's free space on the {G}x{G} grid and were skipped", stacklevel=2)
+    if vocabulary is None and cfg["dictionary"]:
+        vocabulary = dictionary_vocabulary(session.utterances, place_words, cfg["stop_words"])
     F, S, observed, vocab = session_counts(img.cells, session.features, wrd.cells, session.utterances, G,
                                            float(cfg["count_scale"]), cfg["stop_words"], vocabulary)
     step(f"fit {method}")
@@ -242,7 +257,6 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
     fit_s = time.perf_counter() - t0
     step("map back")
     post = cell_posteriors(model, grid_occ, place_words)
-    source = full_resolution_source(frame, occ_map.occupancy, grid_occ)
     meta = {
         "method": method, "seed": int(seed), "map": str(occ_map.source), "session": str(session.source),
         "session_format": session.fmt, "trials": [int(t) for t in session.trials], "grid": frame.to_dict(),

@@ -182,10 +182,15 @@ def check_on_map(occ_map, xy: np.ndarray, where) -> None:
 
 
 def place_observations(xy: np.ndarray, occ_map, frame: GridFrame, grid_occupancy: np.ndarray,
-                       snap_radius_m: float, where) -> Placement:
+                       snap_radius_m: float, where, source: np.ndarray | None = None) -> Placement:
     """Grid cells of positions ``xy`` ``(N, 2)`` metres (see the module docstring).
 
-    ``where(i)`` names observation ``i`` for the error about a position off the map.
+    ``where(i)`` names observation ``i`` for the error about a position off the map. ``source``
+    (:func:`full_resolution_source`, optional): an observation whose grid cell is not free takes the
+    cell ``source`` gives its pixel, or the nearest pixel that has one within ``snap_radius_m``: the
+    cell a question at the same position is answered from (:meth:`SemanticMap.cells_at`; a toilet
+    too small to keep a free cell on the grid lends its name to the cell its own pixels read, not to
+    the nearest free cell behind a wall); the others snap as above.
     """
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     if xy.shape[0] == 0:
@@ -197,6 +202,14 @@ def place_observations(xy: np.ndarray, occ_map, frame: GridFrame, grid_occupancy
     on_grid = cells >= 0
     need = on_grid & ~free[np.maximum(cells, 0)]
     snapped = np.zeros(xy.shape[0], dtype=bool)
+    if source is not None and need.any() and (source >= 0).any():
+        dist, (ni, nj) = ndimage.distance_transform_edt(source < 0, return_indices=True)
+        near = (dist[rows, cols] * float(occ_map.resolution) <= snap_radius_m) & need
+        read = np.where(near, source[ni[rows, cols], nj[rows, cols]], -1)
+        use = read >= 0
+        cells = np.where(use, read, cells)
+        snapped |= use & (dist[rows, cols] > 0)
+        need &= ~use
     if need.any():
         G = frame.grid_size
         dist, (ni, nj) = ndimage.distance_transform_edt(~free.reshape(G, G), return_indices=True)
@@ -312,9 +325,11 @@ class SemanticMap:
         return OccupancyMap(self.occupancy, self.resolution, tuple(self.origin), self.meta.get("map", ""))
 
     # ------------------------------------------------------------- queries
-    def pixels_of(self, xy: np.ndarray, where=lambda i: f"position {i + 1}") -> tuple[np.ndarray, np.ndarray, int]:
-        """``(rows, cols, n_snapped)`` of the labelled pixels answering positions ``xy`` (N, 2):
-        the position's pixel, or the nearest labelled pixel when it has no label."""
+    def cells_at(self, xy: np.ndarray, where=lambda i: f"position {i + 1}") -> tuple[np.ndarray, int]:
+        """``(cells (N,), n_nearest)``: the grid cell answering each position ``xy`` (N, 2), as an
+        observation at that position is placed: the cell behind its pixel (:attr:`source`); for a
+        pixel without one (a wall or unknown pixel), its own grid cell when that is free; else the
+        cell of the nearest labelled pixel (``n_nearest`` of them)."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         geo = self.map_geometry()
         bad = ~np.isfinite(xy).all(axis=1)
@@ -322,18 +337,22 @@ class SemanticMap:
             raise ValueError(f"{where(int(np.flatnonzero(bad)[0]))}: position is not a finite number")
         check_on_map(geo, xy, where)
         rows, cols = geo.world_to_pixel(xy)
-        miss = self.source[rows, cols] < 0
+        cells = self.source[rows, cols].astype(np.int64)
+        own = self.frame.cells_of_pixels(rows, cols)
+        free = self.grid_occupancy.reshape(-1) == FREE
+        read = (cells < 0) & (own >= 0) & free[np.maximum(own, 0)]
+        cells = np.where(read, own, cells)
+        miss = cells < 0
         if miss.any():
             if not (self.source >= 0).any():
                 raise ValueError("the semantic map has no labelled pixel")
             _, (ni, nj) = ndimage.distance_transform_edt(self.source < 0, return_indices=True)
-            rows, cols = np.where(miss, ni[rows, cols], rows), np.where(miss, nj[rows, cols], cols)
-        return rows, cols, int(miss.sum())
+            cells[miss] = self.source[ni[rows[miss], cols[miss]], nj[rows[miss], cols[miss]]]
+        return cells, int(miss.sum())
 
     def word_probs_at(self, xy, where=lambda i: f"position {i + 1}") -> np.ndarray:
         """``(N, V)`` ``p(word | position)``."""
-        rows, cols, _ = self.pixels_of(xy, where)
-        return self.word_probs[self.source[rows, cols]].astype(np.float64)
+        return self.word_probs[self.cells_at(xy, where)[0]].astype(np.float64)
 
     def words_at(self, xy, top: int = 5, where=lambda i: f"position {i + 1}") -> list[list[tuple[str, float]]]:
         """The ``top`` most probable words (and probabilities) at each position, most probable first."""
@@ -349,8 +368,7 @@ class SemanticMap:
 
     def place_names_at(self, xy) -> np.ndarray:
         """``(N,)`` the predicted place name at each position (the map's answer)."""
-        rows, cols, _ = self.pixels_of(xy)
-        return self.cell_names.reshape(-1)[self.source[rows, cols]]
+        return self.cell_names.reshape(-1)[self.cells_at(xy)[0]]
 
     def word_index(self, word: str) -> int:
         low = [v.lower() for v in self.vocabulary]

@@ -80,7 +80,7 @@ from spcomapgan.observe.session_files import (
     value_fields,
 )
 
-FORMATS = ("spcomapping", "csv")
+FORMATS = ("spcomapping", "csv", "spcotmhp")  # spcotmhp: a taught home (sessions.taught_homes)
 KINDS = ("image", "word")
 OBSERVATIONS = "observations.csv"
 FEATURES_NPY = "features.npy"

@@ -1,0 +1,132 @@
+"""Taught homes: teach a few positions, ask the room name at all the others (not run by CI).
+
+    python benchmarks/taught_homes.py [--data ../shared/data/spcotmhp_3ldk] [--homes 3LDK_01 ...]
+        [--checkpoint data/models/sngan_path/generator.pt] [--aliases conf/session/aliases/ja.yaml]
+        [--teaching random:0.05 random:0.1 random:0.25 first:0.5] [--seeds 0 1 2 3 4]
+        [--out reports/taught_homes]
+
+For every home, teaching protocol and seed (:mod:`spcomapgan.sessions.taught_eval`): the map of
+each method is built from the taught positions alone and asked the room name at every other
+position within 0.5 m of the free space; the baselines answer with the name taught at the
+nearest taught position (Euclidean and wall-aware). Rows:
+
+- ``SpCoMapGAN (taught homes, dictionary)``: map-session on a taught home, with the taught-homes
+  settings (``session.taught_homes``: cell naming, chosen on the validation homes) and the
+  room-type dictionary (the ``--aliases`` file's words; names a class nobody named);
+- ``SpCoMapGAN (taught homes)``: the same without the dictionary (it can say only what it heard);
+- ``SpCoMapGAN (map-session defaults)``, ``SpCoMapGAN + MRF``, ``SpCoMapping``, ``SpCoA``: each
+  method as map-session runs it by default (``session.method_overrides``), without a dictionary;
+- the two nearest-taught-position baselines (no dictionary: they cannot use one).
+
+Columns: accuracy over the questions, at positions in taught places and in never-taught places,
+the taught positions reproduced, seconds per map. Writes ``<out>/table.md``, ``summary.csv``,
+``per_home.csv``, ``per_run.csv`` and ``headline.json``. Skips with a message when the data set
+is absent. The settings were chosen on the shared homes (3LDK_01-04) and the procedural
+validation homes: a table of the shared homes is a validation table, not a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import torch
+import yaml
+
+from spcomapgan.core import io
+from spcomapgan.pipeline.compose import compose
+from spcomapgan.ros.mapserver import read_map
+from spcomapgan.sessions.realspace import named_checkpoints
+from spcomapgan.sessions.taught_eval import TaughtSpec, evaluate_home, summarise_taught
+from spcomapgan.sessions.taught_homes import is_taught_home, read_taught_home, taught_settings
+
+ROOT = Path(__file__).resolve().parents[1]
+TEACHING = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
+
+
+def specs(session_cfg: dict) -> list[TaughtSpec]:
+    """The method rows (module docstring) over the composed ``session`` section."""
+    return [
+        TaughtSpec("SpCoMapGAN (taught homes, dictionary)", "spcomapgan", "gen", taught_settings(session_cfg), True),
+        TaughtSpec("SpCoMapGAN (taught homes)", "spcomapgan", "gen",
+                   taught_settings(session_cfg, {"dictionary": False}), False),
+        TaughtSpec("SpCoMapGAN (map-session defaults)", "spcomapgan", "gen", None, False),
+        TaughtSpec("SpCoMapGAN + MRF", "spcomapgan_mrf", "gen", None, False),
+        TaughtSpec("SpCoMapping", "spcomapping", "gen", None, False),
+        TaughtSpec("SpCoA", "spcoa", "gen", None, False),
+    ]
+
+
+def markdown(summary: pd.DataFrame, n_homes: int, seeds: list[int]) -> str:
+    lines = [f"# Taught homes ({n_homes} homes; random teaching over seeds {', '.join(map(str, seeds))}, "
+             "first-half once)", "",
+             "Teach a few positions, ask the room name at every other position within 0.5 m of the free space "
+             "(`benchmarks/taught_homes.py`, docs/method.md#taught-homes).", ""]
+    for teaching, part in summary.groupby("teaching", sort=False):
+        lines += [f"## Teaching `{teaching}`", "",
+                  "| method | dictionary | accuracy | in taught places | in never-taught places | "
+                  "taught positions reproduced | s per map |", "|---|:---:|---:|---:|---:|---:|---:|"]
+        for _, r in part.iterrows():
+            cells = [f"{r[c]:.3f}" if pd.notna(r[c]) else "—" for c in
+                     ("acc", "acc_taught_place", "acc_untaught_place", "reproduced")]
+            lines.append(f"| {r['method']} | {'yes' if r['dictionary'] else 'no'} | " + " | ".join(cells)
+                         + f" | {r['seconds']:.2f} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data" / "spcotmhp_3ldk")
+    p.add_argument("--homes", nargs="+", default=None, help="home folders below --data (default: every one)")
+    p.add_argument("--checkpoint", type=Path, default=ROOT / "data" / "models" / "sngan_path" / "generator.pt")
+    p.add_argument("--aliases", type=Path, default=ROOT / "conf" / "session" / "aliases" / "ja.yaml")
+    p.add_argument("--teaching", nargs="+", default=TEACHING)
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    p.add_argument("--out", type=Path, default=ROOT / "reports" / "taught_homes")
+    p.add_argument("--conf", type=Path, default=ROOT / "conf")
+    args = p.parse_args(argv)
+
+    if not args.data.is_dir():
+        print(f"skipped: taught homes not found at {args.data} (pass --data)")
+        return 0
+    homes = args.homes or sorted(d.name for d in args.data.iterdir() if is_taught_home(d))
+    if not args.checkpoint.is_file():
+        print(f"error: no checkpoint at {args.checkpoint} (run `dvc repro` first, or pass --checkpoint)",
+              file=sys.stderr)
+        return 2
+    torch.set_num_threads(1)
+    cfg = compose(args.conf)
+    infer_cfg, session_cfg = cfg["infer"], dict(cfg["session"])
+    session_cfg["aliases"] = yaml.safe_load(args.aliases.read_text(encoding="utf-8"))
+    generators = {"gen": named_checkpoints([f"gen={args.checkpoint}"])["gen"][:2]}
+    rows = specs(session_cfg)
+    t0 = time.perf_counter()
+    per_run = []
+    for name in homes:
+        home = read_taught_home(args.data / name)
+        per_run.append(evaluate_home(home, read_map(home.map_yaml), generators, rows, infer_cfg, session_cfg,
+                                     args.teaching, args.seeds))
+    runs = pd.concat(per_run, ignore_index=True)
+    summary = summarise_taught(runs)
+    per_home = summarise_taught(runs, by=("home", "teaching", "method"))
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    io.write_text(out / "per_run.csv", runs.to_csv(index=False))
+    io.write_text(out / "summary.csv", summary.to_csv(index=False, float_format="%.4f"))
+    io.write_text(out / "per_home.csv", per_home.to_csv(index=False, float_format="%.4f"))
+    io.write_text(out / "table.md", markdown(summary, len(homes), args.seeds))
+    headline = {f"{r['teaching']}/{r['method']}/acc": round(float(r["acc"]), 4) for _, r in summary.iterrows()}
+    io.write_json(out / "headline.json", headline)
+    print(markdown(summary, len(homes), args.seeds))
+    print(f"{len(runs)} rows in {time.perf_counter() - t0:.0f} s on {platform.processor() or platform.machine()} "
+          f"-> {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,137 @@
+"""Naming each cell of a completed map from the names heard in the home (docs/method.md#cell-naming).
+
+A class is not a name: the kitchen class holds the kitchen and the dining area, and a home has
+three bedrooms called the same. :func:`cell_name_posterior` gives every free cell a distribution
+over the *place names* (the classes' place-name words present in the vocabulary), as the
+posterior of two pieces of evidence:
+
+- the **prior** of the completed map, ``sum_k p(k | cell) q_k(name)``: the cell's class
+  probabilities times what class ``k`` is called, ``q_k``, the place names of class ``k`` heard
+  in the cells the map gives class ``k`` (all of them, anywhere in the home), smoothed with
+  ``beta`` over the class's names in the vocabulary, the ``j``-th word of the class's list weighted
+  ``2**-j`` (a list gives its usual word first). A name of the room-type dictionary that was never
+  heard (the vocabulary holds it only when the dictionary is on) keeps that share, so a class
+  nobody named is still called by its dictionary words, the first one most;
+- the **local evidence** of each heard name (:class:`~spcomapgan.concepts.anchoring.LocalEvidence`
+  on names instead of classes): a name heard at cell ``j`` names cell ``x`` with probability
+  ``rho0 exp(-d / scale)``, ``d`` the wall-aware path length, and says nothing otherwise; the
+  likelihood ratios multiply, so 15 teachings of a place outweigh one stray word, and next to
+  its teaching a position takes the taught name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from spcomapgan.concepts.alignment import word_index
+from spcomapgan.concepts.anchoring import LocalEvidence
+
+__all__ = ["NAME_METRICS", "NAME_POOLINGS", "cell_name_posterior", "name_columns"]
+
+NAME_METRICS = ("geodesic", "euclidean")
+"""How far a heard name is from a cell: the path through free cells, or the straight line."""
+
+NAME_POOLINGS = ("sum", "max")
+"""How a name's hearings combine at a cell: every one counts, or only the nearest."""
+
+
+def name_columns(vocabulary: Sequence[str], class_place_words) -> tuple[np.ndarray, np.ndarray]:
+    """``(columns (N,) intp, rank (L, N) float)``: the vocabulary columns of the place names (the
+    classes' place-name words present in ``vocabulary``, in vocabulary order) and, per class, the
+    weight ``2**-j`` of each name that is the ``j``-th word of its list (0: not listed; a name may
+    belong to several classes)."""
+    index = word_index(vocabulary)
+    listed = {index[w] for words in class_place_words for w in words if w in index}
+    cols = np.asarray(sorted(listed), dtype=np.intp)
+    where = {c: i for i, c in enumerate(cols.tolist())}
+    member = np.zeros((len(class_place_words), cols.size))
+    for k, words in enumerate(class_place_words):
+        for j, w in enumerate(dict.fromkeys(words)):
+            if w in index and member[k, where[index[w]]] == 0:
+                member[k, where[index[w]]] = 2.0 ** -j
+    return cols, member
+
+
+PRIOR_FLOOR = 0.01
+"""The share of the uniform distribution in the map's prior over the names: however sure the
+completed map is, a name taught at a cell can still win there."""
+
+
+def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.ndarray, cells: np.ndarray,
+                        S: np.ndarray, vocabulary: Sequence[str], class_place_words, rho0: float, scale: float,
+                        beta: float, prior_weight: float = 1.0, metric: str = "geodesic",
+                        pooling: str = "sum") -> tuple[np.ndarray, np.ndarray]:
+    """``(columns (N,), probs (H*W, N))``: per cell the posterior over the place names (module docstring).
+
+    ``class_probs`` ``(L, H, W)`` the map's class probabilities; ``labels`` ``(H, W)`` its class per
+    free cell (``-1`` elsewhere), which decides where each class's names were heard; ``free``
+    ``(H, W)`` bool; ``cells`` ``(M,)`` flat indices of the observed cells and ``S`` ``(M, V)`` their
+    word counts; ``class_place_words`` one list of place-name words per class; ``rho0`` in
+    ``[0, 1)`` and ``scale`` (cells) the local evidence; ``beta`` > 0 the smoothing of ``q_k``;
+    ``prior_weight`` >= 0 the power of the prior (a tempered prior: 1 trusts the completed map as
+    it is, 0 leaves only the local evidence, the nearest teachings' vote).
+    ``columns`` are the names' vocabulary columns; rows of non-free cells are zero. The prior is
+    mixed with :data:`PRIOR_FLOOR` of the uniform distribution (a cell whose classes have no name
+    at all gets the uniform prior).
+    """
+    L = class_probs.shape[0]
+    cols, member = name_columns(vocabulary, class_place_words)
+    n_cells = int(np.prod(free.shape))
+    N = cols.size
+    probs = np.zeros((n_cells, N))
+    if N == 0:
+        return cols, probs
+    fr = np.asarray(free, dtype=bool).reshape(-1)
+    cells = np.asarray(cells, dtype=np.intp)
+    E = np.asarray(S, dtype=np.float64)[:, cols]  # (M, N) names heard per observed cell
+    lab = np.asarray(labels).reshape(-1)[cells]
+    heard = np.zeros((L, N))
+    for k in range(L):
+        heard[k] = E[lab == k].sum(axis=0)
+    q = np.where(member > 0, heard + float(beta) * member, 0.0)
+    totals = q.sum(axis=1, keepdims=True)
+    q = np.divide(q, totals, out=np.zeros_like(q), where=totals > 0)  # (L, N): what class k is called
+    prior = class_probs.reshape(L, -1).T.astype(np.float64)[fr] @ q  # (n_free, N)
+    mass = prior.sum(axis=1, keepdims=True)
+    prior = np.divide(prior, mass, out=np.full_like(prior, 1.0 / N), where=mass > 0)
+    prior = (1.0 - PRIOR_FLOOR) * prior + PRIOR_FLOOR / N
+    on_free = fr[cells]
+    if metric not in NAME_METRICS or pooling not in NAME_POOLINGS:
+        raise ValueError(f"name_metric / name_pooling: expected one of {NAME_METRICS} / {NAME_POOLINGS}, "
+                         f"got {metric!r} / {pooling!r}")
+    if metric == "geodesic" and pooling == "sum":
+        log_factor = LocalEvidence(free, cells[on_free], E[on_free], rho0, scale).log_factor[:, fr].T
+    else:
+        log_factor = _euclidean_evidence(free, cells[on_free], E[on_free], rho0, scale, pooling)[fr]
+    logp = float(prior_weight) * np.log(prior) + log_factor
+    logp -= logp.max(axis=1, keepdims=True)
+    p = np.exp(logp)
+    probs[fr] = p / p.sum(axis=1, keepdims=True)
+    return cols, probs
+
+
+def _euclidean_evidence(free, cells, E, rho0, scale, pooling):
+    """``(H*W, N)`` log likelihood ratios of the names heard at ``cells`` (``E`` ``(M, N)`` counts):
+    straight-line distances in cells, summed over the hearings or the nearest hearing's per name."""
+    H, W = free.shape
+    N = E.shape[1]
+    out = np.zeros((H * W, N))
+    heard = E.sum(axis=1) > 0
+    if rho0 == 0 or not heard.any():
+        return out
+    src = cells[heard]
+    rr, cc = np.divmod(np.arange(H * W), W)
+    sr, sc = np.divmod(src, W)
+    d = np.hypot(rr[:, None] - sr[None], cc[:, None] - sc[None])  # (H*W, n_src)
+    rho = rho0 * np.exp(-d / scale)
+    log_lr = np.log1p(N * rho / (1.0 - rho))
+    En = E[heard]
+    if pooling == "sum":
+        return log_lr @ En
+    for w in range(N):
+        has = En[:, w] > 0
+        if has.any():
+            out[:, w] = log_lr[:, has].max(axis=1)
+    return out

@@ -1,0 +1,237 @@
+"""Taught homes (spcomapgan.sessions.taught_homes, .taught_eval) and cell naming (concepts.naming).
+
+A synthetic taught home is written in the SpCoTMHP layout (two rooms of the test map of
+``test_session_mapping.py``, 15 positions per place); the shared 3LDK homes are read when present.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+from conftest import shared_dataset
+from test_cli_session import CONF, SMOKE, checkpoint  # noqa: F401  (fixture)
+from test_session_mapping import smoke_cfg, smoke_checkpoint, smoke_generator, two_room_map, xy_of  # noqa: F401  (fixtures)
+
+from spcomapgan.cli import main
+from spcomapgan.concepts.naming import cell_name_posterior, name_columns
+from spcomapgan.core.grid import FREE, OCCUPIED
+from spcomapgan.observe.session_files import SessionError
+from spcomapgan.ros.mapserver import occupancy_image, read_map, write_map
+from spcomapgan.sessions.mapping import build_semantic_map
+from spcomapgan.sessions.semantic_map import SemanticMap
+from spcomapgan.sessions.taught_eval import TaughtSpec, evaluate_home, summarise_taught
+from spcomapgan.sessions.taught_homes import (
+    PLACE_SIZE,
+    answerable,
+    is_taught_home,
+    read_taught_home,
+    taught_session,
+    teach_index,
+)
+
+pytestmark = pytest.mark.filterwarnings("ignore::UserWarning")
+
+NAMES = ("キッチン", "寝室", "リビング", "トイレ")
+ALIASES = {"kitchen": ["キッチン", "ダイニング"], "bedroom": ["寝室"], "living_room": ["リビング"], "toilet": ["トイレ"]}
+
+
+def write_taught_home(root, n_places: int = 4, seed: int = 0, extra_names: int = 0):
+    """Two rooms, two places in each (left: キッチン, 寝室; right: リビング, トイレ), 15 positions each."""
+    rng = np.random.default_rng(seed)
+    m = two_room_map()
+    (root / "position").mkdir(parents=True)
+    (root / "name" / "per_100").mkdir(parents=True)
+    (root / "googlenet_prob").mkdir()
+    (root / "map").mkdir()
+    boxes = [((10, 30), (10, 55)), ((40, 70), (10, 55)), ((10, 30), (65, 110)), ((40, 70), (65, 110))]
+    lines = ["index,theta,x,y,sin,cos"]
+    i = 0
+    for place in range(n_places):
+        (r0, r1), (c0, c1) = boxes[place]
+        for _ in range(PLACE_SIZE):
+            x, y = xy_of(m, [rng.integers(r0, r1)], [rng.integers(c0, c1)])[0]
+            lines.append(f"{i},0.0,{x:.3f},{y:.3f},0.0,1.0")
+            (root / "name" / "per_100" / f"word{i}.txt").write_text(NAMES[place] + " \n", encoding="utf-8")
+            counts = np.zeros(6, int)
+            counts[place] = 80
+            counts[(place + 1) % 6] = 20
+            (root / "googlenet_prob" / f"{i}.csv").write_text("\n".join(map(str, counts)) + "\n")
+            i += 1
+    for j in range(extra_names):  # more name files than positions: the CSV decides
+        (root / "name" / "per_100" / f"word{i + j}.txt").write_text("廊下\n", encoding="utf-8")
+    (root / "position" / "3LDK_9_position.csv").write_text("\n".join(lines) + "\n")
+    write_map(root / "map" / "s3LDK_09.yaml", occupancy_image(m.occupancy), m.resolution, m.origin)
+    return root
+
+
+@pytest.fixture
+def home_dir(tmp_path):
+    return write_taught_home(tmp_path / "3LDK_09", extra_names=3)
+
+
+def test_reader_gives_positions_names_normalised_features_and_the_map(home_dir):
+    assert is_taught_home(home_dir) and not is_taught_home(home_dir / "name")
+    home = read_taught_home(home_dir)
+    assert len(home) == 4 * PLACE_SIZE and home.xy.shape == (60, 2)
+    assert home.names[:2] == ["キッチン", "キッチン"] and home.names[-1] == "トイレ"  # trailing space stripped
+    np.testing.assert_allclose(home.features.sum(axis=1), 1.0)
+    assert home.features[0, 0] == pytest.approx(0.8)
+    assert home.map_yaml.name == "s3LDK_09.yaml"
+    np.testing.assert_array_equal(home.places, np.repeat(np.arange(4), PLACE_SIZE))
+
+
+@pytest.mark.parametrize("case, match", [
+    ("header", "missing column"), ("number", "row 3, field 'y': expected a number"),
+    ("name", "word7.txt: missing"), ("feature", "2.csv: 3 values"), ("map", "no map_server yaml"),
+])
+def test_reader_errors_name_the_file_row_and_field(home_dir, case, match):
+    pos = home_dir / "position" / "3LDK_9_position.csv"
+    if case == "header":
+        pos.write_text(pos.read_text().replace("index,theta,x,y", "index,theta,x,z"))
+    elif case == "number":
+        lines = pos.read_text().splitlines()
+        lines[2] = "1,0.0,0.5,abc,0.0,1.0"
+        pos.write_text("\n".join(lines) + "\n")
+    elif case == "name":
+        (home_dir / "name" / "per_100" / "word7.txt").unlink()
+    elif case == "feature":
+        (home_dir / "googlenet_prob" / "2.csv").write_text("1,2,3\n")
+    else:
+        for f in (home_dir / "map").iterdir():
+            f.unlink()
+    with pytest.raises(SessionError, match=match) as exc:
+        read_taught_home(home_dir)
+    assert "3LDK_09" in str(exc.value)
+
+
+def test_teach_index_protocols():
+    a = teach_index(150, "random:0.1", seed=3)
+    assert a.size == 15 and (np.diff(a) > 0).all() and np.array_equal(a, teach_index(150, "random:0.1", seed=3))
+    assert not np.array_equal(a, teach_index(150, "random:0.1", seed=4))
+    np.testing.assert_array_equal(teach_index(150, "first:0.5"), np.arange(75))
+    np.testing.assert_array_equal(teach_index(10, "all"), np.arange(10))
+    assert teach_index(150, "random:0.001").size == 1
+    for bad in ("random", "random:0", "random:1.5", "half:0.5", "all:0.5", "first:x"):
+        with pytest.raises(ValueError, match="--teach"):
+            teach_index(150, bad)
+
+
+def test_taught_session_holds_only_the_taught_positions(home_dir):
+    home = read_taught_home(home_dir)
+    idx = teach_index(len(home), "random:0.2", 1)
+    s = taught_session(home, idx)
+    assert len(s.word_xy) == len(s.image_xy) == idx.size and s.fmt == "spcotmhp"
+    assert s.utterances == [home.names[i] for i in idx]
+    np.testing.assert_array_equal(s.word_xy, home.xy[idx])
+    assert s.where("word", 0) == f"3LDK_09/position/3LDK_9_position.csv row {idx[0] + 2}"
+
+
+def test_answerable_leaves_out_positions_on_walls_and_outside():
+    m = two_room_map()
+    inside, wall = xy_of(m, [30], [30]), xy_of(m, [30], [60])  # the dividing wall is 1 px
+    far = np.array([[m.bounds()[0] - 5.0, 0.0]])
+    np.testing.assert_array_equal(answerable(m, np.vstack([inside, wall, far]), 0.5), [True, True, False])
+    assert not answerable(m, wall, 0.0)[0]
+
+
+# --------------------------------------------------------------------------- naming
+
+
+def _grid_home():
+    """A 12 x 12 free grid with a wall at column 6 (a door at row 10); kitchen class on the left."""
+    G = 12
+    free = np.ones((G, G), bool)
+    free[:, 6] = False
+    free[10, 6] = True
+    probs = np.zeros((2, G, G))
+    probs[0, :, :6], probs[1, :, 6:] = 0.9, 0.9
+    probs[1, :, :6], probs[0, :, 6:] = 0.1, 0.1
+    labels = np.where(free, probs.argmax(axis=0), -1)
+    return G, free, probs * free, labels
+
+
+def test_cell_naming_reproduces_teaching_and_uses_the_dictionary():
+    G, free, probs, labels = _grid_home()
+    vocab = ["ダイニング", "キッチン", "寝室"]  # 寝室 never heard: only the dictionary has it
+    words = [["キッチン", "ダイニング"], ["寝室"]]
+    cells = np.array([2 * G + 1, 2 * G + 4])  # キッチン heard at (2, 1), ダイニング at (2, 4)
+    S = np.array([[0, 1, 0], [1, 0, 0]])
+    cols, member = name_columns(vocab, words)
+    assert [vocab[c] for c in cols] == vocab and member[0, 1] == 1.0 and member[0, 0] == 0.5
+    for metric, pooling in (("geodesic", "sum"), ("euclidean", "max"), ("euclidean", "sum")):
+        cols, p = cell_name_posterior(probs, labels, free, cells, S, vocab, words, 0.99, 2.0, 0.1, 1.0, metric, pooling)
+        best = np.asarray(vocab)[cols][p.argmax(axis=1)].reshape(G, G)
+        assert best[2, 1] == "キッチン" and best[2, 4] == "ダイニング", metric  # the taught cells themselves
+        assert best[5, 9] == "寝室", metric  # the bedroom class, where nothing was heard: the dictionary's word
+        np.testing.assert_allclose(p[free.reshape(-1)].sum(axis=1), 1.0)
+        assert (p[~free.reshape(-1)] == 0).all()
+    # without the dictionary word in the vocabulary the bedroom side cannot be called 寝室
+    cols, p = cell_name_posterior(probs, labels, free, cells, S[:, :2], vocab[:2], words, 0.99, 2.0, 0.1)
+    assert set(np.asarray(vocab[:2])[cols][p.argmax(axis=1)]) <= {"キッチン", "ダイニング"}
+
+
+def test_many_teachings_outweigh_one_stray_word_when_evidence_accumulates():
+    G, free, probs, labels = _grid_home()
+    vocab, words = ["キッチン", "寝室"], [["キッチン"], ["寝室"]]
+    cells = np.array([3 * G + c for c in range(6)] + [3 * G + 2])  # キッチン 6 times; 寝室 once, amid them
+    S = np.array([[1, 0]] * 6 + [[0, 1]])
+    cols, p = cell_name_posterior(probs, labels, free, cells, S, vocab, words, 0.9, 3.0, 0.1, 1.0, "geodesic", "sum")
+    best = np.asarray(vocab)[cols][p.argmax(axis=1)].reshape(G, G)
+    assert best[3, 2] == "キッチン" and best[4, 1] == "キッチン"
+
+
+# --------------------------------------------------------------------------- mapping and the benchmark
+
+
+def test_spcomapgan_cell_naming_on_a_taught_home(home_dir, smoke_generator):
+    gen, classes = smoke_generator
+    home = read_taught_home(home_dir)
+    occ = read_map(home.map_yaml)
+    infer, scfg = smoke_cfg()
+    scfg = dict(scfg, aliases=ALIASES, dictionary=True, place_as_read=True, snap_radius_m=2.0)
+    infer["spcomapgan"] = dict(infer["spcomapgan"], naming="cell", name_rho=0.99, name_scale=3.0, name_prior=0.2,
+                               name_metric="euclidean", name_pooling="max")
+    idx = teach_index(len(home), "random:0.2", 0)
+    smap = build_semantic_map(taught_session(home, idx), occ, gen, classes, "spcomapgan", infer, scfg, 0)
+    assert "寝室" in smap.vocabulary and "ダイニング" in smap.vocabulary  # the dictionary's words are columns
+    names = smap.place_names_at(home.xy)
+    assert (names[idx] == np.asarray(home.names, dtype=object)[idx]).all()  # its teaching, given back
+    specs = [TaughtSpec("map", "spcomapgan", "g", scfg)]
+    rows = evaluate_home(home, occ, {"g": smoke_generator}, specs, infer, scfg, ["random:0.2", "first:0.5"], [0, 1],
+                         progress=False)
+    assert set(rows["method"]) == {"map", "nearest utterance", "nearest utterance (wall-aware)"}
+    assert len(rows) == 3 * 3  # two random seeds and one first-half run, three rows each
+    s = summarise_taught(rows).set_index(["teaching", "method"])
+    assert s.loc[("random:0.2", "map"), "reproduced"] == 1.0
+    assert s.loc[("random:0.2", "nearest utterance"), "reproduced"] == 1.0
+    first = rows[rows["teaching"] == "first:0.5"].iloc[0]
+    assert first["n_taught_place"] == 0 and first["n_untaught_place"] == first["n"] == 30  # two places never visited
+
+
+def test_map_session_on_a_taught_home_folder(home_dir, checkpoint, tmp_path, capsys):  # noqa: F811
+    aliases = tmp_path / "ja.yaml"
+    aliases.write_text(yaml.safe_dump(ALIASES, allow_unicode=True), encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["map-session", str(home_dir), "--checkpoint", str(checkpoint), "--out", str(out), "--teach",
+                 "random:0.2", "--seed", "1", "--aliases", str(aliases), *SMOKE]) == 0
+    smap = SemanticMap.load(out)
+    assert smap.meta["teach"] == "random:0.2" and smap.meta["utterances"]["total"] == 12
+    assert smap.meta["session_format"] == "spcotmhp"
+    assert "3LDK_09" in capsys.readouterr().out
+    assert main(["map-session", str(home_dir), "--checkpoint", str(checkpoint), "--out", str(tmp_path / "x"),
+                 "--teach", "half:0.5", *SMOKE]) == 2
+    assert "--teach half:0.5" in capsys.readouterr().err
+
+
+def test_the_shared_taught_homes_are_read():
+    root = shared_dataset("spcotmhp_3ldk")
+    for name in ("3LDK_01", "3LDK_02", "3LDK_03", "3LDK_04"):
+        home = read_taught_home(root / name)
+        assert len(home) == 150 and home.features.shape == (150, 1000)
+        assert set(home.names) <= {"玄関", "リビング", "ダイニング", "キッチン", "風呂", "洗面所", "トイレ", "寝室",
+                                   "物置き", "廊下"}
+        occ = read_map(home.map_yaml)
+        ok = answerable(occ, home.xy, 0.5)
+        assert 0.6 < ok.mean() <= 1.0  # some whole places are misregistered in the source
+        assert (occ.occupancy == FREE).any() and (occ.occupancy == OCCUPIED).any()
