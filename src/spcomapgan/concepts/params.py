@@ -19,7 +19,8 @@ from pydantic import AfterValidator, ConfigDict, Field
 
 from spcomapgan.concepts.base import INITS, MAX_LABELS
 from spcomapgan.concepts.registry import SAMPLERS
-from spcomapgan.concepts.spcomapgan import CONDITIONS
+from spcomapgan.concepts.naming import NAME_METRICS, NAME_POOLINGS
+from spcomapgan.concepts.spcomapgan import CONDITIONS, NAMINGS
 from spcomapgan.core.params import (Bool, Float, Int, Loc, Name, NameMap, NonNegFloat, NonNegInt, Params, PosFloat,
                                     PosInt, Problem, check, defaults_from, dispatch, finite_number, n_jobs_problems,
                                     signature_defaults)
@@ -88,8 +89,13 @@ class SpCoMapGANSection(SamplerSection):
     completion: Literal["argmax", "sample"]
     local_rho: Annotated[Float, Field(ge=0, le=0.999)]
     local_scale: PosFloat
-    naming: Literal["concept", "region"]
+    naming: Literal[NAMINGS]
     alignment: Literal["one_to_one", "best"]
+    name_rho: Annotated[Float, Field(ge=0, le=0.999)]
+    name_scale: PosFloat
+    name_prior: NonNegFloat
+    name_metric: Literal[NAME_METRICS]
+    name_pooling: Literal[NAME_POOLINGS]
 
     def checks(self):
         if self.condition == "words" and self.soft_condition:

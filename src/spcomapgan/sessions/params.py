@@ -10,8 +10,8 @@ from typing import Annotated, Any
 from pydantic import AfterValidator, Field
 
 from spcomapgan.completion.train_params import zone_problems
-from spcomapgan.core.params import (Float, Name, Names, NonNegFloat, Params, PosFloat, PosInt, Prob, Seed, Str, Words,
-                                    Zones, dispatch)
+from spcomapgan.core.params import (Bool, Float, Name, Names, NonNegFloat, Params, PosFloat, PosInt, Prob, Seed, Str,
+                                    Words, Zones, dispatch)
 from spcomapgan.observe.params import FEATURES, TOURS, WordsParams
 
 __all__ = ["SearchSpec", "SessionParams", "SessionValidation"]
@@ -56,6 +56,13 @@ class SessionValidation(Params):
         yield from dispatch(FEATURES, "name", self.features, ("features",), default="place_model")
 
 
+class TaughtHomesSettings(Params):
+    """``session.taught_homes``: settings for taught homes (sessions.taught_homes.taught_settings)."""
+
+    session: dict[Str, Any] = {}
+    method_overrides: dict[Name, dict[Str, Any]] = {}
+
+
 class SessionParams(Params):
     """``session`` (conf/session/default.yaml): map-session, complete and the real-space benchmarks."""
 
@@ -72,3 +79,6 @@ class SessionParams(Params):
     method_overrides: dict[Name, dict[Str, Any]] = {}
     generator: Name | None = None  # a key of `train`
     validation: SessionValidation | None = None
+    dictionary: Bool = False  # sessions.mapping.dictionary_vocabulary
+    place_as_read: Bool = False  # sessions.semantic_map.place_observations(source=...)
+    taught_homes: TaughtHomesSettings | None = None
