@@ -8,7 +8,7 @@ Opens the page in headless Chromium (:func:`spcomapgan.viewer.page.screenshot_pa
 list (its ``p(word | position)`` overlay), moves the mouse onto ``--hover X Y`` (map-frame
 metres; default the centroid of region 1) and writes the PNG (default
 ``OUT_DIR/semantic_map_html.png``), cut to the page's content unless ``--full``. Prints the
-page's and the PNG's sizes. Example (room1dk5; the README's screenshot):
+page's and the PNG's sizes. Example (room1dk5; the README's picture):
 
     S=../shared/data/spcomapping_sigverse
     spcomapgan map-session $S/room1dk5 --map $S/map/room1dk5.yaml \\

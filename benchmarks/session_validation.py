@@ -13,7 +13,7 @@ leave-one-trial-out place-name accuracy (see :mod:`spcomapgan.sessions.validatio
 ``conf/session/default.yaml``; a test checks they agree). The methods that complete maps with a
 generator are searched with every ``--checkpoint``; the checkpoint whose best SpCoMapGAN point
 scores highest is the one ``map-session`` should use (``checkpoint`` in the JSON, and the
-README's command). The recorded homes are not read except for the feature bank's rows. Skips
+command in docs/robots.md). The recorded homes are not read except for the feature bank's rows. Skips
 with a message when the bank is absent.
 """
 

@@ -1,6 +1,6 @@
 """Every bad input a user can give the command line, in one table: one line, exit status 2, no traceback.
 
-The contract (README, "When something is wrong with the input"): a mistake in a file, a row, a
+The contract (docs/pipeline.md, "When something is wrong with the input"): a mistake in a file, a row, a
 field or an option ends the command with exit status 2 and ONE line on stderr,
 ``spcomapgan <command>: error: <what is wrong, naming the file / row / field / option>``, without
 a traceback, without OpenCV's or torch's own messages, and before the long computation.

@@ -15,6 +15,6 @@ train:
   sngan_paper: {max_epochs: 12}
   sngan_path: {max_epochs: 12}
   unet: {max_epochs: 30}
-  # from scratch, the schedule chosen on HOME'S validation plans (README: HOME'S training times);
+  # from scratch, the schedule chosen on HOME'S validation plans (docs/experiments.md: the HOME'S experiment);
   # the default run fine-tunes it from unet instead
   unet_noise: {max_epochs: 48, warm_start: null, warm_start_dep: data/params_checked.txt}

@@ -8,7 +8,7 @@ max_steps: null
 accelerator: auto
 devices: auto
 # lightning.Trainer(strategy=, num_nodes=): several processes or GPUs, e.g. strategy: ddp with
-# devices: 2 (accelerator: cpu runs gloo); only global rank 0 writes outputs (README)
+# devices: 2 (accelerator: cpu runs gloo); only global rank 0 writes outputs (docs/experiments.md)
 strategy: auto
 num_nodes: 1
 # continue a killed run from data/resume/<model>/last.ckpt (written after every epoch; used only

@@ -19,7 +19,7 @@ the copies around them, most of it first writes to freshly mapped pages.
 
 Neither touches the arithmetic: the default run's weights and tables are the same bytes with and
 without them (a fresh-clone ``dvc repro`` against the committed ``dvc.lock``). The speed-ups
-(README, Measured figures) are 1.10-1.25x for the SNGAN step and 1.02-1.09x for the U-Net's on 2 cores. A
+(benchmarks/LOG.md, the training step) are 1.10-1.25x for the SNGAN step and 1.02-1.09x for the U-Net's on 2 cores. A
 process that keeps its freed memory keeps its peak heap until it exits.
 """
 
