@@ -6,8 +6,8 @@ and the by-hand report folders) DVC records every stage as done without running 
 ``check_params`` runs for real, every other stage's outputs are placeholders and ``dvc commit``
 writes ``dvc.lock`` (a few seconds instead of the smoke pipeline's minutes; what is checked is
 dvc.yaml's deps, which ``tests/stage_imports.py`` keeps equal to what each stage script imports).
-Then one section's params module gets a new parameter and ``dvc status`` names the stages whose
-deps changed: ``check_params`` and that section's stages, each with that one file. For an
+Then each section's params module gets a new parameter and ``dvc status`` names the stages whose
+deps changed: ``check_params`` (all of them) and each section's stages, each with its own file. For an
 upstream section (``rasterise``) the downstream stages are not among them: they would rerun only
 if rasterise's outputs changed. Rerunning ``check_params`` writes its constant text again, so
 afterwards only the section's own stages are out of date.
@@ -123,11 +123,14 @@ def project(recorded, tmp_path) -> Path:
     return dest
 
 
-@pytest.mark.parametrize("section", sorted(EDITS))
-def test_a_section_schema_edit_changes_only_its_stages(project, section):
-    module, model, stages = EDITS[section]
-    dep = _new_field(project, module, model)
-    assert _status(project) == {stage: {dep} for stage in {"check_params", *stages}}
+def test_a_section_schema_edit_changes_only_its_stages(project):
+    # every section of EDITS edited at once, one `dvc status`: each stage names exactly its own
+    # section's schema as changed (one that depended on another section's would name that file too),
+    # check_params names them all, every other stage is up to date
+    deps = {section: _new_field(project, module, model) for section, (module, model, _) in EDITS.items()}
+    want = {stage: {deps[section]} for section, (_, _, stages) in EDITS.items() for stage in stages}
+    want["check_params"] = set(deps.values())
+    assert _status(project) == want
 
 
 def test_check_params_output_is_constant_so_only_the_sections_stages_rerun(project):
