@@ -24,7 +24,13 @@ from spcomapgan.concepts.alignment import place_word_matrix, word_index
 from spcomapgan.core.checks import float_param
 from spcomapgan.core.geodesic import geodesic_distance
 
-__all__ = ["LocalEvidence", "class_word_evidence", "region_place_names", "word_anchored_seeds"]
+__all__ = ["METRICS", "POOLINGS", "LocalEvidence", "class_word_evidence", "region_place_names", "word_anchored_seeds"]
+
+METRICS = ("geodesic", "euclidean")
+"""How far a heard name is from a cell (:class:`LocalEvidence`): the path through free cells, or the straight line."""
+
+POOLINGS = ("sum", "max")
+"""How a label's hearings combine at a cell (:class:`LocalEvidence`): every one counts, or only the nearest."""
 
 
 def class_word_evidence(S: np.ndarray, vocabulary: Sequence[str], class_place_words) -> np.ndarray:
@@ -75,16 +81,24 @@ class LocalEvidence:
     Args:
         free: ``(H, W)`` bool free cells.
         cells: ``(M,)`` flat indices of the observed cells.
-        evidence: ``(M, L)`` :func:`class_word_evidence` of those cells.
+        evidence: ``(M, L)`` :func:`class_word_evidence` of those cells (or counts of any other
+            labels, e.g. names: :func:`spcomapgan.concepts.naming.cell_name_posterior`).
         rho0: the probability that a name heard at a cell names that cell's class, ``[0, 1)``
             (0: no local evidence).
         scale: decay length in cells (> 0).
+        metric: ``"geodesic"`` (the path length above) or ``"euclidean"`` (the straight-line
+            distance between cell centres, walls ignored, no reach limit).
+        pooling: ``"sum"`` (every hearing's log ratio adds, weighted by its count) or ``"max"``
+            (per label only its nearest hearing's).
     """
 
-    def __init__(self, free: np.ndarray, cells: np.ndarray, evidence: np.ndarray, rho0: float, scale: float):
+    def __init__(self, free: np.ndarray, cells: np.ndarray, evidence: np.ndarray, rho0: float, scale: float,
+                 metric: str = "geodesic", pooling: str = "sum"):
         free = np.asarray(free, dtype=bool)
         self.rho0 = float_param("local_rho", rho0, strict=False, maximum=0.999)
         self.scale = float_param("local_scale", scale)
+        if metric not in METRICS or pooling not in POOLINGS:
+            raise ValueError(f"metric / pooling: expected one of {METRICS} / {POOLINGS}, got {metric!r} / {pooling!r}")
         L = evidence.shape[1]
         self.log_factor = np.zeros((L, free.size))
         heard = evidence.sum(axis=1) > 0
@@ -96,13 +110,22 @@ class LocalEvidence:
         uniq, inv = np.unique(src, return_inverse=True)
         E_u = np.zeros((uniq.size, L))
         np.add.at(E_u, inv, E)
-        stack = np.zeros((uniq.size,) + free.shape, dtype=bool)
-        stack.reshape(uniq.size, -1)[np.arange(uniq.size), uniq] = True
-        reach = int(np.ceil(6 * self.scale))
-        d = geodesic_distance(np.broadcast_to(free, stack.shape), stack, max_steps=reach).reshape(uniq.size, -1)
+        if metric == "geodesic":
+            stack = np.zeros((uniq.size,) + free.shape, dtype=bool)
+            stack.reshape(uniq.size, -1)[np.arange(uniq.size), uniq] = True
+            reach = int(np.ceil(6 * self.scale))
+            d = geodesic_distance(np.broadcast_to(free, stack.shape), stack, max_steps=reach).reshape(uniq.size, -1)
+        else:
+            rows, cols = np.divmod(np.arange(free.size), free.shape[1])
+            sr, sc = np.divmod(uniq, free.shape[1])
+            d = np.hypot(rows[None] - sr[:, None], cols[None] - sc[:, None])
         rho = np.where(d >= 0, self.rho0 * np.exp(-np.maximum(d, 0) / self.scale), 0.0)
         log_lr = np.log1p(L * rho / (1.0 - rho))  # (n_src, H*W)
-        self.log_factor = E_u.T @ log_lr
+        if pooling == "sum":
+            self.log_factor = E_u.T @ log_lr
+            return
+        for k in np.flatnonzero(E_u.sum(axis=0) > 0):
+            self.log_factor[k] = log_lr[E_u[:, k] > 0].max(axis=0)
 
     def apply(self, probs: np.ndarray, free: np.ndarray) -> np.ndarray:
         """``(L, H, W)`` class probabilities times the local likelihood, renormalised on ``free`` cells."""

@@ -26,15 +26,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from spcomapgan.concepts.alignment import word_index
+from spcomapgan.concepts.anchoring import METRICS as NAME_METRICS
+from spcomapgan.concepts.anchoring import POOLINGS as NAME_POOLINGS
 from spcomapgan.concepts.anchoring import LocalEvidence
 
 __all__ = ["NAME_METRICS", "NAME_POOLINGS", "cell_name_posterior", "name_columns"]
-
-NAME_METRICS = ("geodesic", "euclidean")
-"""How far a heard name is from a cell: the path through free cells, or the straight line."""
-
-NAME_POOLINGS = ("sum", "max")
-"""How a name's hearings combine at a cell: every one counts, or only the nearest."""
 
 
 def name_columns(vocabulary: Sequence[str], class_place_words) -> tuple[np.ndarray, np.ndarray]:
@@ -98,40 +94,9 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     prior = np.divide(prior, mass, out=np.full_like(prior, 1.0 / N), where=mass > 0)
     prior = (1.0 - PRIOR_FLOOR) * prior + PRIOR_FLOOR / N
     on_free = fr[cells]
-    if metric not in NAME_METRICS or pooling not in NAME_POOLINGS:
-        raise ValueError(f"name_metric / name_pooling: expected one of {NAME_METRICS} / {NAME_POOLINGS}, "
-                         f"got {metric!r} / {pooling!r}")
-    if metric == "geodesic" and pooling == "sum":
-        log_factor = LocalEvidence(free, cells[on_free], E[on_free], rho0, scale).log_factor[:, fr].T
-    else:
-        log_factor = _euclidean_evidence(free, cells[on_free], E[on_free], rho0, scale, pooling)[fr]
+    log_factor = LocalEvidence(free, cells[on_free], E[on_free], rho0, scale, metric, pooling).log_factor[:, fr].T
     logp = float(prior_weight) * np.log(prior) + log_factor
     logp -= logp.max(axis=1, keepdims=True)
     p = np.exp(logp)
     probs[fr] = p / p.sum(axis=1, keepdims=True)
     return cols, probs
-
-
-def _euclidean_evidence(free, cells, E, rho0, scale, pooling):
-    """``(H*W, N)`` log likelihood ratios of the names heard at ``cells`` (``E`` ``(M, N)`` counts):
-    straight-line distances in cells, summed over the hearings or the nearest hearing's per name."""
-    H, W = free.shape
-    N = E.shape[1]
-    out = np.zeros((H * W, N))
-    heard = E.sum(axis=1) > 0
-    if rho0 == 0 or not heard.any():
-        return out
-    src = cells[heard]
-    rr, cc = np.divmod(np.arange(H * W), W)
-    sr, sc = np.divmod(src, W)
-    d = np.hypot(rr[:, None] - sr[None], cc[:, None] - sc[None])  # (H*W, n_src)
-    rho = rho0 * np.exp(-d / scale)
-    log_lr = np.log1p(N * rho / (1.0 - rho))
-    En = E[heard]
-    if pooling == "sum":
-        return log_lr @ En
-    for w in range(N):
-        has = En[:, w] > 0
-        if has.any():
-            out[:, w] = log_lr[:, has].max(axis=1)
-    return out

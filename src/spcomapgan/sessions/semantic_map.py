@@ -33,6 +33,7 @@ __all__ = [
     "SemanticMap",
     "check_on_map",
     "fit_frame",
+    "read_cells",
     "full_resolution_source",
     "place_observations",
 ]
@@ -202,14 +203,15 @@ def place_observations(xy: np.ndarray, occ_map, frame: GridFrame, grid_occupancy
     on_grid = cells >= 0
     need = on_grid & ~free[np.maximum(cells, 0)]
     snapped = np.zeros(xy.shape[0], dtype=bool)
-    if source is not None and need.any() and (source >= 0).any():
-        dist, (ni, nj) = ndimage.distance_transform_edt(source < 0, return_indices=True)
-        near = (dist[rows, cols] * float(occ_map.resolution) <= snap_radius_m) & need
-        read = np.where(near, source[ni[rows, cols], nj[rows, cols]], -1)
+    if source is not None and need.any():
+        at = np.flatnonzero(need)
+        read, nearest = read_cells(source, frame, grid_occupancy, rows[at], cols[at],
+                                   snap_radius_m / float(occ_map.resolution))
         use = read >= 0
-        cells = np.where(use, read, cells)
-        snapped |= use & (dist[rows, cols] > 0)
-        need &= ~use
+        cells = cells.copy()
+        cells[at[use]] = read[use]
+        snapped[at] = nearest
+        need[at[use]] = False
     if need.any():
         G = frame.grid_size
         dist, (ni, nj) = ndimage.distance_transform_edt(~free.reshape(G, G), return_indices=True)
@@ -220,6 +222,27 @@ def place_observations(xy: np.ndarray, occ_map, frame: GridFrame, grid_occupancy
         cells[need] = moved
         snapped[np.flatnonzero(need)[ok]] = True
     return Placement(cells.astype(np.int64), snapped)
+
+
+def read_cells(source: np.ndarray, frame: GridFrame, grid_occupancy: np.ndarray, rows: np.ndarray, cols: np.ndarray,
+               max_px: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
+    """``(cells (N,), nearest (N,) bool)``: the grid cell a position at map pixel ``(rows, cols)`` reads:
+    the cell behind its pixel (``source``, :func:`full_resolution_source`); for a pixel without one
+    (a wall or unknown pixel) its own grid cell when that is free; else the cell of the nearest
+    labelled pixel within ``max_px`` pixels (``nearest``); ``-1`` where none is. One rule for where an
+    observation is placed (:func:`place_observations`) and where a question reads
+    (:meth:`SemanticMap.cells_at`)."""
+    cells = source[rows, cols].astype(np.int64)
+    own = frame.cells_of_pixels(rows, cols)
+    free = grid_occupancy.reshape(-1) == FREE
+    cells = np.where((cells < 0) & (own >= 0) & free[np.maximum(own, 0)], own, cells)
+    nearest = np.zeros(cells.shape, dtype=bool)
+    miss = cells < 0
+    if miss.any() and (source >= 0).any():
+        dist, (ni, nj) = ndimage.distance_transform_edt(source < 0, return_indices=True)
+        nearest = miss & (dist[rows, cols] <= max_px)
+        cells[nearest] = source[ni[rows[nearest], cols[nearest]], nj[rows[nearest], cols[nearest]]]
+    return cells, nearest
 
 
 # =========================================================================== back to the map
@@ -337,18 +360,10 @@ class SemanticMap:
             raise ValueError(f"{where(int(np.flatnonzero(bad)[0]))}: position is not a finite number")
         check_on_map(geo, xy, where)
         rows, cols = geo.world_to_pixel(xy)
-        cells = self.source[rows, cols].astype(np.int64)
-        own = self.frame.cells_of_pixels(rows, cols)
-        free = self.grid_occupancy.reshape(-1) == FREE
-        read = (cells < 0) & (own >= 0) & free[np.maximum(own, 0)]
-        cells = np.where(read, own, cells)
-        miss = cells < 0
-        if miss.any():
-            if not (self.source >= 0).any():
-                raise ValueError("the semantic map has no labelled pixel")
-            _, (ni, nj) = ndimage.distance_transform_edt(self.source < 0, return_indices=True)
-            cells[miss] = self.source[ni[rows[miss], cols[miss]], nj[rows[miss], cols[miss]]]
-        return cells, int(miss.sum())
+        cells, nearest = read_cells(self.source, self.frame, self.grid_occupancy, rows, cols)
+        if (cells < 0).any():
+            raise ValueError("the semantic map has no labelled pixel")
+        return cells, int(nearest.sum())
 
     def word_probs_at(self, xy, where=lambda i: f"position {i + 1}") -> np.ndarray:
         """``(N, V)`` ``p(word | position)``."""
