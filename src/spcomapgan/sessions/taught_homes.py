@@ -49,7 +49,6 @@ PLACE_SIZE = 15
 TEACH_MODES = ("all", "random", "first")
 """How the taught positions are chosen (:func:`teach_index`)."""
 
-_POSITION_CSV = re.compile(r"^(.+)_position\.csv$")
 _POSITION_COLUMNS = ("x", "y")
 
 
