@@ -431,6 +431,28 @@ def test_track_helpers():
     assert keep.tolist() == [True, False, True, False, True, False]
 
 
+def test_track_locate_tolerance():
+    """Within ``tolerance_ns`` of an end: that end pose exactly, unflagged; beyond it: flagged as before."""
+    tr = Track(np.array([10, 15, 20]) * NS, [[0.1, 0.2], [0.3, 0.4], [0.7, 0.9]], "t")
+    stamps = np.array([10 * NS - 6, 10 * NS - 5, 10 * NS, 15 * NS, 20 * NS, 20 * NS + 5, 20 * NS + 6])
+    xy, before, after = tr.locate(stamps, tolerance_ns=5)
+    assert before.tolist() == [True] + [False] * 6 and after.tolist() == [False] * 6 + [True]
+    assert np.array_equal(xy[:3], [[0.1, 0.2]] * 3) and np.array_equal(xy[3], [0.3, 0.4])  # exactly the end pose
+    assert np.array_equal(xy[4:], [[0.7, 0.9]] * 3)
+    for args in ((), (0,), (np.int64(0),)):  # 0 (the default): every stamp outside the span is flagged
+        _, b0, a0 = tr.locate(stamps, *args)
+        assert b0.tolist() == [True, True] + [False] * 5 and a0.tolist() == [False] * 5 + [True, True]
+    one = Track([7 * NS], [[1.5, -2.0]], "one")  # a single pose: both ends at once
+    xy, before, after = one.locate(np.array([7 * NS - 1, 7 * NS + 1, 7 * NS + 2]), 1)
+    assert np.array_equal(xy, [[1.5, -2.0]] * 3) and before.tolist() == [False] * 3
+    assert after.tolist() == [False, False, True]
+    _, before, after = tr.locate(np.array([0, 2**62]), 10**30)  # a huge tolerance flags nothing (no overflow)
+    assert not before.any() and not after.any()
+    for bad in (-1, 1.5, float("nan"), float("inf"), True, "5"):
+        with pytest.raises(ValueError, match="tolerance_ns must be an integer >= 0"):
+            tr.locate(stamps, bad)
+
+
 def test_tf_chain(tmp_path):
     """map -> odom (moving slowly, rotated 90 deg) -> base_footprint (odometry) -> base_link (static)."""
     m = Msgs("ros1")
@@ -491,14 +513,52 @@ def test_rows_outside_the_poses(tmp_path, capsys):
     line = _fails(capsys, out, early, "--features-topic", "/features")
     assert str(early) in line and "topic /features" in line and "1 message(s) before the first pose" in line
     assert "at stamp 1700000001.000000000 s" in line and "1.000 s later" in line
+    assert "beyond --pose-tolerance (now 0.05 s): raise it, or --drop-unposed drops them" in line
     late = line_bag(tmp_path, "ros1", "late", n_poses=9)  # poses end at 4 s, rows at 5 and 9 s
     line = _fails(capsys, out, late, "--features-topic", "/features")
     assert "2 message(s) after the last pose" in line and "at stamp 1700000005.000000000 s" in line
+    assert "--pose-tolerance (now 0.05 s)" in line
     # --drop-unposed: dropped and counted (the word at 6.5 s too)
     assert run(late, "--out", out, "--features-topic", "/features", "--drop-unposed") == 0
     t = json.loads((out / "session.json").read_text())["trials"][0]
     assert t["images"]["dropped_after_last_pose"] == 2 and t["images"]["kept"] == 1
     assert t["utterances"]["dropped_after_last_pose"] == 1 and t["utterances"]["kept"] == 1
+
+
+def test_rows_within_the_pose_tolerance(tmp_path, capsys):
+    """A classifier's rows lag their images: a row 20 ms before the first / 30 ms after the last
+    pose takes that end pose exactly under the default --pose-tolerance 0.05 s; beyond it, the error."""
+    out = tmp_path / "s"
+    bag = line_bag(tmp_path, "mcap", "ends", pose_times=np.arange(4, 9) * 0.5,  # poses 2.0 .. 4.0 s
+                   feature_times=(1.98, 3.0, 4.03), word_times=(2.5, 4.04))
+    assert run(bag, "--out", out, "--features-topic", "/features") == 0
+    s = read_csv_session(out)
+    assert np.array_equal(s.image_xy, [[SPEED * 2.0, 0.5], [SPEED * 3.0, 0.5], [SPEED * 4.0, 0.5]])  # exactly
+    assert np.array_equal(s.word_xy[1], [SPEED * 4.0, 0.5])
+    meta = json.loads((out / "session.json").read_text())
+    t = meta["trials"][0]
+    assert t["images"]["end_pose_within_tolerance"] == 2 and t["images"]["kept"] == 3
+    assert t["images"]["dropped_before_first_pose"] == t["images"]["dropped_after_last_pose"] == 0
+    assert t["utterances"]["end_pose_within_tolerance"] == 1 and t["utterances"]["kept"] == 2
+    assert meta["options"]["pose_tolerance"] == 0.05
+    # --pose-tolerance 0: the rows outside the poses are the error again, naming the topic, stamp and option
+    line = _fails(capsys, tmp_path / "t", bag, "--features-topic", "/features", "--pose-tolerance", "0")
+    assert str(bag) in line and "topic /features at stamp 1700000001.980000000 s" in line
+    assert "1 message(s) before the first pose (/amcl_pose starts 0.020 s later" in line
+    assert "beyond --pose-tolerance (now 0 s): raise it, or --drop-unposed drops them" in line
+    # 25 ms: the row 20 ms early takes the first pose, the one 30 ms late is beyond it
+    line = _fails(capsys, tmp_path / "t", bag, "--features-topic", "/features", "--pose-tolerance", "0.025")
+    assert "topic /features at stamp 1700000004.030000000 s" in line and "1 message(s) after the last pose" in line
+    assert "(/amcl_pose ends 0.030 s earlier" in line and "--pose-tolerance (now 0.025 s)" in line
+    assert run(bag, "--out", out, "--features-topic", "/features", "--pose-tolerance", "0.025", "--drop-unposed") == 0
+    t = json.loads((out / "session.json").read_text())["trials"][0]
+    assert t["images"]["end_pose_within_tolerance"] == 1 and t["images"]["dropped_after_last_pose"] == 1
+    assert t["utterances"]["end_pose_within_tolerance"] == 0 and t["utterances"]["dropped_after_last_pose"] == 1
+    assert np.array_equal(read_csv_session(out).image_xy, [[SPEED * 2.0, 0.5], [SPEED * 3.0, 0.5]])
+    # a bad --pose-tolerance: one line, exit 2, before any bag is read
+    for bad in ("-1", "nan", "inf"):
+        line = _fails(capsys, tmp_path / "t", bag, "--features-topic", "/features", "--pose-tolerance", bad)
+        assert "--pose-tolerance: expected a finite number >= 0, got" in line, bad
 
 
 def test_clock_jump(tmp_path, capsys):

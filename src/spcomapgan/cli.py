@@ -221,7 +221,8 @@ def _cmd_import_bag(args: argparse.Namespace) -> int:
                          frames=tuple(args.frames), image_topic=args.image_topic, scene_cnn=args.scene_cnn,
                          scene_cnn_arch=args.scene_cnn_arch, features_topic=args.features_topic,
                          words_topic=args.words_topic, image_every=args.image_every, min_move=args.min_move,
-                         clock=args.clock, clock_tolerance=args.clock_tolerance, drop_unposed=args.drop_unposed)
+                         clock=args.clock, clock_tolerance=args.clock_tolerance,
+                         pose_tolerance=args.pose_tolerance, drop_unposed=args.drop_unposed)
     meta = import_bags(args.bags, args.out, opts, show_progress=not args.quiet)
     for t in meta["trials"]:
         im, ut = t["images"], t["utterances"]
@@ -311,8 +312,9 @@ def build_parser() -> argparse.ArgumentParser:
                "  receive time (words, feature rows); --clock receive uses the receive time for all.\n"
                "positions: each image / feature row and each utterance gets the robot's x, y interpolated\n"
                "  linearly between the poses around its stamp.\n"
-               "unposed rows: a row stamped before the first or after the last pose is an error (exit 2);\n"
-               "  --drop-unposed drops such rows instead and counts them in session.json.\n"
+               "unposed rows: a row stamped at most --pose-tolerance before the first or after the last pose\n"
+               "  gets that end pose; one further out is an error (exit 2); --drop-unposed drops such rows\n"
+               "  instead and counts them in session.json.\n"
                "SESSION_DIR is built in a temporary sibling folder and renamed into place; an existing\n"
                "  non-empty folder is refused unless it is an earlier import-bag output (replaced whole).")
     p.add_argument("bags", nargs="+", type=Path, metavar="BAG", help="bags in trial order (trial k = k-th bag)")
@@ -351,8 +353,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--clock-tolerance", type=float, default=0.5, metavar="SECONDS",
                    help="a stamp this much older than the newest before it on its topic is a clock jump, an error "
                         "(default 0.5); smaller disorder is sorted")
+    p.add_argument("--pose-tolerance", type=float, default=0.05, metavar="SECONDS",
+                   help="a row stamped at most this long before the first / after the last pose takes that end "
+                        "pose (a classifier's rows lag their images; counted in session.json); further out is an "
+                        "error unless --drop-unposed (default 0.05; 0: none)")
     p.add_argument("--drop-unposed", action="store_true",
-                   help="drop rows stamped before the first / after the last pose (counted) instead of failing")
+                   help="drop rows stamped more than --pose-tolerance before the first / after the last pose "
+                        "(counted) instead of failing")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_import_bag)
 

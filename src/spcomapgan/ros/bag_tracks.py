@@ -9,7 +9,8 @@ so that no precision is lost at 1.7e18 ns; only differences of stamps become flo
   robot clock) and an error; smaller disorder (latency jitter) is sorted out.
 * :class:`Track`: positions ``(n, 2)`` metres at sorted stamps ``(n,)``; :meth:`Track.locate`
   interpolates linearly in x and y between the two poses around a stamp (exactly the recorded
-  position at a pose's own stamp) and says which stamps lie before the first or after the last pose.
+  position at a pose's own stamp), gives a stamp at most a tolerance before the first / after the
+  last pose that end pose (a classifier's row lags its image), and says which stamps lie further out.
 * :func:`tf_track`: the pose of a robot frame in a map frame composed along the tf tree
   (``tf2_msgs/msg/TFMessage`` on ``/tf`` and ``/tf_static``): each moving edge is interpolated
   at the union of the moving edges' stamps (translation linearly, rotation by slerp) within the
@@ -94,18 +95,28 @@ class Track:
         if np.any(np.diff(self.times) < 0):
             raise ValueError("Track: stamps must be sorted")
 
-    def locate(self, stamps) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def locate(self, stamps, tolerance_ns: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions at ``stamps`` ``(m,)`` int64 ns -> ``(xy (m, 2) metres, before (m,), after (m,))``.
 
         Linear in x and y between the last pose at or before a stamp and the next one; a stamp
-        equal to a pose's stamp gets that pose's position exactly. ``before`` / ``after`` mark
-        stamps earlier than the first / later than the last pose (their position is the first /
-        last pose's and must not be used).
+        equal to a pose's stamp gets that pose's position exactly. A stamp at most ``tolerance_ns``
+        (int ns >= 0) before the first pose gets the first pose's position exactly, one at most
+        ``tolerance_ns`` after the last pose the last pose's, and neither is flagged. ``before`` /
+        ``after`` mark the stamps more than ``tolerance_ns`` earlier than the first / later than
+        the last pose (their position is the first / last pose's and must not be used). With the
+        default 0 every stamp outside the track's span is flagged.
         """
+        try:
+            tol = None if isinstance(tolerance_ns, (bool, np.bool_)) else int(tolerance_ns)
+        except (TypeError, ValueError, OverflowError):  # nan, inf, not a number
+            tol = None
+        if tol is None or tol != tolerance_ns or tol < 0:
+            raise ValueError(f"Track.locate: tolerance_ns must be an integer >= 0 (ns), got {tolerance_ns!r}")
+        tol = min(tol, int(np.iinfo(np.int64).max))
         t = np.asarray(stamps, dtype=np.int64).reshape(-1)
         n = len(self.times)
         i0 = np.searchsorted(self.times, t, side="right") - 1
-        before, after = i0 < 0, t > self.times[-1]
+        before, after = (self.times[0] - t) > tol, (t - self.times[-1]) > tol  # within tol: the end pose (below)
         i0 = np.clip(i0, 0, n - 1)
         i1 = np.minimum(i0 + 1, n - 1)
         span = (self.times[i1] - self.times[i0]).astype(np.float64)

@@ -19,11 +19,13 @@ Bag k of the list is trial k. Per bag, messages of these topics are read (names 
 Stamps: ``header.stamp`` where the message has a header, else the bag's receive time (the
 ``--clock receive`` option uses the receive time for every message). Every image / feature row
 and every utterance gets the robot position interpolated linearly in x, y at its stamp
-(:meth:`spcomapgan.ros.bag_tracks.Track.locate`). A row stamped before the first or after
-the last pose is an **error** naming the bag, topic and stamp; ``--drop-unposed`` drops such rows
-instead and counts them (``session.json``: ``dropped_before_first_pose`` /
-``dropped_after_last_pose``). ``--image-every`` / ``--min-move`` thin the image / feature rows of
-each trial (:func:`~spcomapgan.ros.bag_tracks.thin_rows`); utterances are never thinned.
+(:meth:`spcomapgan.ros.bag_tracks.Track.locate`). A row stamped at most ``--pose-tolerance``
+(default 0.05 s) before the first or after the last pose gets that end pose (counted:
+``session.json``'s ``end_pose_within_tolerance``); one further out is an **error** naming the bag,
+topic and stamp; ``--drop-unposed`` drops such rows instead and counts them (``session.json``:
+``dropped_before_first_pose`` / ``dropped_after_last_pose``). ``--image-every`` /
+``--min-move`` thin the image / feature rows of each trial
+(:func:`~spcomapgan.ros.bag_tracks.thin_rows`); utterances are never thinned.
 
 Output, built in a temporary sibling folder and renamed into place (an existing non-empty
 SESSION_DIR is refused unless its ``session.json`` marks it as import-bag output; it is then
@@ -104,11 +106,16 @@ class ImportOptions:
     min_move: float = 0.0  # m between kept image / feature rows
     clock: str = "header"  # or "receive"
     clock_tolerance: float = 0.5  # s a stamp may lie behind the newest one on its topic
+    # s a row may lie before the first / after the last pose and still take that end pose. 0.05:
+    # a place classifier's row is stamped when it is published, a frame or a few after its image
+    # (33 ms a frame at 30 Hz), so a bag's last rows often follow its last pose by tens of ms;
+    # in 0.05 s a robot at 0.5 m/s moves 2.5 cm, well inside a map cell
+    pose_tolerance: float = 0.05
     drop_unposed: bool = False
     batch_size: int = 16
 
     def check(self) -> None:
-        for name in ("image_every", "min_move", "clock_tolerance"):
+        for name in ("image_every", "min_move", "clock_tolerance", "pose_tolerance"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
                 raise ValueError(f"--{name.replace('_', '-')}: expected a finite number >= 0, got {v!r}")
@@ -327,28 +334,30 @@ def _pose_track(bag: _Bag, poses: _Rows, tf: dict, opts: ImportOptions) -> Track
 def _place(bag: _Bag, rows: _Rows, topic: str, opts: ImportOptions) -> dict[str, Any]:
     """Sort ``rows`` by stamp (clock-checked), position them on the track, drop the unposed.
 
+    Rows at most ``--pose-tolerance`` outside the track take its end pose ("end": their count).
     Returns ``{"order": (n,) message indices in stamp order, "stamps": (n,), "xy": (n, 2),
-    "keep": (n,) bool, "before": count, "after": count}``.
+    "keep": (n,) bool, "before": count, "after": count, "end": count}``.
     """
     tol = round(opts.clock_tolerance * NS)
     order = check_clock(rows.stamps, tol, bag.path, topic, bag.start)
     stamps = np.asarray(rows.stamps, np.int64).reshape(-1)[order]
-    xy, before, after = bag.track.locate(stamps)
     track = bag.track
+    xy, before, after = track.locate(stamps, round(opts.pose_tolerance * NS))
+    fix = f"beyond --pose-tolerance (now {opts.pose_tolerance:g} s): raise it, or --drop-unposed drops them"
     if not opts.drop_unposed:
         if before.any():
             s = int(stamps[before][0])
             raise BagError(bag.path, f"{int(before.sum())} message(s) before the first pose ({track.source} starts "
                                      f"{(int(track.times[0]) - s) / NS:.3f} s later, at {format_stamp(track.times[0])} "
-                                     "s); --drop-unposed drops them", topic, s, bag.start)
+                                     f"s); {fix}", topic, s, bag.start)
         if after.any():
             s = int(stamps[after][0])
             raise BagError(bag.path, f"{int(after.sum())} message(s) after the last pose ({track.source} ends "
                                      f"{(s - int(track.times[-1])) / NS:.3f} s earlier, at "
-                                     f"{format_stamp(track.times[-1])} s); --drop-unposed drops them",
-                           topic, s, bag.start)
+                                     f"{format_stamp(track.times[-1])} s); {fix}", topic, s, bag.start)
+    outside = (stamps < track.times[0]) | (stamps > track.times[-1])
     return {"order": order, "stamps": stamps, "xy": xy, "keep": ~(before | after),
-            "before": int(before.sum()), "after": int(after.sum())}
+            "before": int(before.sum()), "after": int(after.sum()), "end": int((outside & ~(before | after)).sum())}
 
 
 # --------------------------------------------------------------------------- the import
@@ -427,11 +436,11 @@ def import_bags(bags, out, options: ImportOptions | None = None, show_progress: 
             "poses": {"source": bag.track.source, "samples": len(bag.track.times), "frames": bag.pose_frames,
                       "start_ns": int(bag.track.times[0]), "end_ns": int(bag.track.times[-1])},
             "images": {"messages": len(bag.rows.stamps), "dropped_before_first_pose": rows["before"],
-                       "dropped_after_last_pose": rows["after"], "thinned": int((~thinned).sum()),
-                       "kept": len(kept)},
+                       "dropped_after_last_pose": rows["after"], "end_pose_within_tolerance": rows["end"],
+                       "thinned": int((~thinned).sum()), "kept": len(kept)},
             "utterances": {"messages": len(bag.words.stamps) + bag.empty_words, "empty": bag.empty_words,
                            "dropped_before_first_pose": words["before"], "dropped_after_last_pose": words["after"],
-                           "kept": len(wk)},
+                           "end_pose_within_tolerance": words["end"], "kept": len(wk)},
             "topics": {r: {"topic": t, "type": ty} for r, (t, ty) in sorted(bag.topics.items())},
         })
 
