@@ -1,5 +1,5 @@
 """The ``spcomapgan`` command line: ``compose``, ``map-session``, ``query``, ``evaluate``, ``complete``, ``export``,
-``import-bag``.
+``import-bag``, ``ros2``.
 
 Each command imports what it needs when it runs (marked ``# lazy``): ``compose``, ``query``, ``export`` and
 ``map-session`` import none of torch, Lightning and scikit-learn (``tests/test_cli_startup.py`` checks; ``map-session``
@@ -241,6 +241,35 @@ def _cmd_import_bag(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_ros2(args: argparse.Namespace) -> int:
+    from spcomapgan.commands.ros2 import load_node_module, run_ros2  # lazy: rclpy
+
+    node = load_node_module()
+    infer_cfg, session_cfg = _session_config(args)
+    keepout = None
+    if args.keepout is not None:
+        from spcomapgan.ros.nav2 import parse_classes  # lazy
+
+        keepout = tuple(parse_classes(args.keepout))
+    opts = node.NodeOptions(
+        checkpoint=args.checkpoint, session_out=args.session_out, map_topic=args.map_topic,
+        pose_topic=args.pose_topic, pose_type=args.pose_type, words_topic=args.words_topic,
+        features_topic=args.features_topic, features_type=args.features_type, image_topic=args.image_topic,
+        image_type=args.image_type, scene_cnn=args.scene_cnn, scene_cnn_arch=args.scene_cnn_arch,
+        semantic_map_topic=args.semantic_map_topic, regions_topic=args.regions_topic, zones_topic=args.zones_topic,
+        keepout_topic=args.keepout_topic, where_topic=args.where_topic, goal_topic=args.goal_topic,
+        reply_topic=args.reply_topic, keepout=keepout, method=args.method, seed=args.seed,
+        pose_tolerance=args.pose_tolerance, node_name=args.node_name)
+    ros_args = ["--ros-args", *args.ros_args] if args.ros_args else None
+    meta, smap = run_ros2(opts, infer_cfg, session_cfg, args.out, ros_args)
+    c = meta["counts"]
+    unused = sum(meta["unused"].values())
+    print(f"saved {c['images']} image rows and {c['utterances']} utterances to {args.session_out}"
+          + (f" ({unused} messages not mapped: unused.jsonl)" if unused else "")
+          + ("" if args.out is None or smap is None else f"; the last map to {args.out}"))
+    return 0
+
+
 def _sampler_name(value: str) -> str:
     """``--method``: a sampler of the registry (checked only when map-session runs; the registry imports no torch)."""
     from spcomapgan.concepts.registry import SAMPLERS  # lazy
@@ -362,6 +391,65 @@ def build_parser() -> argparse.ArgumentParser:
                         "(counted) instead of failing")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_import_bag)
+
+    p = sub.add_parser(
+        "ros2", help="a ROS 2 node that maps while the robot drives and answers where a word is",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Subscribe to the map, the robot's pose, words and image features (or images through the\n"
+                    "scene CNN); refit the semantic map when words arrive; publish it on /semantic_map\n"
+                    "(OccupancyGrid), /semantic_regions (MarkerArray), /semantic_zones (and /keepout_mask);\n"
+                    "answer /where (String) with /goal_pose (PoseStamped) and /where/reply; save the session\n"
+                    "on shutdown and on the ~/save_session service (std_srvs/Trigger). Needs the [ros2] extra.",
+        epilog="positions: each word / feature row gets the robot's x, y interpolated between the poses\n"
+               "  around its stamp (import-bag's rule; --pose-tolerance at the ends of the track).\n"
+               "stamps: poses and images header.stamp; words and feature rows their receive time.\n"
+               "map-session on --session-out reproduces the node's last map.")
+    p.add_argument("--checkpoint", required=True, type=Path, help="generator checkpoint (data/models/<m>/generator.pt)")
+    p.add_argument("--session-out", type=Path, default=Path("ros2_session"), metavar="SESSION_DIR",
+                   help="session folder written on shutdown and on ~/save_session (default: ros2_session)")
+    p.add_argument("--out", type=Path, default=None, metavar="OUT_DIR",
+                   help="also write map-session's outputs of the last map here on shutdown")
+    p.add_argument("--map-topic", default="/map", metavar="TOPIC", help="nav_msgs/OccupancyGrid (default: /map)")
+    p.add_argument("--pose-topic", default="/amcl_pose", metavar="TOPIC",
+                   help="PoseWithCovarianceStamped, PoseStamped or Odometry in the map frame (default: /amcl_pose)")
+    p.add_argument("--pose-type", default="auto", metavar="TYPE",
+                   help="the pose topic's message type (default auto: from its publisher)")
+    p.add_argument("--words-topic", default="/words", metavar="TOPIC",
+                   help="std_msgs/String, one utterance per message (default: /words)")
+    p.add_argument("--features-topic", default=None, metavar="TOPIC",
+                   help="Float32MultiArray / Float64MultiArray, one row of place-classifier outputs per message")
+    p.add_argument("--features-type", default="auto", metavar="TYPE", help="its message type (default auto)")
+    p.add_argument("--image-topic", default=None, metavar="TOPIC",
+                   help="sensor_msgs Image or CompressedImage, classified by --scene-cnn (instead of --features-topic)")
+    p.add_argument("--image-type", default="auto", metavar="TYPE", help="its message type (default auto)")
+    p.add_argument("--scene-cnn", type=Path, default=None, metavar="WEIGHTS", help="scene CNN weights for --image-topic")
+    p.add_argument("--scene-cnn-arch", default="auto", choices=("auto", "resnet18", "alexnet"),
+                   help="the CNN's architecture (default auto)")
+    p.add_argument("--semantic-map-topic", default="/semantic_map", metavar="TOPIC",
+                   help="the class map (default /semantic_map; also <topic>/legend and <topic>/info)")
+    p.add_argument("--regions-topic", default="/semantic_regions", metavar="TOPIC",
+                   help="region outlines and labels (default /semantic_regions)")
+    p.add_argument("--zones-topic", default="/semantic_zones", metavar="TOPIC",
+                   help="the Nav2 zone mask (default /semantic_zones)")
+    p.add_argument("--keepout", default=None, metavar="CLASSES",
+                   help="publish a Nav2 keep-out mask of these classes (comma-separated), on --keepout-topic")
+    p.add_argument("--keepout-topic", default="/keepout_mask", metavar="TOPIC", help="(default /keepout_mask)")
+    p.add_argument("--where-topic", default="/where", metavar="TOPIC", help="questions, std_msgs/String (default /where)")
+    p.add_argument("--goal-topic", default="/goal_pose", metavar="TOPIC",
+                   help="goals, geometry_msgs/PoseStamped (default /goal_pose, what RViz and Nav2 use)")
+    p.add_argument("--reply-topic", default="/where/reply", metavar="TOPIC",
+                   help="answers as JSON, std_msgs/String (default /where/reply)")
+    p.add_argument("--pose-tolerance", type=float, default=0.05, metavar="SECONDS",
+                   help="an observation this close before the first / after the last pose takes that pose "
+                        "(default 0.05); later ones wait for the next pose")
+    p.add_argument("--method", default="spcomapgan", type=_sampler_name, help="inference method (default: spcomapgan)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    p.add_argument("--aliases", type=Path, default=None, help="YAML class -> [words] (as for map-session)")
+    p.add_argument("--node-name", default="spcomapgan", help="the ROS node name (default: spcomapgan)")
+    _config_options(p, "Hydra override, e.g. -o infer.spcomapgan.n_cycles=20 (repeatable)")
+    p.add_argument("--ros-args", nargs=argparse.REMAINDER, default=None,
+                   help="the rest goes to rclpy (e.g. --ros-args -p use_sim_time:=true)")
+    p.set_defaults(func=_cmd_ros2)
 
     p = sub.add_parser("export", help="write the Nav2 navigation layer of a map-session output folder",
                        description="Write semantic_regions.yaml (region polygons, classes, words) and the zone mask "

@@ -34,7 +34,7 @@ atomically (the npz last) and byte-deterministic: ``semantic_map.png`` (a colour
 walls dark, region ids, legend), ``uncertainty.png`` (entropy of the class distribution, nats),
 ``regions.csv`` / ``regions.md`` (regions with their most probable classes),
 ``semantic_map.yaml`` + ``semantic_map_layer.png`` (the ROS map_server layer,
-:func:`~spcomapgan.commands.map_session.semantic_layer`: value ``k < 100`` = class ``k``),
+:func:`~spcomapgan.ros.semantic_topics.semantic_layer`: value ``k < 100`` = class ``k``),
 ``session.json`` (the run record) and ``semantic_map.npz`` (``SemanticMap.to_arrays`` plus
 ``class_probs`` ``(G*G, L)`` float32 and the points: ``label_xy`` ``(N, 2)`` metres,
 ``label_class`` ``(N,)``, ``label_cell`` ``(N,)`` flat grid cell), and whatever else

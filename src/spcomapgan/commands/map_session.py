@@ -5,7 +5,7 @@ map (:func:`spcomapgan.ros.mapserver.read_map`) and the torch-free generator
 (:func:`spcomapgan.completion.checkpoint_reader.load_session_generator`), maps the session
 (:func:`spcomapgan.sessions.mapping.build_semantic_map`, whose docstring describes the steps) and
 :func:`write_outputs` writes every output file: the figures, the region tables, the ROS semantic layer
-(:func:`semantic_layer`), the Nav2 navigation layer (:mod:`spcomapgan.ros.nav2`), the HTML page
+(:func:`spcomapgan.ros.semantic_topics.semantic_layer`), the Nav2 navigation layer (:mod:`spcomapgan.ros.nav2`), the HTML page
 (:mod:`spcomapgan.viewer.page`) and the npz ``query`` reads. ``OUT_DIR`` is checked before any
 work and replaced as a whole in one rename (:mod:`spcomapgan.sessions.outdir`).
 """
@@ -24,10 +24,10 @@ from tqdm import tqdm
 from spcomapgan.completion.checkpoint_reader import load_session_generator
 from spcomapgan.concepts.registry import SAMPLERS
 from spcomapgan.core import io
-from spcomapgan.core.grid import OCCUPIED
 from spcomapgan.core.render import caption, colour_map, with_legend
 from spcomapgan.ros.mapserver import read_map, write_map
 from spcomapgan.ros.nav2 import write_keepout, write_navigation_layer
+from spcomapgan.ros.semantic_topics import semantic_layer
 from spcomapgan.sessions.files import file_sha256
 from spcomapgan.sessions.mapping import build_semantic_map
 from spcomapgan.sessions.outdir import check_out_dir, owned_dir
@@ -80,26 +80,6 @@ def _region_tables(rows: list[dict[str, Any]], min_area: float, top: int, title:
         md += ["", f"{len(small)} smaller regions ({sum(r['area_m2'] for r in small):.2f} m² in all, each under "
                    f"{min_area:g} m²) are not listed."]
     return header, csv_rows, "\n".join(md) + "\n"
-
-
-def semantic_layer(smap: SemanticMap) -> tuple[np.ndarray, dict[str, Any]]:
-    """The ROS map_server semantic layer: ``(H, W)`` uint8 values and the extra yaml keys.
-
-    ``mode: raw``: value ``k < 100`` = class ``k``; 100 = occupied; 255 (-1) = unknown or
-    no label. Read as an occupancy grid it gives free / occupied / unknown.
-    """
-    if len(smap.class_names) >= 100:
-        raise ValueError("the semantic layer encodes at most 99 classes")
-    img = np.full(smap.occupancy.shape, 255, np.uint8)
-    img[smap.occupancy == OCCUPIED] = 100
-    lab = smap.labels
-    img[lab >= 0] = lab[lab >= 0].astype(np.uint8)
-    extra = {
-        "semantic_classes": {int(i): str(n) for i, n in enumerate(smap.class_names)},
-        "semantic_encoding": "mode raw: value k < 100 = class k (semantic_classes); 100 = occupied; "
-                             "255 = unknown or no label",
-    }
-    return img, extra
 
 
 def write_outputs(out_dir: str | Path, smap: SemanticMap, title: str) -> list[Path]:

@@ -93,6 +93,13 @@ def decode_image(msg, msgtype: str, bag: Path, topic: str, stamp: int, start: in
 
 def grid_image(msg, bag: Path, topic: str, stamp: int):
     """OccupancyGrid -> (trinary image (H, W) uint8, resolution m/px, origin (x, y, yaw))."""
+    states, resolution, origin = grid_states(msg, bag, topic, stamp)
+    return occupancy_image(states), resolution, origin
+
+
+def grid_states(msg, bag, topic: str, stamp: int | None):
+    """OccupancyGrid -> (FREE / OCCUPIED / UNKNOWN ``(H, W)`` int8, row 0 the top; resolution m/px;
+    origin (x, y, yaw)): :func:`grid_image` before the image is drawn (``spcomapgan ros2`` keeps these)."""
     info = msg.info
     h, w = int(info.height), int(info.width)
     data = np.asarray(msg.data, dtype=np.int8).reshape(-1)
@@ -114,7 +121,7 @@ def grid_image(msg, bag: Path, topic: str, stamp: int):
         origin = check_origin("map", origin)
     except MapError as exc:
         raise BagError(bag, f"{exc.field}: {exc.reason}", topic, stamp) from None
-    return occupancy_image(states), resolution, origin
+    return states, resolution, origin
 
 
 def copy_map(map_yaml: Path, folder: Path) -> dict[str, Any]:
