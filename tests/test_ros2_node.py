@@ -186,6 +186,7 @@ def test_replayed_session_gives_map_sessions_map_and_goals(ros, room1dk5, checkp
     r.spin(until=lambda: r.replies and r.goals)
     answer, goal = r.replies[-1], r.goals[-1]
     assert answer["goal"] and answer["word"] == "kitchen" and goal.header.frame_id == "map"
+    assert answer["place_name"] == "kitchen"  # a kitchen region
     region, rows = ref.regions()
     best = max((row for row in rows if row["area_m2"] >= ref.region_settings[0]),
                key=lambda row: dict(row["words"])["kitchen"])
@@ -373,13 +374,15 @@ def test_the_command_runs_saves_on_the_service_and_on_ctrl_c(room1dk5, checkpoin
         infos, masks = [], []
         player.create_subscription(String, "/semantic_map/info", lambda m: infos.append(json.loads(m.data)), 10)
         player.create_subscription(OccupancyGrid, "/keepout_mask", masks.append, 10)
-        assert spin_until(executor, lambda: player.count_subscribers("/place_features") > 0
-                          and player.count_subscribers("/words") > 0, 60), proc.stderr.read() if proc.poll() else ""
+        # every publisher matched to the node's subscription (the pose type is read from the graph first)
+        assert spin_until(executor, lambda: all(pub.get_subscription_count() > 0 for pub in (
+            player.pub_pose, player.pub_words, player.pub_features, player.pub_map)), 60), \
+            proc.stderr.read() if proc.poll() is not None else "the node's subscriptions did not match"
         player.publish_map(occ)
         order = observation_order(rec)
         player.play(rec, order, rate=400.0)
         n_words = len(rec.word_xy)
-        assert spin_until(executor, lambda: infos and infos[-1]["words"] == n_words, 60)
+        assert spin_until(executor, lambda: infos and infos[-1]["words"] == n_words, 60), infos[-1:]
         client = player.create_client(Trigger, "/spcomapgan/save_session")
         assert client.wait_for_service(timeout_sec=10)
         future = client.call_async(Trigger.Request())
@@ -414,3 +417,36 @@ def test_the_command_refuses_bad_options_before_starting(checkpoint, tmp_path, c
     (tmp_path / "mine" / "notes.txt").write_text("a user's file")
     assert main(base[:4] + [str(tmp_path / "mine"), "--features-topic", "/f"]) == 2
     assert "is not an earlier output" in capsys.readouterr().err
+
+
+def test_images_through_the_scene_cnn_and_one_it_fails_on(ros, room1dk5, tmp_path, capfd):
+    import cv2
+    from sensor_msgs.msg import CompressedImage
+    from test_import_bag import _alexnet_weights
+
+    session_dir, map_yaml = room1dk5
+    rec, occ = read_session(session_dir), read_map(map_yaml)
+    weights = tmp_path / "alexnet.pth"
+    _alexnet_weights(weights, 4)
+    r = ros(features_topic=None, features_type="auto", image_topic="/camera/compressed", scene_cnn=weights,
+            image_type="sensor_msgs/msg/CompressedImage")
+    live, p = r.node.live, r.player
+    camera = p.create_publisher(CompressedImage, "/camera/compressed", 10)
+    jpeg = (session_dir / "img_0" / "00001.jpg").read_bytes()
+    p.publish_map(occ)
+    x, y = rec.word_xy[0]
+    p.publish_pose(x, y)
+    r.spin(until=lambda: live.counts["poses"] >= 1)
+    for data in (jpeg, b"not a jpeg", jpeg):
+        msg = CompressedImage(format="jpeg", data=list(data))
+        msg.header.stamp = p.get_clock().now().to_msg()
+        camera.publish(msg)
+    p.publish_words(rec.utterances[0])
+    p.publish_pose(x, y)
+    r.spin(until=lambda: live.counts["images"] >= 3 and live.n_images == 2, timeout=60)
+    r.settle()
+    assert live.rejected["image_failed"] == 1 and live.feature_length == 4
+    assert "the scene CNN failed on an image" in capfd.readouterr().err
+    assert r.node.smap.meta["images"]["total"] == 2
+    meta = r.node.save()
+    assert meta["unused"] == {"image_failed": 1} and meta["counts"]["images"] == 2

@@ -246,6 +246,10 @@ def _cmd_ros2(args: argparse.Namespace) -> int:
 
     node = load_node_module()
     infer_cfg, session_cfg = _session_config(args)
+    if args.taught_home:
+        from spcomapgan.sessions.taught_homes import taught_settings  # lazy
+
+        session_cfg = taught_settings(session_cfg)
     keepout = None
     if args.keepout is not None:
         from spcomapgan.ros.nav2 import parse_classes  # lazy
@@ -445,6 +449,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", default="spcomapgan", type=_sampler_name, help="inference method (default: spcomapgan)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
     p.add_argument("--aliases", type=Path, default=None, help="YAML class -> [words] (as for map-session)")
+    p.add_argument("--taught-home", action="store_true",
+                   help="map with the taught-homes settings (session.taught_homes), as map-session does for a "
+                        "taught-home folder: a home where a person names places as the robot stands in them")
     p.add_argument("--node-name", default="spcomapgan", help="the ROS node name (default: spcomapgan)")
     _config_options(p, "Hydra override, e.g. -o infer.spcomapgan.n_cycles=20 (repeatable)")
     p.add_argument("--ros-args", nargs=argparse.REMAINDER, default=None,

@@ -103,6 +103,8 @@ class LiveSession:
         self.occ_map: OccupancyMap | None = None
         self.map_frame = "map"
         self.version = 0  # bumped whenever the mapped observations or the map change
+        self.word_version = 0  # bumped when utterances are placed (what makes the node refit at once)
+        self.changed_at = time.monotonic()  # when version last moved
 
     # ------------------------------------------------------------------ intake
     def _reject(self, reason: str, record: dict[str, Any]) -> int:
@@ -175,6 +177,8 @@ class LiveSession:
             self.counts["map_changes"] += int(changed)
             if old is None or not np.array_equal(old.occupancy, occ_map.occupancy) or changed:
                 self.version += 1
+                self.word_version += 1  # a new map is worth a refit at once too
+                self.changed_at = time.monotonic()
             self.occ_map, self.map_frame = occ_map, str(frame_id or "map")
             return changed
 
@@ -212,6 +216,9 @@ class LiveSession:
             self._pending = waiting
             if placed["word"] or placed["image"]:
                 self.version += 1
+                self.changed_at = time.monotonic()
+            if placed["word"]:
+                self.word_version += 1
             return placed["word"], placed["image"]
 
     @staticmethod

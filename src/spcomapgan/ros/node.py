@@ -8,7 +8,8 @@ from the ROS graph once a publisher appears, unless given):
 * map: ``nav_msgs/OccupancyGrid`` (reliable, transient-local, as map_server and SLAM publish it);
   the newest map is used, a map of another size replaces the old one;
 * pose: ``PoseWithCovarianceStamped`` / ``PoseStamped`` / ``Odometry``, stamp = header;
-* words: ``std_msgs/String``, stamp = receive time (as in ``import-bag``);
+* words: ``std_msgs/String``, stamp = receive time (as in ``import-bag``: when the middleware took the
+  message, or the node's clock with ``use_sim_time``);
 * features: ``Float32MultiArray`` / ``Float64MultiArray``, one row per message, stamp = receive time;
   or images: ``Image`` / ``CompressedImage``, stamp = header, through the scene CNN in a worker.
 
@@ -64,7 +65,8 @@ from spcomapgan.sessions.occupancy import OccupancyMap
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                      history=HistoryPolicy.KEEP_LAST)
 STREAM = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-LOG_EVERY_S = 1.0  # a repeated problem is logged at most once a second, with its running count
+LOG_EVERY_S = 1.0
+IMAGE_REFIT_S = 1.0  # image rows without words: refit once this long has passed without new observations  # a repeated problem is logged at most once a second, with its running count
 
 
 @dataclass(frozen=True)
@@ -180,7 +182,7 @@ class SemanticMapNode(Node):
         self.pub_reply = self.create_publisher(String, options.reply_topic, 10)
 
         self.create_subscription(message_class("nav_msgs/msg/OccupancyGrid"), options.map_topic, self._on_map, LATCHED)
-        self.create_subscription(String, options.words_topic, self._on_words, STREAM)
+        self.create_subscription(String, options.words_topic, lambda m, info: self._on_words(m, info), STREAM)
         self.create_subscription(String, options.where_topic, self._on_where, 10)
         self.create_service(importlib.import_module("std_srvs.srv").Trigger, "~/save_session", self._on_save)
         self._subscribe_typed(options.pose_topic, options.pose_type, POSE_TYPES, self._on_pose, STREAM)
@@ -206,7 +208,7 @@ class SemanticMapNode(Node):
         """Subscribe with ``given``'s type, or (``auto``) the type of the topic's first publisher."""
         if given != "auto":
             self._typed[topic] = given
-            self.create_subscription(message_class(given), topic, lambda m, t=given: callback(m, t), qos)
+            self.create_subscription(message_class(given), topic, lambda m, info, t=given: callback(m, t, info), qos)
             return
 
         def look():
@@ -219,7 +221,8 @@ class SemanticMapNode(Node):
                                                   f"{', '.join(allowed)}: not subscribed", "error")
             if ok:
                 self._typed[topic] = ok[0]
-                self.create_subscription(message_class(ok[0]), topic, lambda m, t=ok[0]: callback(m, t), qos)
+                self.create_subscription(message_class(ok[0]), topic, lambda m, info, t=ok[0]: callback(m, t, info),
+                                         qos)
                 self.get_logger().info(f"subscribed to {topic} ({ok[0]})")
 
         look()
@@ -227,6 +230,15 @@ class SemanticMapNode(Node):
 
     def _now_ns(self) -> int:
         return int(self.get_clock().now().nanoseconds)
+
+    def _receive_ns(self, info) -> int:
+        """A message's receive time: when the middleware took it off the wire (not when its callback
+        ran, which a busy node delays), or the node's clock on simulated time (``use_sim_time``)."""
+        if not self.get_parameter("use_sim_time").value:
+            stamp = int((info or {}).get("received_timestamp") or 0)
+            if stamp > 0:
+                return stamp
+        return self._now_ns()
 
     def _on_map(self, msg) -> None:
         stamp = stamp_ns(msg.header.stamp)
@@ -244,16 +256,16 @@ class SemanticMapNode(Node):
                           f"cells at {occ.resolution:g} m: refitting on the new one")
         self._kick()
 
-    def _on_pose(self, msg, msgtype: str) -> None:
+    def _on_pose(self, msg, msgtype: str, info=None) -> None:
         pose = msg.pose.pose if hasattr(msg.pose, "pose") else msg.pose
         reason = self.live.add_pose(stamp_ns(msg.header.stamp), float(pose.position.x), float(pose.position.y),
-                                    self.options.pose_topic, self._now_ns())
+                                    self.options.pose_topic, self._receive_ns(info))
         if reason is not None:
             self.throttle(reason, self.live.rejected[reason], f"{self.options.pose_topic}: {REASONS[reason]}")
         self._place()
 
-    def _on_words(self, msg) -> None:
-        reason = self.live.add_words(self._now_ns(), msg.data, self.options.words_topic)
+    def _on_words(self, msg, info=None) -> None:
+        reason = self.live.add_words(self._receive_ns(info), msg.data, self.options.words_topic)
         if reason is not None:
             self.throttle(reason, self.live.rejected[reason], f"{self.options.words_topic}: {REASONS[reason]}")
             return
@@ -263,16 +275,16 @@ class SemanticMapNode(Node):
                                                           "(held until poses arrive)")
         self._place()
 
-    def _on_features(self, msg, msgtype: str) -> None:
-        reason = self.live.add_features(self._now_ns(), msg.data, self.options.features_topic)
+    def _on_features(self, msg, msgtype: str, info=None) -> None:
+        reason = self.live.add_features(self._receive_ns(info), msg.data, self.options.features_topic)
         if reason is not None:
             extra = f" (the first row had {self.live.feature_length})" if reason == "feature_length" else ""
             self.throttle(reason, self.live.rejected[reason], f"{self.options.features_topic}: {REASONS[reason]}{extra}")
         self._place()
 
-    def _on_image(self, msg, msgtype: str) -> None:
+    def _on_image(self, msg, msgtype: str, info=None) -> None:
         with self._wake:
-            self._image_queue.append((stamp_ns(msg.header.stamp) or self._now_ns(), msg, msgtype))
+            self._image_queue.append((stamp_ns(msg.header.stamp) or self._receive_ns(info), msg, msgtype))
             self._wake.notify_all()
 
     def _place(self) -> None:
@@ -312,16 +324,25 @@ class SemanticMapNode(Node):
                 self.live.add_features(stamp, row, topic, counted="images")
             self._place()
 
+    def _due(self, done_version: int, done_words: int) -> bool:
+        """A refit is due at once for new words or a new map, and for image rows alone once none
+        has arrived for ``IMAGE_REFIT_S`` (so the map ends up holding every observation without
+        refitting for each image while the robot drives)."""
+        live = self.live
+        if live.n_words == 0 or live.occ_map is None or live.version == done_version:
+            return False
+        return live.word_version != done_words or time.monotonic() - live.changed_at >= IMAGE_REFIT_S
+
     def _refit_loop(self) -> None:
-        done_version = -1
+        done_version, done_words = -1, -1
         while True:
             with self._wake:
-                while not self._stop and (self.live.version == done_version or self.live.n_words == 0
-                                          or self.live.occ_map is None):
-                    self._wake.wait(timeout=0.5)
+                while not self._stop and not self._due(done_version, done_words):
+                    self._wake.wait(timeout=0.1)
                 if self._stop:
                     return
             arrived = self._newest_word_at
+            done_words = self.live.word_version
             session, occ, version, off = self.live.snapshot()
             done_version = version
             if session is None or not len(session.word_xy):
@@ -378,7 +399,8 @@ class SemanticMapNode(Node):
         self.pub_info.publish(String(data=json.dumps({
             "update": self.updates, "words": smap.meta["utterances"]["total"],
             "images": smap.meta["images"]["total"], "regions": len(rows),
-            "fit_seconds": smap.meta.get("total_seconds"), "vocabulary": smap.vocabulary}, ensure_ascii=False)))
+            "fit_seconds": smap.meta.get("total_seconds"), "vocabulary": smap.vocabulary,
+            "received": dict(self.live.counts), "pending": self.live.n_pending}, ensure_ascii=False)))
 
     def _markers(self, smap, region, rows, stamp):
         Marker = message_class("visualization_msgs/msg/Marker")
