@@ -14,7 +14,7 @@ from test_cli_session import CONF, SMOKE, checkpoint  # noqa: F401  (fixture)
 from test_session_mapping import smoke_cfg, smoke_checkpoint, smoke_generator, two_room_map, xy_of  # noqa: F401  (fixtures)
 
 from spcomapgan.cli import main
-from spcomapgan.concepts.naming import cell_name_posterior, name_columns
+from spcomapgan.concepts.naming import cell_name_posterior, gate_to_nearest_hearing, name_columns
 from spcomapgan.core.grid import FREE, OCCUPIED
 from spcomapgan.observe.session_files import SessionError
 from spcomapgan.ros.mapserver import occupancy_image, read_map, write_map
@@ -179,6 +179,37 @@ def test_many_teachings_outweigh_one_stray_word_when_evidence_accumulates():
     cols, p = cell_name_posterior(probs, labels, free, cells, S, vocab, words, 0.9, 3.0, 0.1, 1.0, "geodesic", "sum")
     best = np.asarray(vocab)[cols][p.argmax(axis=1)].reshape(G, G)
     assert best[3, 2] == "キッチン" and best[4, 1] == "キッチン"
+
+
+def test_name_gate_answers_the_nearest_hearing_near_it_and_the_posterior_beyond():
+    G, free, probs, labels = _grid_home()
+    vocab = ["キッチン", "寝室"]
+    words = [["キッチン"], ["寝室"]]
+    # 寝室 heard once at (2, 1), amid the kitchen class; キッチン heard at (9, 4), 7 cells below
+    cells, S = np.array([2 * G + 1, 9 * G + 4]), np.array([[0, 1], [1, 0]])
+    args = (probs, labels, free, cells, S, vocab, words, 0.5, 1.0, 0.1, 1.0, "euclidean", "max")
+    cols, plain = cell_name_posterior(*args)
+    name = np.asarray(vocab)[cols]
+    best = name[plain.argmax(axis=1)].reshape(G, G)
+    assert best[2, 4] == "キッチン"  # 3 cells from the teaching: the kitchen prior outweighs one weak hearing
+    cols, gated = cell_name_posterior(*args, gate=3.0)
+    best = name[gated.argmax(axis=1)].reshape(G, G)
+    assert best[2, 4] == "寝室" and best[4, 3] == "寝室"  # within 3 cells of 寝室's hearing: its name
+    assert best[6, 4] == "キッチン"  # nearer the キッチン hearing (3 cells) than 寝室's (4.1)
+    rr, cc = np.divmod(np.arange(G * G), G)
+    out = free.reshape(-1) & (np.hypot(rr - 2, cc - 1) > 3) & (np.hypot(rr - 9, cc - 4) > 3)
+    np.testing.assert_array_equal(gated[out], plain[out])  # beyond the gate: the posterior, untouched
+    np.testing.assert_array_equal(gated[~free.reshape(-1)], 0.0)
+    np.testing.assert_allclose(gated[free.reshape(-1)].sum(axis=1), 1.0)
+    _, zero = cell_name_posterior(*args, gate=0.0)
+    np.testing.assert_array_equal(zero, plain)  # gate 0: today's posterior, bit for bit
+    # two names heard in one cell: the gated cells share them as heard (2:1)
+    p = gate_to_nearest_hearing(np.zeros((G * G, 2)), free, np.array([5 * G + 2, 5 * G + 2]),
+                                np.array([[2.0, 0.0], [0.0, 1.0]]), 1.0)
+    np.testing.assert_allclose(p[5 * G + 3], [2 / 3, 1 / 3])
+    assert (p[5 * G + 4] == 0).all()  # 2 cells away: beyond the gate
+    with pytest.raises(ValueError, match="gate"):
+        gate_to_nearest_hearing(p, free, cells, S.astype(float), -1.0)
 
 
 # --------------------------------------------------------------------------- mapping and the benchmark

@@ -17,6 +17,11 @@ posterior of two pieces of evidence:
   ``rho0 exp(-d / scale)``, ``d`` the wall-aware path length, and says nothing otherwise; the
   likelihood ratios multiply, so 15 teachings of a place outweigh one stray word, and next to
   its teaching a position takes the taught name.
+
+With a **gate** (``gate`` > 0 cells) a cell whose nearest hearing (the straight-line distance
+between cell centres) lies within ``gate`` takes that hearing's names outright, as the nearest
+taught position would answer; only the cells farther from every hearing, the rooms nobody named,
+keep the posterior above (its prior names them: docs/method.md#cell-naming).
 """
 
 from __future__ import annotations
@@ -24,13 +29,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from scipy import ndimage
 
 from spcomapgan.concepts.alignment import word_index
 from spcomapgan.concepts.anchoring import METRICS as NAME_METRICS
 from spcomapgan.concepts.anchoring import POOLINGS as NAME_POOLINGS
 from spcomapgan.concepts.anchoring import LocalEvidence
 
-__all__ = ["NAME_METRICS", "NAME_POOLINGS", "cell_name_posterior", "name_columns"]
+__all__ = ["NAME_METRICS", "NAME_POOLINGS", "cell_name_posterior", "gate_to_nearest_hearing", "name_columns"]
 
 
 def name_columns(vocabulary: Sequence[str], class_place_words) -> tuple[np.ndarray, np.ndarray]:
@@ -58,7 +64,7 @@ completed map is, a name taught at a cell can still win there."""
 def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.ndarray, cells: np.ndarray,
                         S: np.ndarray, vocabulary: Sequence[str], class_place_words, rho0: float, scale: float,
                         beta: float, prior_weight: float = 1.0, metric: str = "geodesic",
-                        pooling: str = "sum") -> tuple[np.ndarray, np.ndarray]:
+                        pooling: str = "sum", gate: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """``(columns (N,), probs (H*W, N))``: per cell the posterior over the place names (module docstring).
 
     ``class_probs`` ``(L, H, W)`` the map's class probabilities; ``labels`` ``(H, W)`` its class per
@@ -67,7 +73,9 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     word counts; ``class_place_words`` one list of place-name words per class; ``rho0`` in
     ``[0, 1)`` and ``scale`` (cells) the local evidence; ``beta`` > 0 the smoothing of ``q_k``;
     ``prior_weight`` >= 0 the power of the prior (a tempered prior: 1 trusts the completed map as
-    it is, 0 leaves only the local evidence, the nearest teachings' vote).
+    it is, 0 leaves only the local evidence, the nearest teachings' vote); ``gate`` >= 0 (cells;
+    0: none) the distance within which a cell takes the names heard at its nearest hearing
+    (:func:`gate_to_nearest_hearing`).
     ``columns`` are the names' vocabulary columns; rows of non-free cells are zero. The prior is
     mixed with :data:`PRIOR_FLOOR` of the uniform distribution (a cell whose classes have no name
     at all gets the uniform prior).
@@ -99,4 +107,32 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     logp -= logp.max(axis=1, keepdims=True)
     p = np.exp(logp)
     probs[fr] = p / p.sum(axis=1, keepdims=True)
+    if gate > 0:
+        gate_to_nearest_hearing(probs, free, cells[on_free], E[on_free], gate)
     return cols, probs
+
+
+def gate_to_nearest_hearing(probs: np.ndarray, free: np.ndarray, cells: np.ndarray, E: np.ndarray,
+                            gate: float) -> np.ndarray:
+    """Overwrite, in place, the rows of ``probs`` ``(H*W, N)`` of the free cells within ``gate``
+    cells (straight-line, between cell centres) of their nearest hearing with that hearing's names:
+    the counts ``E`` ``(M, N)`` heard at ``cells`` ``(M,)`` (summed per cell), normalised. Cells
+    where no name was heard are no hearing; with none at all nothing changes. Returns ``probs``."""
+    if not float(gate) >= 0:
+        raise ValueError(f"gate: expected a number >= 0, got {gate}")
+    free = np.asarray(free, dtype=bool)
+    heard = E.sum(axis=1) > 0
+    if not heard.any() or gate == 0:
+        return probs
+    uniq, inv = np.unique(np.asarray(cells, dtype=np.intp)[heard], return_inverse=True)
+    counts = np.zeros((uniq.size, E.shape[1]))
+    np.add.at(counts, inv, E[heard])
+    not_heard = np.ones(free.size, dtype=bool)
+    not_heard[uniq] = False
+    dist, (ir, ic) = ndimage.distance_transform_edt(not_heard.reshape(free.shape), return_indices=True)
+    inside = free.reshape(-1) & (dist.reshape(-1) <= float(gate))
+    row = np.full(free.size, -1, dtype=np.intp)
+    row[uniq] = np.arange(uniq.size)
+    near = row[(ir * free.shape[1] + ic).reshape(-1)[inside]]
+    probs[inside] = counts[near] / counts[near].sum(axis=1, keepdims=True)
+    return probs

@@ -96,6 +96,7 @@ class SpCoMapGANSection(SamplerSection):
     name_prior: NonNegFloat
     name_metric: Literal[NAME_METRICS]
     name_pooling: Literal[NAME_POOLINGS]
+    name_gate: NonNegFloat
 
     def checks(self):
         if self.condition == "words" and self.soft_condition:

@@ -140,6 +140,9 @@ class SpCoMapGAN(ConceptSampler):
         name_metric, name_pooling: ``naming="cell"``'s distance (``"geodesic"`` through free cells
             or ``"euclidean"``) and how a name's hearings combine (``"sum"``: all of them;
             ``"max"``: the nearest one).
+        name_gate: ``naming="cell"``'s gate (cells, straight-line; 0: none): a cell within this
+            distance of its nearest hearing of a place name takes that hearing's names, the
+            farther cells keep their posterior (docs/method.md#cell-naming).
         alignment: ``"one_to_one"`` (Hungarian) or ``"best"`` (each concept to its best
             class; several concepts may share a class).
 
@@ -190,6 +193,7 @@ class SpCoMapGAN(ConceptSampler):
         name_prior: float = 1.0,
         name_metric: str = "geodesic",
         name_pooling: str = "sum",
+        name_gate: float = 0.0,
         random_state=None,
     ) -> None:
         if not callable(generator):
@@ -238,6 +242,7 @@ class SpCoMapGAN(ConceptSampler):
         self.name_prior = float_param("name_prior", name_prior, strict=False)
         self.name_metric = _choice("name_metric", name_metric, NAME_METRICS)
         self.name_pooling = _choice("name_pooling", name_pooling, NAME_POOLINGS)
+        self.name_gate = float_param("name_gate", name_gate, strict=False)
         self.alignment = _choice("alignment", alignment, ("one_to_one", "best"))
         check_random_state(random_state)
         self.random_state = random_state
@@ -343,7 +348,8 @@ class SpCoMapGAN(ConceptSampler):
             if self.naming == "cell":
                 self.name_columns_, self.name_probs_ = cell_name_posterior(
                     self.class_probs_, self.labels_, occ == FREE, data.cells, data.S, data.vocabulary, self._words,
-                    self.name_rho, self.name_scale, self.beta, self.name_prior, self.name_metric, self.name_pooling)
+                    self.name_rho, self.name_scale, self.beta, self.name_prior, self.name_metric, self.name_pooling,
+                    self.name_gate)
         return self
 
     def _run(self, data: HomeData, rng: np.random.Generator) -> None:
