@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import errno
 import logging
 import sys
@@ -255,15 +256,8 @@ def _cmd_ros2(args: argparse.Namespace) -> int:
         from spcomapgan.ros.nav2 import parse_classes  # lazy
 
         keepout = tuple(parse_classes(args.keepout))
-    opts = node.NodeOptions(
-        checkpoint=args.checkpoint, session_out=args.session_out, map_topic=args.map_topic,
-        pose_topic=args.pose_topic, pose_type=args.pose_type, words_topic=args.words_topic,
-        features_topic=args.features_topic, features_type=args.features_type, image_topic=args.image_topic,
-        image_type=args.image_type, scene_cnn=args.scene_cnn, scene_cnn_arch=args.scene_cnn_arch,
-        semantic_map_topic=args.semantic_map_topic, regions_topic=args.regions_topic, zones_topic=args.zones_topic,
-        keepout_topic=args.keepout_topic, where_topic=args.where_topic, goal_topic=args.goal_topic,
-        reply_topic=args.reply_topic, keepout=keepout, method=args.method, seed=args.seed,
-        pose_tolerance=args.pose_tolerance, node_name=args.node_name)
+    fields = {f.name for f in dataclasses.fields(node.NodeOptions)} - {"keepout"}
+    opts = node.NodeOptions(keepout=keepout, **{name: getattr(args, name) for name in fields})
     ros_args = ["--ros-args", *args.ros_args] if args.ros_args else None
     meta, smap = run_ros2(opts, infer_cfg, session_cfg, args.out, ros_args)
     c = meta["counts"]
@@ -429,20 +423,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scene-cnn", type=Path, default=None, metavar="WEIGHTS", help="scene CNN weights for --image-topic")
     p.add_argument("--scene-cnn-arch", default="auto", choices=("auto", "resnet18", "alexnet"),
                    help="the CNN's architecture (default auto)")
-    p.add_argument("--semantic-map-topic", default="/semantic_map", metavar="TOPIC",
-                   help="the class map (default /semantic_map; also <topic>/legend and <topic>/info)")
-    p.add_argument("--regions-topic", default="/semantic_regions", metavar="TOPIC",
-                   help="region outlines and labels (default /semantic_regions)")
-    p.add_argument("--zones-topic", default="/semantic_zones", metavar="TOPIC",
-                   help="the Nav2 zone mask (default /semantic_zones)")
+    for flag, default, what in (
+            ("--semantic-map-topic", "/semantic_map", "the class map (also <topic>/legend and <topic>/info)"),
+            ("--regions-topic", "/semantic_regions", "region outlines and labels"),
+            ("--zones-topic", "/semantic_zones", "the Nav2 zone mask"),
+            ("--keepout-topic", "/keepout_mask", "the keep-out mask of --keepout"),
+            ("--where-topic", "/where", "questions, std_msgs/String"),
+            ("--goal-topic", "/goal_pose", "goals, geometry_msgs/PoseStamped (what RViz and Nav2 use)"),
+            ("--reply-topic", "/where/reply", "answers as JSON, std_msgs/String")):
+        p.add_argument(flag, default=default, metavar="TOPIC", help=f"{what} (default {default})")
     p.add_argument("--keepout", default=None, metavar="CLASSES",
                    help="publish a Nav2 keep-out mask of these classes (comma-separated), on --keepout-topic")
-    p.add_argument("--keepout-topic", default="/keepout_mask", metavar="TOPIC", help="(default /keepout_mask)")
-    p.add_argument("--where-topic", default="/where", metavar="TOPIC", help="questions, std_msgs/String (default /where)")
-    p.add_argument("--goal-topic", default="/goal_pose", metavar="TOPIC",
-                   help="goals, geometry_msgs/PoseStamped (default /goal_pose, what RViz and Nav2 use)")
-    p.add_argument("--reply-topic", default="/where/reply", metavar="TOPIC",
-                   help="answers as JSON, std_msgs/String (default /where/reply)")
     p.add_argument("--pose-tolerance", type=float, default=0.05, metavar="SECONDS",
                    help="an observation this close before the first / after the last pose takes that pose "
                         "(default 0.05); later ones wait for the next pose")
