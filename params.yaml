@@ -504,7 +504,7 @@ session:
     session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0}
     method_overrides:
       spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 2.0, name_prior: 0.1, name_metric: euclidean,
-        name_pooling: max}
+        name_pooling: max, name_gate: 7.5}
   generator: sngan_path
   validation:
     homes: 10
