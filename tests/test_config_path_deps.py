@@ -8,8 +8,6 @@ plan folder). Checked on dvc.yaml as DVC itself resolves it, for each configurat
 from __future__ import annotations
 
 import shutil
-import subprocess
-import sys
 
 import pytest
 from conftest import ROOT
@@ -17,12 +15,21 @@ from conftest import ROOT
 from spcomapgan.pipeline.compose import write_params
 
 
+_DEPS: dict[tuple[str, ...], dict[str, set[str]]] = {}  # by overrides: the default configuration is read by three tests
+
+
 def _stage_deps(tmp_path, overrides) -> dict[str, set[str]]:
+    if tuple(overrides) not in _DEPS:
+        _DEPS[tuple(overrides)] = _resolve_stage_deps(tmp_path, overrides)
+    return _DEPS[tuple(overrides)]
+
+
+def _resolve_stage_deps(tmp_path, overrides) -> dict[str, set[str]]:
     shutil.copy(ROOT / "dvc.yaml", tmp_path / "dvc.yaml")
     write_params(tmp_path / "params.yaml", ROOT / "conf", overrides)
-    subprocess.run([sys.executable, "-m", "dvc", "init", "--no-scm", "-q"], cwd=tmp_path, check=True)
     from dvc.repo import Repo
 
+    Repo.init(str(tmp_path), no_scm=True).close()  # `dvc init --no-scm`, without a second interpreter's start-up
     with Repo(str(tmp_path)) as repo:
         return {stage.name: {str(d.def_path) for d in stage.deps} for stage in repo.index.stages}
 
