@@ -1,4 +1,5 @@
-"""Shared test helpers: the repository root, the optional real data in ../shared/data."""
+"""Shared test helpers: the repository root, the optional real data in ../shared/data, the slow
+module fixtures built in the background from the session's start (tests/background.py)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import os
 from pathlib import Path
 
 import pytest
+from background import Builds
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATA = ROOT.parent / "shared" / "data"
@@ -47,3 +49,31 @@ def _compose_cache(tmp_path_factory):
         os.environ.pop("SPCOMAPGAN_CACHE_DIR", None)
     else:
         os.environ["SPCOMAPGAN_CACHE_DIR"] = old
+
+
+# the modules whose module fixture is minutes of subprocesses: the function that builds its folder,
+# started when the session starts (tests/background.py) so that it runs beside the tests before it
+BACKGROUND_BUILDS = {
+    "test_e2e.py": "test_e2e:build_smoke_repo",
+    "test_params_gate.py": "test_params_gate:build_project",
+    "test_schema_rerun.py": "test_schema_rerun:build_recorded",
+}
+_BUILDS = pytest.StashKey()
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _background_builds(request, tmp_path_factory, _compose_cache):
+    """Queue the builds of the collected modules of BACKGROUND_BUILDS, in the session's order
+    (after the composition cache is set: the builds' subprocesses inherit it)."""
+    modules = list(dict.fromkeys(item.path.name for item in request.session.items))
+    jobs = {m: (BACKGROUND_BUILDS[m], tmp_path_factory.mktemp(m.removesuffix(".py")))
+            for m in modules if m in BACKGROUND_BUILDS}
+    builds = Builds(jobs, tmp_path_factory.mktemp("background") if jobs else None)
+    request.config.stash[_BUILDS] = builds
+    yield
+    builds.stop()
+
+
+def background_build(request, module: str) -> Path:
+    """The folder that ``module``'s entry of BACKGROUND_BUILDS built (waits for it)."""
+    return request.config.stash[_BUILDS].wait(module)

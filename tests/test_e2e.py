@@ -6,12 +6,13 @@ import json
 import os
 import shutil
 import subprocess
-import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, background_build
 
+from spcomapgan.cli import main
 from spcomapgan.core import io
 from spcomapgan.core.config import load_params
 from spcomapgan.pipeline.infer import run_infer
@@ -31,10 +32,15 @@ def run(cmd: list[str], cwd) -> str:
     return proc.stdout + proc.stderr
 
 
-@pytest.fixture(scope="module")
-def smoke_repo(tmp_path_factory):
-    """A copy of the tracked (and untracked, not ignored) files, with the smoke params composed."""
-    dest = tmp_path_factory.mktemp("repo")
+def compose(repo, *overrides: str) -> None:
+    """``spcomapgan compose <overrides>`` run in ``repo``, in this process (its start-up in a fresh
+    interpreter is tests/test_cli_startup.py's; the copy's code is the installed code)."""
+    assert main(["compose", "--conf", str(repo / "conf"), "--out", str(repo / "params.yaml"), *overrides]) == 0
+
+
+def build_smoke_repo(dest: Path) -> None:
+    """A copy of the tracked (and untracked, not ignored) files in ``dest``, with the smoke params
+    composed and ``dvc repro`` run."""
     # the report stage embeds the by-hand sections (reports/<folder>/, committed): copy those
     by_hand = tuple(f"reports/{s['folder']}/" for s in load_params(ROOT / "params.yaml")["report"]["sections"])
     files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"], cwd=ROOT,
@@ -46,9 +52,15 @@ def smoke_repo(tmp_path_factory):
             shutil.copy2(src, dest / rel)
     (dest / "dvc.lock").unlink(missing_ok=True)
     run(["git", "init", "-q"], dest)
-    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke"], dest)
+    compose(dest, "experiment=smoke")
     run(["dvc", "repro"], dest)
-    return dest
+
+
+@pytest.fixture(scope="module")
+def smoke_repo(request):
+    """:func:`build_smoke_repo`'s folder: the build starts with the test session, in the background
+    (conftest.BACKGROUND_BUILDS), and the tests wait here for it."""
+    return background_build(request, "test_e2e.py")
 
 
 def test_smoke_repro_builds_outputs(smoke_repo):
@@ -104,8 +116,7 @@ def test_second_repro_does_nothing_and_a_param_reruns_only_its_stages(smoke_repo
     out = run(["dvc", "status"], smoke_repo)
     assert "up to date" in out, out
     # sngan_paper: no other model starts from it (the U-nets start the other SNGANs)
-    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "train.sngan_paper.max_epochs=1"],
-        smoke_repo)
+    compose(smoke_repo, "experiment=smoke", "train.sngan_paper.max_epochs=1")
     status = run(["dvc", "status"], smoke_repo)
     assert "train@sngan_paper:" in status and "train@sngan:" not in status and "rasterise:" not in status, status
     out = run(["dvc", "repro"], smoke_repo)
@@ -161,8 +172,8 @@ def test_headline_metrics_are_the_dvc_metrics(smoke_repo):
 
 
 def test_changing_infer_reruns_only_inference_and_table(smoke_repo):
-    run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke", "train.sngan_paper.max_epochs=1",
-         "infer.spcomapgan_mrf.n_mrf_sweeps=4"], smoke_repo)
+    compose(smoke_repo, "experiment=smoke", "train.sngan_paper.max_epochs=1",
+            "infer.spcomapgan_mrf.n_mrf_sweeps=4")
     out = run(["dvc", "repro"], smoke_repo)
     ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
     assert ran == {"check_params", "infer", "semantic_mapping", "report"}, out

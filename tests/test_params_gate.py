@@ -12,9 +12,10 @@ import shutil
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, background_build
 
 
 # dvc exp run commits in the copy: a clean CI machine may have no git identity
@@ -29,12 +30,8 @@ def _run(args, cwd, check=True):
     return proc
 
 
-@pytest.fixture(scope="module")
-def project(tmp_path_factory):
-    """A git + DVC copy of the project on the smoke configuration, rasterised once."""
-    if shutil.which("git") is None:
-        pytest.skip("git is not installed")
-    repo = tmp_path_factory.mktemp("project")
+def build_project(repo: Path) -> None:
+    """A git + DVC copy of the project in ``repo`` on the smoke configuration, rasterised once."""
     for name in ("src", "stages", "conf"):
         shutil.copytree(ROOT / name, repo / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     for name in ("dvc.yaml", ".dvcignore", ".gitignore"):
@@ -48,7 +45,15 @@ def project(tmp_path_factory):
     _run([sys.executable, "-m", "dvc", "repro", "rasterise"], repo)
     _run(["git", "add", "-A"], repo)
     _run(["git", "commit", "-q", "-m", "smoke"], repo)
-    return repo
+
+
+@pytest.fixture(scope="module")
+def project(request):
+    """:func:`build_project`'s folder, built in the background from the session's start
+    (conftest.BACKGROUND_BUILDS)."""
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed")
+    return background_build(request, "test_params_gate.py")
 
 
 @pytest.mark.parametrize("override, key", [

@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, background_build
 
 TRAIN = {f"train@{m}" for m in ("sngan", "sngan_noise", "unet", "unet_noise", "unet_paper", "sngan_paper", "sngan_path")}
 
@@ -84,10 +84,8 @@ def _placeholders(project: Path) -> None:
     _run(project, sys.executable, "-c", code)
 
 
-@pytest.fixture(scope="module")
-def recorded(tmp_path_factory) -> Path:
-    """The project copy with every stage recorded in dvc.lock and ``dvc status`` clean."""
-    project = tmp_path_factory.mktemp("rerun") / "project"
+def build_recorded(project: Path) -> None:
+    """The project copy in ``project`` with every stage recorded in dvc.lock and ``dvc status`` clean."""
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
     for name in ("src", "stages", "conf"):
         shutil.copytree(ROOT / name, project / name, ignore=ignore)
@@ -100,7 +98,13 @@ def recorded(tmp_path_factory) -> Path:
     _placeholders(project)
     _dvc(project, "commit", "-f", "-q")
     assert _status(project) == {}
-    return project
+
+
+@pytest.fixture(scope="module")
+def recorded(request) -> Path:
+    """:func:`build_recorded`'s folder, built in the background from the session's start
+    (conftest.BACKGROUND_BUILDS)."""
+    return background_build(request, "test_schema_rerun.py")
 
 
 def _new_field(project: Path, module: str, model: str) -> str:
