@@ -75,7 +75,7 @@ class Ros:
             kw["parameter_overrides"] = [Parameter("use_sim_time", value=True)]
         opts = dict(checkpoint=mapper.checkpoint, session_out=tmp_path / "session",
                     pose_type="geometry_msgs/msg/PoseStamped", features_topic="/place_features",
-                    features_type="std_msgs/msg/Float64MultiArray")
+                    features_type="std_msgs/msg/Float64MultiArray", refit_workers=1)  # one process: fast to start
         self.node = SemanticMapNode(NodeOptions(**{**opts, **options}), mapper, **kw)
         self.player = SessionPlayer(context=self.context, **(player or {}))
         self.executor = SingleThreadedExecutor(context=self.context)
@@ -145,7 +145,7 @@ def _map_session(session_dir, map_yaml, checkpoint, out):
 def test_replayed_session_gives_map_sessions_map_and_goals(ros, room1dk5, checkpoint, tmp_path):
     session_dir, map_yaml = room1dk5
     rec, occ = read_session(session_dir), read_map(map_yaml)
-    r = ros()
+    r = ros(refit_workers=2)  # the default: refits in two worker processes
     r.player.publish_map(occ)
     r.spin(until=lambda: r.node.live.occ_map is not None)
     assert r.play(rec) == len(rec.image_xy) + len(rec.word_xy)

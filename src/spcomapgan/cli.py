@@ -437,6 +437,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pose-tolerance", type=float, default=0.05, metavar="SECONDS",
                    help="an observation this close before the first / after the last pose takes that pose "
                         "(default 0.05); later ones wait for the next pose")
+    p.add_argument("--refit-workers", type=int, default=2, metavar="N",
+                   help="processes that refit the map (default 2: a refit for new words starts while the last "
+                        "one runs; 1: one thread of the node)")
     p.add_argument("--method", default="spcomapgan", type=_sampler_name, help="inference method (default: spcomapgan)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
     p.add_argument("--aliases", type=Path, default=None, help="YAML class -> [words] (as for map-session)")

@@ -14,7 +14,8 @@ line with the count, and written to ``unused.jsonl`` when the session is saved.
 (:func:`spcomapgan.sessions.mapping.build_semantic_map` with the same configuration and seed), so
 ``map-session`` on the folder :meth:`LiveSession.save` writes gives the node's last map. What it
 keeps warm between refits is everything that does not depend on the observations: the generator
-and its class names. The Gibbs chain itself restarts from the seed at every refit; a chain
+and its class names. :class:`RefitPool` runs refits in worker processes, so a refit for new words
+need not wait for the one still running. The Gibbs chain itself restarts from the seed at every refit; a chain
 continued from the previous state would make the map depend on when the words arrived.
 
 Stamps are int64 nanoseconds (ROS time), positions metres in the map frame.
@@ -23,9 +24,11 @@ Stamps are int64 nanoseconds (ROS time), positions metres in the map frame.
 from __future__ import annotations
 
 import json
+import multiprocessing
 import threading
 import time
 import warnings
+from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -327,6 +330,7 @@ class LiveMapper:
 
     def __init__(self, checkpoint: str | Path, method: str, infer_cfg: Mapping[str, Any],
                  session_cfg: Mapping[str, Any] | None = None, seed: int = 0):
+        self.args = (str(checkpoint), method, dict(infer_cfg), dict(session_cfg or {}), int(seed))
         if method not in SAMPLERS:
             raise ValueError(f"--method: expected one of {', '.join(SAMPLERS)}, got {method!r}")
         self.checkpoint, self.method, self.seed = Path(checkpoint), method, int(seed)
@@ -344,3 +348,45 @@ class LiveMapper:
                                       self.infer_cfg, self.session_cfg, self.seed)
         smap.meta["total_seconds"] = round(time.perf_counter() - t0, 3)
         return smap, [" ".join(str(w.message).split()) for w in caught]
+
+
+_WORKER_MAPPER: LiveMapper | None = None  # one per refit process, made by its initializer
+
+
+def _start_worker(args: tuple) -> None:
+    global _WORKER_MAPPER
+    _WORKER_MAPPER = LiveMapper(*args)
+
+
+def _fit_in_worker(session: Session, occ_map: OccupancyMap):
+    return _WORKER_MAPPER.fit(session, occ_map)
+
+
+class RefitPool:
+    """Where refits run: ``workers`` processes, each with its own :class:`LiveMapper` (the same
+    arguments as ``mapper``), so that a refit for new words can start while the previous one is
+    still running (the sampler holds the GIL, threads would take turns); ``workers`` 1 runs them
+    in one thread of this process with ``mapper`` itself. :meth:`submit` returns a future of
+    :meth:`LiveMapper.fit`'s result."""
+
+    def __init__(self, mapper: LiveMapper, workers: int = 2):
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ValueError(f"--refit-workers: expected an integer >= 1, got {workers!r}")
+        self.mapper, self.workers = mapper, workers
+        if workers == 1:
+            self._pool = ThreadPoolExecutor(1, thread_name_prefix="refit")
+        else:
+            # forkserver: the workers never fork a process whose DDS threads hold locks
+            context = multiprocessing.get_context("forkserver")
+            context.set_forkserver_preload(["spcomapgan.ros.live"])
+            self._pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_start_worker,
+                                             initargs=(mapper.args,))
+            self._pool.submit(int, 0).result()  # start the workers now, not at the first word
+
+    def submit(self, session: Session, occ_map: OccupancyMap) -> Future:
+        if self.workers == 1:
+            return self._pool.submit(self.mapper.fit, session, occ_map)
+        return self._pool.submit(_fit_in_worker, session, occ_map)
+
+    def shutdown(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)

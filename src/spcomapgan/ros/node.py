@@ -16,7 +16,8 @@ from the ROS graph once a publisher appears, unless given):
 Every observation gets its position from the pose track
 (:class:`spcomapgan.ros.live.LiveSession`). When new words have been placed (or the map changed) a
 worker thread refits the semantic map (:class:`spcomapgan.ros.live.LiveMapper`: ``map-session``'s
-mapping; refits coalesce, so a flood of words costs one refit at a time) and publishes
+mapping, in ``--refit-workers`` processes so that new words need not wait for the refit still
+running; refits coalesce, so a flood of words costs one refit per worker at a time) and publishes
 (reliable, transient-local, so a late RViz gets the last one):
 
 * ``/semantic_map`` ``nav_msgs/OccupancyGrid``: class ``k`` -> ``k``, 100 occupied, -1 unknown or no
@@ -58,7 +59,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from spcomapgan.ros.bag_messages import FEATURE_TYPES, IMAGE_TYPES, POSE_TYPES, decode_image, frame_name, grid_states
 from spcomapgan.ros.bag_tracks import NS
-from spcomapgan.ros.live import REASONS, LiveMapper, LiveSession
+from spcomapgan.ros.live import REASONS, LiveMapper, LiveSession, RefitPool
 from spcomapgan.ros.semantic_topics import keepout_grid, region_markers, semantic_grid, where_goal, zone_grid
 from spcomapgan.sessions.occupancy import OccupancyMap
 
@@ -96,6 +97,7 @@ class NodeOptions:
     method: str = "spcomapgan"
     seed: int = 0
     pose_tolerance: float = 0.05
+    refit_workers: int = 2
     node_name: str = "spcomapgan"
 
     def check(self) -> None:
@@ -111,6 +113,8 @@ class NodeOptions:
                 raise ValueError(f"{name}: expected auto or one of {', '.join(types)}, got {value!r}")
         if not (math.isfinite(self.pose_tolerance) and self.pose_tolerance >= 0):
             raise ValueError(f"--pose-tolerance: expected a finite number >= 0, got {self.pose_tolerance!r}")
+        if isinstance(self.refit_workers, bool) or not isinstance(self.refit_workers, int) or self.refit_workers < 1:
+            raise ValueError(f"--refit-workers: expected an integer >= 1, got {self.refit_workers!r}")
         if self.seed < 0:
             raise ValueError(f"--seed: expected an integer >= 0, got {self.seed}")
 
@@ -197,6 +201,9 @@ class SemanticMapNode(Node):
                                   QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
             self._image_worker = threading.Thread(target=self._classify_loop, name="scene-cnn", daemon=True)
             self._image_worker.start()
+        self.pool = RefitPool(mapper, options.refit_workers)
+        self._in_flight = 0
+        self._publish_lock = threading.Lock()
         self._worker = threading.Thread(target=self._refit_loop, name="refit", daemon=True)
         self._worker.start()
         self.get_logger().info(f"mapping with {options.method} ({Path(options.checkpoint).name}, "
@@ -334,33 +341,51 @@ class SemanticMapNode(Node):
         return live.word_version != done_words or time.monotonic() - live.changed_at >= IMAGE_REFIT_S
 
     def _refit_loop(self) -> None:
+        """Submit a refit whenever one is due and a worker is free; publish each result unless a
+        newer one has been published already."""
         done_version, done_words = -1, -1
         while True:
             with self._wake:
-                while not self._stop and not self._due(done_version, done_words):
+                while not self._stop and not (self._in_flight < self.pool.workers
+                                              and self._due(done_version, done_words)):
                     self._wake.wait(timeout=0.1)
                 if self._stop:
                     return
+                done_words = self.live.word_version
+                session, occ, version, off = self.live.snapshot()
+                done_version = version
+                if session is None or not len(session.word_xy):
+                    continue
+                self._in_flight += 1
             arrived = self._newest_word_at
-            done_words = self.live.word_version
-            session, occ, version, off = self.live.snapshot()
-            done_version = version
-            if session is None or not len(session.word_xy):
-                continue
+            future = self.pool.submit(session, occ)
+            future.add_done_callback(lambda f, v=version, a=arrived, o=off: self._refitted(f, v, a, o))
+
+    def _refitted(self, future, version: int, arrived: float | None, off) -> None:
+        try:
+            if future.cancelled():
+                return
             try:
-                smap, notes = self.mapper.fit(session, occ)
+                smap, notes = future.result()
             except ValueError as exc:
                 self.throttle("refit_failed", self.updates + 1, f"no map from this session yet: {exc}", "error")
-                continue
-            for line in notes:
-                self.throttle("dropped", self.updates + 1, line)
-            n_off = sum(len(v) for v in off.values())
-            if n_off:
-                self.throttle("off_map", n_off, "observations off the current map are left out of it")
-            self.publish(smap)
-            self._fitted_version = version
-            if arrived is not None:
-                self.latencies.append(time.perf_counter() - arrived)
+                return
+            with self._publish_lock:
+                if version <= self._fitted_version:
+                    return  # a refit with newer observations finished first
+                for line in notes:
+                    self.throttle("dropped", self.updates + 1, line)
+                n_off = sum(len(v) for v in off.values())
+                if n_off:
+                    self.throttle("off_map", n_off, "observations off the current map are left out of it")
+                self.publish(smap)
+                self._fitted_version = version
+                if arrived is not None:
+                    self.latencies.append(time.perf_counter() - arrived)
+        finally:
+            with self._wake:
+                self._in_flight -= 1
+                self._wake.notify_all()
 
     # ------------------------------------------------------------------ publishing
     def _grid(self, data: np.ndarray, smap, stamp) :
@@ -471,6 +496,7 @@ class SemanticMapNode(Node):
             self._stop = True
             self._wake.notify_all()
         self._worker.join(timeout=30)
+        self.pool.shutdown()
 
 
 def run_node(options: NodeOptions, mapper: LiveMapper, args: Sequence[str] | None = None):
