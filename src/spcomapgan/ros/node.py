@@ -512,8 +512,7 @@ def run_node(options: NodeOptions, mapper: LiveMapper, args: Sequence[str] | Non
         pass
     finally:
         node.stop()
-        meta = node.save()
-        node.get_logger().info(f"saved the session to {options.session_out}")
+        meta = node.save()  # the command prints where (the context may be shut down: no rosout now)
         executor.shutdown()
         node.destroy_node()
         if rclpy.ok():
