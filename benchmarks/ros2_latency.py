@@ -178,7 +178,8 @@ def map_session_grid(session_dir: Path, map_yaml: Path, checkpoint: Path, taught
     return semantic_grid(smap)[0]
 
 
-def latency_run(name, session, occ, checkpoint, args, extra, reference) -> dict:
+def latency_run(name, session, occ, checkpoint, args, extra, reference: np.ndarray) -> dict:
+    """``reference``: map-session's semantic grid of the same observations."""
     with tempfile.TemporaryDirectory() as tmp:
         proc = start_node(checkpoint, Path(tmp) / "session", extra)
         robot = Robot()
@@ -189,7 +190,7 @@ def latency_run(name, session, occ, checkpoint, args, extra, reference) -> dict:
             robot.spin(1.0)
             lat = latencies(said, robot.infos)
             final = np.frombuffer(bytes(robot.grids[-1].data), np.int8)
-            equal = bool(np.array_equal(final, reference(Path(tmp))))
+            equal = bool(np.array_equal(final, reference))
             fits = [info["fit_seconds"] for _, info in robot.infos]
         finally:
             robot_state = (robot.grids[-1] if robot.grids else None, robot.markers[-1] if robot.markers else None)
@@ -351,10 +352,10 @@ def main(argv=None) -> int:
         for workers in args.refit_workers:  # interleaved, so a drift of the machine hits both alike
             w = ["--refit-workers", str(workers)]
             result["latency"].append(dict(latency_run("room1dk5", room, occ, args.checkpoint, args, w,
-                                                      lambda tmp: want_room), refit_workers=workers))
+                                                      want_room), refit_workers=workers))
             result["latency"].append(dict(latency_run(
                 "3LDK_01 (taught, all)", taught, read_map(home.map_yaml), args.checkpoint, args,
-                ["--taught-home", "--aliases", str(JA_ALIASES), *w], lambda tmp: want_home), refit_workers=workers))
+                ["--taught-home", "--aliases", str(JA_ALIASES), *w], want_home), refit_workers=workers))
     if "memory" not in args.skip:
         result["memory"] = memory_run(room, occ, args.checkpoint, args)
     if "throughput" not in args.skip:

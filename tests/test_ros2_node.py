@@ -179,7 +179,6 @@ def test_replayed_session_gives_map_sessions_map_and_goals(ros, room1dk5, checkp
     assert np.array_equal(zone_grid(again)[0], zone_grid(ref)[0])
 
     # where is the kitchen: a goal inside the region where p(kitchen) is highest, and a reply naming it
-    r.player.pub_words.publish  # the player also asks
     ask = r.player.create_publisher(String, "/where", 10)
     r.spin(0.3)
     ask.publish(String(data="Kitchen"))
@@ -420,7 +419,6 @@ def test_the_command_refuses_bad_options_before_starting(checkpoint, tmp_path, c
 
 
 def test_images_through_the_scene_cnn_and_one_it_fails_on(ros, room1dk5, tmp_path, capfd):
-    import cv2
     from sensor_msgs.msg import CompressedImage
     from test_import_bag import _alexnet_weights
 

@@ -24,6 +24,7 @@ Stamps are int64 nanoseconds (ROS time), positions metres in the map frame.
 from __future__ import annotations
 
 import json
+import math
 import multiprocessing
 import threading
 import time
@@ -63,6 +64,28 @@ REASONS = {
 }
 
 
+def check_pose_tolerance(value) -> float:
+    """``--pose-tolerance`` (seconds): a finite number >= 0, or ``ValueError``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
+        raise ValueError(f"--pose-tolerance: expected a finite number >= 0, got {value!r}")
+    return float(value)
+
+
+def check_refit_workers(value) -> int:
+    """``--refit-workers``: an integer >= 1, or ``ValueError``."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(f"--refit-workers: expected an integer >= 1, got {value!r}")
+    return value
+
+
+def _payload(kind: str, value) -> dict[str, Any]:
+    """An observation's payload as unused.jsonl keeps it: the text, or the feature row's values
+    written exactly (Python's shortest round-trip repr)."""
+    if kind == "word":
+        return {"text": value}
+    return {"values": [repr(float(v)) for v in value]}
+
+
 @dataclass(eq=False)
 class _Pending:
     kind: str  # "word" or "image"
@@ -87,9 +110,7 @@ class LiveSession:
     """
 
     def __init__(self, pose_tolerance: float = 0.05, source: str = "ros2"):
-        if not (np.isfinite(pose_tolerance) and pose_tolerance >= 0):
-            raise ValueError(f"--pose-tolerance: expected a finite number >= 0, got {pose_tolerance!r}")
-        self.pose_tolerance = float(pose_tolerance)
+        self.pose_tolerance = check_pose_tolerance(pose_tolerance)
         self.source = str(source)
         self._lock = threading.RLock()
         self._pose_t: list[int] = []
@@ -149,7 +170,7 @@ class LiveSession:
         with self._lock:
             self.counts[counted] += 1
             row = np.asarray(values, dtype=np.float64).reshape(-1)
-            record = {"topic": topic, "stamp_ns": int(stamp), "values": [repr(float(v)) for v in row]}
+            record = {"topic": topic, "stamp_ns": int(stamp), **_payload("image", row)}
             if self.feature_length is not None and row.size != self.feature_length:
                 self._reject("feature_length", {**record, "expected": self.feature_length})
                 return "feature_length"
@@ -226,8 +247,7 @@ class LiveSession:
 
     @staticmethod
     def _record(p: _Pending) -> dict[str, Any]:
-        value = p.payload if p.kind == "word" else [repr(float(v)) for v in p.payload]
-        return {"topic": p.topic, "stamp_ns": p.stamp, "kind": p.kind, ("text" if p.kind == "word" else "values"): value}
+        return {"topic": p.topic, "stamp_ns": p.stamp, "kind": p.kind, **_payload(p.kind, p.payload)}
 
     @property
     def n_pending(self) -> int:
@@ -286,11 +306,8 @@ class LiveSession:
                 unused.append({"reason": "waiting_for_pose", **self._record(p)})
             for kind, placed in (("image", self._images), ("word", self._words)):
                 for i in off.get(kind, ()):
-                    value = placed.values[i]
                     unused.append({"reason": "off_map", "kind": kind, "stamp_ns": placed.stamps[i],
-                                   "x": placed.xy[i][0], "y": placed.xy[i][1],
-                                   ("text" if kind == "word" else "values"):
-                                       value if kind == "word" else [repr(float(v)) for v in value]})
+                                   "x": placed.xy[i][0], "y": placed.xy[i][1], **_payload(kind, placed.values[i])})
             poses = list(zip(self._pose_t, self._pose_xy))
             reasons: dict[str, int] = {}
             for u in unused:
@@ -370,9 +387,7 @@ class RefitPool:
     :meth:`LiveMapper.fit`'s result."""
 
     def __init__(self, mapper: LiveMapper, workers: int = 2):
-        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-            raise ValueError(f"--refit-workers: expected an integer >= 1, got {workers!r}")
-        self.mapper, self.workers = mapper, workers
+        self.mapper, self.workers = mapper, check_refit_workers(workers)
         if workers == 1:
             self._pool = ThreadPoolExecutor(1, thread_name_prefix="refit")
         else:

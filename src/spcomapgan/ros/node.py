@@ -23,7 +23,7 @@ running; refits coalesce, so a flood of words costs one refit per worker at a ti
 * ``/semantic_map`` ``nav_msgs/OccupancyGrid``: class ``k`` -> ``k``, 100 occupied, -1 unknown or no
   label (``semantic_map_layer.png``'s values), in the map's frame; the legend is the node parameter
   ``semantic_classes`` and the JSON on ``/semantic_map/legend`` (``std_msgs/String``);
-* ``/semantic_map/info`` ``std_msgs/String``: JSON per update (words, images, fit seconds, latency);
+* ``/semantic_map/info`` ``std_msgs/String``: JSON per update (words, images, regions, fit seconds, received counts);
 * ``/semantic_regions`` ``visualization_msgs/MarkerArray``: region outlines and name labels;
 * ``/semantic_zones`` (zone mask) and, with ``--keepout``, ``/keepout_mask`` ``OccupancyGrid``: the
   Nav2 filter masks ``map-session`` writes.
@@ -57,10 +57,31 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from geometry_msgs.msg import Point, PoseStamped
+from nav_msgs.msg import OccupancyGrid
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import Marker, MarkerArray
+
 from spcomapgan.ros.bag_messages import FEATURE_TYPES, IMAGE_TYPES, POSE_TYPES, decode_image, frame_name, grid_states
 from spcomapgan.ros.bag_tracks import NS
-from spcomapgan.ros.live import REASONS, LiveMapper, LiveSession, RefitPool
-from spcomapgan.ros.semantic_topics import keepout_grid, region_markers, semantic_grid, where_goal, zone_grid
+from spcomapgan.ros.live import (
+    REASONS,
+    LiveMapper,
+    LiveSession,
+    RefitPool,
+    check_pose_tolerance,
+    check_refit_workers,
+)
+from spcomapgan.ros.semantic_topics import (
+    LABEL_HEIGHT_M,
+    OUTLINE_WIDTH_M,
+    keepout_grid,
+    region_markers,
+    semantic_grid,
+    where_goal,
+    zone_grid,
+)
 from spcomapgan.sessions.occupancy import OccupancyMap
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL,
@@ -111,10 +132,8 @@ class NodeOptions:
                                    ("--image-type", self.image_type, IMAGE_TYPES)):
             if value != "auto" and value not in types:
                 raise ValueError(f"{name}: expected auto or one of {', '.join(types)}, got {value!r}")
-        if not (math.isfinite(self.pose_tolerance) and self.pose_tolerance >= 0):
-            raise ValueError(f"--pose-tolerance: expected a finite number >= 0, got {self.pose_tolerance!r}")
-        if isinstance(self.refit_workers, bool) or not isinstance(self.refit_workers, int) or self.refit_workers < 1:
-            raise ValueError(f"--refit-workers: expected an integer >= 1, got {self.refit_workers!r}")
+        check_pose_tolerance(self.pose_tolerance)
+        check_refit_workers(self.refit_workers)
         if self.seed < 0:
             raise ValueError(f"--seed: expected an integer >= 0, got {self.seed}")
 
@@ -160,8 +179,6 @@ class SemanticMapNode(Node):
         self.region, self.rows = None, None
         self.updates = 0
         self._fitted_version = -1  # the LiveSession.version the last published map was fitted on
-        self.latencies: list[float] = []  # seconds from the newest word's arrival to the map's publication
-        self._newest_word_at: float | None = None  # time.perf_counter() of the newest word's arrival
         self._wake = threading.Condition()
         self._stop = False
         self._image_queue: list[tuple[int, Any, str]] = []
@@ -170,25 +187,20 @@ class SemanticMapNode(Node):
 
         classes = [str(c) for c in mapper.class_names]
         self.declare_parameter("semantic_classes", classes)
-        self.pub_map = self.create_publisher(message_class("nav_msgs/msg/OccupancyGrid"), options.semantic_map_topic,
-                                             LATCHED)
-        String = message_class("std_msgs/msg/String")
+        self.pub_map = self.create_publisher(OccupancyGrid, options.semantic_map_topic, LATCHED)
         self.pub_legend = self.create_publisher(String, options.semantic_map_topic.rstrip("/") + "/legend", LATCHED)
         self.pub_info = self.create_publisher(String, options.semantic_map_topic.rstrip("/") + "/info", LATCHED)
-        self.pub_regions = self.create_publisher(message_class("visualization_msgs/msg/MarkerArray"),
-                                                 options.regions_topic, LATCHED)
-        self.pub_zones = self.create_publisher(message_class("nav_msgs/msg/OccupancyGrid"), options.zones_topic,
-                                               LATCHED)
+        self.pub_regions = self.create_publisher(MarkerArray, options.regions_topic, LATCHED)
+        self.pub_zones = self.create_publisher(OccupancyGrid, options.zones_topic, LATCHED)
         self.pub_keepout = (None if options.keepout is None else
-                            self.create_publisher(message_class("nav_msgs/msg/OccupancyGrid"), options.keepout_topic,
-                                                  LATCHED))
-        self.pub_goal = self.create_publisher(message_class("geometry_msgs/msg/PoseStamped"), options.goal_topic, 10)
+                            self.create_publisher(OccupancyGrid, options.keepout_topic, LATCHED))
+        self.pub_goal = self.create_publisher(PoseStamped, options.goal_topic, 10)
         self.pub_reply = self.create_publisher(String, options.reply_topic, 10)
 
-        self.create_subscription(message_class("nav_msgs/msg/OccupancyGrid"), options.map_topic, self._on_map, LATCHED)
+        self.create_subscription(OccupancyGrid, options.map_topic, self._on_map, LATCHED)
         self.create_subscription(String, options.words_topic, lambda m, info: self._on_words(m, info), STREAM)
         self.create_subscription(String, options.where_topic, self._on_where, 10)
-        self.create_service(importlib.import_module("std_srvs.srv").Trigger, "~/save_session", self._on_save)
+        self.create_service(Trigger, "~/save_session", self._on_save)
         self._subscribe_typed(options.pose_topic, options.pose_type, POSE_TYPES, self._on_pose, STREAM)
         if options.features_topic is not None:
             self._subscribe_typed(options.features_topic, options.features_type, FEATURE_TYPES, self._on_features,
@@ -220,6 +232,7 @@ class SemanticMapNode(Node):
 
         def look():
             if topic in self._typed:
+                timer.cancel()
                 return
             types = dict(self.get_topic_names_and_types()).get(self.resolve_topic_name(topic), [])
             ok = [t for t in types if t in allowed]
@@ -232,8 +245,8 @@ class SemanticMapNode(Node):
                                          qos)
                 self.get_logger().info(f"subscribed to {topic} ({ok[0]})")
 
+        timer = self.create_timer(0.2, look)
         look()
-        self.create_timer(0.2, look)
 
     def _now_ns(self) -> int:
         return int(self.get_clock().now().nanoseconds)
@@ -276,7 +289,6 @@ class SemanticMapNode(Node):
         if reason is not None:
             self.throttle(reason, self.live.rejected[reason], f"{self.options.words_topic}: {REASONS[reason]}")
             return
-        self._newest_word_at = time.perf_counter()
         if self.live.track() is None:
             self.throttle("no_pose", self.live.n_pending, f"{self.options.words_topic}: a word before the first pose "
                                                           "(held until poses arrive)")
@@ -295,12 +307,12 @@ class SemanticMapNode(Node):
             self._wake.notify_all()
 
     def _place(self) -> None:
+        late_before = self.live.rejected["before_first_pose"]
         words, rows = self.live.place_pending()
-        for reason in ("before_first_pose",):
-            n = self.live.rejected[reason]
-            if n and self._typed.get(f"logged:{reason}") != n:
-                self._typed[f"logged:{reason}"] = n
-                self.throttle(reason, n, f"an observation {REASONS[reason]}: kept in unused.jsonl, not mapped")
+        late = self.live.rejected["before_first_pose"]
+        if late > late_before:
+            self.throttle("before_first_pose", late,
+                          f"an observation {REASONS['before_first_pose']}: kept in unused.jsonl, not mapped")
         if words or (rows and self.smap is None and self.live.n_words):
             self._kick()
 
@@ -357,11 +369,10 @@ class SemanticMapNode(Node):
                 if session is None or not len(session.word_xy):
                     continue
                 self._in_flight += 1
-            arrived = self._newest_word_at
             future = self.pool.submit(session, occ)
-            future.add_done_callback(lambda f, v=version, a=arrived, o=off: self._refitted(f, v, a, o))
+            future.add_done_callback(lambda f, v=version, o=off: self._refitted(f, v, o))
 
-    def _refitted(self, future, version: int, arrived: float | None, off) -> None:
+    def _refitted(self, future, version: int, off) -> None:
         try:
             if future.cancelled():
                 return
@@ -380,16 +391,14 @@ class SemanticMapNode(Node):
                     self.throttle("off_map", n_off, "observations off the current map are left out of it")
                 self.publish(smap)
                 self._fitted_version = version
-                if arrived is not None:
-                    self.latencies.append(time.perf_counter() - arrived)
         finally:
             with self._wake:
                 self._in_flight -= 1
                 self._wake.notify_all()
 
     # ------------------------------------------------------------------ publishing
-    def _grid(self, data: np.ndarray, smap, stamp) :
-        msg = message_class("nav_msgs/msg/OccupancyGrid")()
+    def _grid(self, data: np.ndarray, smap, stamp) -> OccupancyGrid:
+        msg = OccupancyGrid()
         msg.header.frame_id = self.live.map_frame
         msg.header.stamp = stamp
         H, W = smap.occupancy.shape
@@ -414,7 +423,6 @@ class SemanticMapNode(Node):
         if self.pub_keepout is not None:
             self.pub_keepout.publish(self._grid(keepout_grid(smap, self.options.keepout)[0], smap, stamp))
         self.pub_regions.publish(self._markers(smap, region, rows, stamp))
-        String = message_class("std_msgs/msg/String")
         self.pub_legend.publish(String(data=json.dumps({"classes": legend["semantic_classes"],
                                                         "encoding": legend["semantic_encoding"]},
                                                        ensure_ascii=False)))
@@ -428,12 +436,10 @@ class SemanticMapNode(Node):
             "received": dict(self.live.counts), "pending": self.live.n_pending}, ensure_ascii=False)))
 
     def _markers(self, smap, region, rows, stamp):
-        Marker = message_class("visualization_msgs/msg/Marker")
-        out = message_class("visualization_msgs/msg/MarkerArray")()
+        out = MarkerArray()
         clear = Marker()
         clear.action = Marker.DELETEALL
         out.markers.append(clear)
-        Point = message_class("geometry_msgs/msg/Point")
         for m in region_markers(smap, region, rows):
             mk = Marker()
             mk.header.frame_id, mk.header.stamp = self.live.map_frame, stamp
@@ -442,11 +448,11 @@ class SemanticMapNode(Node):
             mk.color.r, mk.color.g, mk.color.b, mk.color.a = m["rgba"]
             if m["ns"] == "outline":
                 mk.type = Marker.LINE_STRIP
-                mk.scale.x = 0.04
+                mk.scale.x = OUTLINE_WIDTH_M
                 mk.points = [Point(x=x, y=y, z=0.0) for x, y in m["points"]]
             else:
                 mk.type = Marker.TEXT_VIEW_FACING
-                mk.scale.z = 0.25
+                mk.scale.z = LABEL_HEIGHT_M
                 mk.pose.position.x, mk.pose.position.y, mk.pose.position.z = m["position"][0], m["position"][1], 0.3
                 mk.text = m["text"]
             out.markers.append(mk)
@@ -455,9 +461,8 @@ class SemanticMapNode(Node):
     # ------------------------------------------------------------------ questions and saving
     def _on_where(self, msg) -> None:
         answer = where_goal(self.smap, self.region, self.rows, msg.data)
-        String = message_class("std_msgs/msg/String")
         if answer["goal"]:
-            goal = message_class("geometry_msgs/msg/PoseStamped")()
+            goal = PoseStamped()
             goal.header.frame_id = self.live.map_frame
             goal.header.stamp = self.get_clock().now().to_msg()
             goal.pose.position.x, goal.pose.position.y = answer["x"], answer["y"]
