@@ -14,7 +14,8 @@ from test_cli_session import CONF, SMOKE, checkpoint  # noqa: F401  (fixture)
 from test_session_mapping import smoke_cfg, smoke_checkpoint, smoke_generator, two_room_map, xy_of  # noqa: F401  (fixtures)
 
 from spcomapgan.cli import main
-from spcomapgan.concepts.naming import cell_name_posterior, gate_to_nearest_hearing, name_columns
+from spcomapgan.commands.map_session import write_outputs
+from spcomapgan.concepts.naming import cell_name_posterior, gate_to_nearest_hearing, home_name_factor, name_columns
 from spcomapgan.core.grid import FREE, OCCUPIED
 from spcomapgan.observe.session_files import SessionError
 from spcomapgan.ros.mapserver import occupancy_image, read_map, write_map
@@ -221,10 +222,11 @@ def test_spcomapgan_cell_naming_on_a_taught_home(home_dir, smoke_generator):
     occ = read_map(home.map_yaml)
     infer, scfg = smoke_cfg()
     scfg = dict(scfg, aliases=ALIASES, dictionary=True, place_as_read=True, snap_radius_m=2.0)
-    infer["spcomapgan"] = dict(infer["spcomapgan"], naming="cell", name_rho=0.99, name_scale=3.0, name_prior=0.2,
-                               name_metric="euclidean", name_pooling="max")
+    scfg["method_overrides"]["spcomapgan"].update(naming="cell", name_rho=0.99, name_scale=3.0, name_prior=0.2,
+                                                  name_metric="euclidean", name_pooling="max")  # over infer's
     idx = teach_index(len(home), "random:0.2", 0)
     smap = build_semantic_map(taught_session(home, idx), occ, gen, classes, "spcomapgan", infer, scfg, 0)
+    assert smap.meta["hyperparameters"]["naming"] == "cell"
     assert "寝室" in smap.vocabulary and "ダイニング" in smap.vocabulary  # the dictionary's words are columns
     names = smap.place_names_at(home.xy)
     assert (names[idx] == np.asarray(home.names, dtype=object)[idx]).all()  # its teaching, given back
@@ -266,3 +268,177 @@ def test_the_shared_taught_homes_are_read():
         ok = answerable(occ, home.xy, 0.5)
         assert 0.6 < ok.mean() <= 1.0  # some whole places are misregistered in the source
         assert (occ.occupancy == FREE).any() and (occ.occupancy == OCCUPIED).any()
+
+
+def test_home_factors_name_the_rooms_nobody_named():
+    G, free, probs, labels = _grid_home()
+    probs = probs.copy()
+    probs[:, :, :6] = np.array([0.6, 0.4])[:, None, None]  # the left room is unsure: kitchen 0.6
+    probs *= free
+    vocab = ["キッチン", "ダイニング", "寝室"]
+    words = [["キッチン", "ダイニング"], ["寝室"]]
+    cells, S = np.array([1 * G + 1]), np.array([[1, 0, 0]])  # キッチン taught at (1, 1)
+    args = (probs, labels, free, cells, S, vocab, words, 0.99, 2.0, 0.1, 1.0, "euclidean", "max")
+    cols, plain = cell_name_posterior(*args)
+    name = np.asarray(vocab)[cols]
+    far = 8 * G + 3  # the left room, 7 cells from the teaching
+    assert name[plain[far].argmax()] == "キッチン"
+    _, same = cell_name_posterior(*args, share=0.0, exclusion=1.0, shared=[1])
+    np.testing.assert_array_equal(same, plain)  # the factors off: the posterior, bit for bit
+    # exclusion: one kitchen per home, so far from where キッチン was taught an unsure cell takes the
+    # next name of its prior (within the gate the teaching's name, as ever)
+    _, excl = cell_name_posterior(*args, exclusion=0.1, gate=2.0)
+    assert name[excl[far].argmax()] == "寝室" and name[excl[1 * G + 2].argmax()] == "キッチン"
+    assert excl[far, 0] < 0.25 * plain[far, 0]
+    # a shared class's names are exempt: bedrooms share 寝室
+    S2 = np.array([[0, 0, 1]])
+    bed = (probs, labels, free, np.array([1 * G + 9]), S2, vocab, words, 0.5, 1.0, 0.1, 1.0, "euclidean", "max")
+    _, exempt = cell_name_posterior(*bed, exclusion=0.1, shared=[1])
+    _, excluded = cell_name_posterior(*bed, exclusion=0.1)
+    np.testing.assert_allclose(exempt, cell_name_posterior(*bed)[1])  # exempt: as if no exclusion
+    assert excluded[8 * G + 9, 2] < 0.6 * exempt[8 * G + 9, 2]
+    # the home's class shares: with a flat prior (power 0) the larger class of the home wins
+    big = probs.copy()
+    big[0][free & (np.arange(G)[None, :] < 6)] = 0.5
+    big[1][free & (np.arange(G)[None, :] < 6)] = 0.5
+    big[0][:, 6:], big[1][:, 6:] = 0.0, 1.0
+    big *= free
+    _, p = cell_name_posterior(big, labels, free, cells, S, vocab, words, 0.5, 1.0, 0.1, 0.0, "euclidean", "max",
+                               share=1.0)
+    assert name[p[far].argmax()] == "寝室"  # the bedroom class covers 3/4 of the home
+    f = home_name_factor(big.reshape(2, -1)[:, free.reshape(-1)], name_columns(vocab, words)[1],
+                         np.array([True, False, False]), 1.0, 0.3)
+    assert f.shape == (3,) and f[0] < f[1] < f[2]  # キッチン heard and excluded; ダイニング half its class's weight
+    pi = big.reshape(2, -1)[:, free.reshape(-1)].mean(axis=1)  # the home's class shares
+    np.testing.assert_allclose(np.exp(f), [pi[0] * 2 / 3 * 0.3, pi[0] / 3, pi[1]])
+    for bad in ({"share": -1.0}, {"exclusion": 0.0}, {"exclusion": 1.5}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            cell_name_posterior(*args, **bad)
+
+
+def test_the_naming_gate_at_positions_answers_from_the_position_not_its_cell(home_dir, smoke_generator, tmp_path):
+    gen, classes = smoke_generator
+    home = read_taught_home(home_dir)
+    occ = read_map(home.map_yaml)
+    infer, scfg = smoke_cfg()
+    scfg = dict(scfg, aliases=ALIASES, dictionary=True, place_as_read=True, snap_radius_m=2.0, name_gate_m=0.5)
+    scfg["method_overrides"]["spcomapgan"].update(naming="cell", name_rho=0.99, name_scale=3.0, name_prior=0.2,
+                                                  name_metric="euclidean", name_pooling="max", name_share=1.0,
+                                                  name_exclusion=0.3, name_shared_classes=["bedroom"])
+    idx = teach_index(len(home), "random:0.2", 0)
+    smap = build_semantic_map(taught_session(home, idx), occ, gen, classes, "spcomapgan", infer, scfg, 0)
+    assert smap.name_gate_m == 0.5 and len(smap.hearing_xy) == len(idx)
+    assert smap.meta["hyperparameters"]["name_gate"] == pytest.approx(0.5 / smap.frame.cell_m)  # metres -> cells
+    truth = np.asarray(home.names, dtype=object)
+    near = home.xy[idx] + np.array([0.3, 0.0])  # 0.3 m from a teaching: its name, whatever the cell says
+    inside, nearest = smap.gated_hearings(near)
+    assert inside.all()
+    names = smap.place_names_at(near)
+    assert (names == truth[idx][nearest]).all()
+    p = smap.word_probs_at(near)
+    cols = smap.name_columns
+    assert (np.asarray(smap.vocabulary, dtype=object)[cols][p[:, cols].argmax(axis=1)] == names).all()
+    np.testing.assert_allclose(p.sum(axis=1), smap.word_probs[smap.cells_at(near)[0]].sum(axis=1), rtol=1e-5)
+    far = np.array([[x, y] for x, y in home.xy if np.hypot(*(home.xy[idx] - (x, y)).T).min() > 0.5])
+    np.testing.assert_array_equal(smap.place_names_at(far), smap.cell_names[smap.cells_at(far)[0]])  # beyond: the cell
+    # saved and loaded, the gate answers the same
+    write_outputs(tmp_path / "out", smap, "taught")
+    back = SemanticMap.load(tmp_path / "out")
+    np.testing.assert_array_equal(back.place_names_at(near), names)
+    np.testing.assert_allclose(back.word_probs_at(near), p, rtol=1e-6)
+    # another naming has no gate at positions
+    scfg["method_overrides"]["spcomapgan"]["naming"] = "region"
+    plain = build_semantic_map(taught_session(home, idx), occ, gen, classes, "spcomapgan", infer, scfg, 0)
+    assert plain.name_gate_m == 0 and len(plain.hearing_xy) == 0
+
+
+def test_map_session_taught_home_flag_maps_a_csv_session_as_a_taught_home_folder(home_dir, checkpoint, tmp_path):  # noqa: F811
+    from spcomapgan.sessions.session import write_csv_session
+
+    aliases = tmp_path / "ja.yaml"
+    aliases.write_text(yaml.safe_dump(ALIASES, allow_unicode=True), encoding="utf-8")
+    home = read_taught_home(home_dir)
+    write_csv_session(tmp_path / "csv", taught_session(home, teach_index(len(home), "random:0.2", 1)))
+    common = ["--checkpoint", str(checkpoint), "--seed", "1", "--aliases", str(aliases), *SMOKE]
+    assert main(["map-session", str(home_dir), "--teach", "random:0.2", "--out", str(tmp_path / "folder"), *common]) == 0
+    csv_args = ["map-session", str(tmp_path / "csv"), "--map", str(home.map_yaml), *common]
+    assert main([*csv_args, "--taught-home", "--out", str(tmp_path / "flag")]) == 0
+    assert main([*csv_args, "--out", str(tmp_path / "plain")]) == 0
+    folder, flag, plain = (SemanticMap.load(tmp_path / d) for d in ("folder", "flag", "plain"))
+    assert flag.meta["hyperparameters"] == folder.meta["hyperparameters"]
+    assert flag.meta["hyperparameters"]["naming"] == "cell" and plain.meta["hyperparameters"]["naming"] != "cell"
+    np.testing.assert_array_equal(flag.place_names_at(home.xy), folder.place_names_at(home.xy))
+    np.testing.assert_array_equal(flag.cell_names, folder.cell_names)
+    assert flag.name_gate_m == 2.0 and len(flag.hearing_xy) == 12  # the gate at the positions asked
+    # the wall-aware gate of docs/robots.md: the cells' own, no gate at positions
+    assert main([*csv_args, "--taught-home", "--out", str(tmp_path / "geo"), "-o",
+                 "+session.taught_homes.method_overrides.spcomapgan.name_gate_metric=geodesic"]) == 0
+    geo = SemanticMap.load(tmp_path / "geo")
+    assert geo.meta["hyperparameters"]["name_gate_metric"] == "geodesic" and geo.name_gate_m == 0
+
+
+def test_taught_grid_homes_on_procedural_plans_and_the_geodesic_gate(smoke_generator):
+    from spcomapgan.observe.features import PlaceModelFeatures
+    from spcomapgan.sessions.taught_validation import evaluate_taught_grid, taught_grid_home
+
+    gen, classes = smoke_generator
+    G = 32
+    occ = np.full((G, G), OCCUPIED, np.int8)
+    occ[2:30, 2:30] = FREE
+    occ[2:30, 15] = OCCUPIED  # a wall with a door at rows 26-28
+    occ[26:29, 15] = FREE
+    rooms = np.zeros((G, G), int)
+    rooms[2:30, 2:15], rooms[2:30, 16:30] = 1, 2
+    k_kitchen, k_bed = classes.index("kitchen"), classes.index("bedroom")
+    labels = np.where(rooms == 1, k_kitchen, np.where(rooms == 2, k_bed, -1))
+    words = [[c.split("_")[0]] for c in classes]
+    rng = np.random.default_rng(0)
+    home = taught_grid_home("p0", occ, labels, rooms, 0.2, words, PlaceModelFeatures(classes), rng)
+    assert len(home) == 30 and set(home.names) == {"kitchen", "bedroom"} and home.features.shape[0] == 30
+    assert (home.places[:15] == 1).all() and (home.places[15:] == 2).all()  # rooms in order: first:0.5 = room 1
+    assert taught_grid_home("none", occ, labels, np.zeros_like(rooms), 0.2, words, PlaceModelFeatures(classes),
+                            rng) is None
+    infer, scfg = smoke_cfg()
+    section = {**infer["spcomapgan"], **scfg["method_overrides"]["spcomapgan"], "naming": "cell", "name_rho": 0.99,
+               "name_scale": 3.0, "name_prior": 0.5, "name_metric": "euclidean", "name_pooling": "max"}
+    rows = evaluate_taught_grid([home], {"map": section}, "spcomapgan", gen, classes, words,
+                                ["random:0.2", "first:0.5"], [0], gate_m=1.0, progress=False)
+    assert set(rows["method"]) == {"map", "nearest utterance"} and len(rows) == 4
+    s = summarise_taught(rows).set_index(["teaching", "method"])
+    assert s.loc[("random:0.2", "map"), "reproduced"] == 1.0  # within the gate: its teaching
+    first = rows[(rows.teaching == "first:0.5") & (rows.method == "nearest utterance")].iloc[0]
+    assert first["n_untaught_place"] == 15 and first["correct_untaught_place"] == 0  # NN can say only kitchen
+    # the geodesic gate does not cross the wall: a kitchen teaching next to the wall names its side only
+    free = occ == FREE
+    p = gate_to_nearest_hearing(np.zeros((G * G, 2)), free, np.array([10 * G + 14]), np.array([[1.0, 0.0]]), 3.0,
+                                "geodesic")
+    assert p[10 * G + 12, 0] == 1.0 and p[10 * G + 16, 0] == 0.0  # 2 steps on its side; across the wall: far
+    p = gate_to_nearest_hearing(np.zeros((G * G, 2)), free, np.array([10 * G + 14]), np.array([[1.0, 0.0]]), 3.0)
+    assert p[10 * G + 16, 0] == 1.0  # the straight-line gate does cross it
+    with pytest.raises(ValueError, match="metric"):
+        gate_to_nearest_hearing(p, free, np.array([0]), np.array([[1.0, 0.0]]), 1.0, "manhattan")
+
+
+def test_gate_in_metres_becomes_cells_for_the_methods_that_have_one():
+    from spcomapgan.sessions.mapping import gate_in_cells
+
+    infer = {"spcomapgan": {"naming": "cell"}, "spcoa": {"n_concepts": 3}}
+    out = gate_in_cells(infer, "spcomapgan", 2.0, 0.25)
+    assert out["spcomapgan"] == {"naming": "cell", "name_gate": 8.0} and "name_gate" not in infer["spcomapgan"]
+    assert gate_in_cells(infer, "spcoa", 2.0, 0.25) is infer  # no naming gate: unchanged
+    assert gate_in_cells(infer, "spcomapgan", None, 0.25) is infer
+
+
+def test_shared_classes_are_checked_against_the_generator_classes(smoke_generator):
+    from spcomapgan.concepts.spcomapgan import SpCoMapGAN
+
+    gen, classes = smoke_generator
+    m = SpCoMapGAN(gen, class_names=classes, naming="cell", name_shared_classes=["bedroom"])
+    assert m._shared == [classes.index("bedroom")]
+    for bad, match in ((["garage"], "unknown class 'garage'"), ("bedroom", "expected a list of class names")):
+        with pytest.raises(ValueError, match=f"name_shared_classes: {match}"):
+            SpCoMapGAN(gen, class_names=classes, naming="cell", name_shared_classes=bad)
+    with pytest.raises(ValueError, match="name_gate_metric"):
+        SpCoMapGAN(gen, class_names=classes, name_gate_metric="manhattan")
+    with pytest.raises(ValueError, match="name_exclusion"):
+        SpCoMapGAN(gen, class_names=classes, name_exclusion=0.0)

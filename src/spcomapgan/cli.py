@@ -91,6 +91,7 @@ def _cmd_map_session(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise ValueError(f"--seed: expected an integer >= 0, got {args.seed}")
     infer_cfg, session_cfg = _session_config(args)
+    session_cfg = _taught_home_config(args, session_cfg)
     keepout = _keepout_classes(args.keepout, args.checkpoint)  # checked before the run
     smap = map_session(args.session_dir, args.map, args.checkpoint, args.out, method=args.method,
                        trials=args.trials, seed=args.seed, infer_cfg=infer_cfg, session_cfg=session_cfg,
@@ -104,6 +105,16 @@ def _cmd_map_session(args: argparse.Namespace) -> int:
     if keepout is not None:
         _report_keepout(args.out, smap, keepout)
     return 0
+
+
+def _taught_home_config(args: argparse.Namespace, session_cfg):
+    """``--taught-home``: the session settings with ``session.taught_homes`` over them (as map-session
+    uses them on a taught-home folder: docs/robots.md#taught-homes-teach-a-few-positions-ask-the-rest)."""
+    if not args.taught_home:
+        return session_cfg
+    from spcomapgan.sessions.taught_homes import taught_settings  # lazy
+
+    return taught_settings(session_cfg)
 
 
 def _keepout_classes(text: str | None, checkpoint: Path) -> list[str] | None:
@@ -164,8 +175,9 @@ def _cmd_query(args: argparse.Namespace) -> int:
     smap = SemanticMap.load(args.out_dir)
     xy, lines = _read_positions(args.positions)
     top = min(5, len(smap.vocabulary)) if args.top is None else args.top
-    cells, n_snapped = smap.cells_at(xy, where=lambda i: f"{args.positions} row {lines[i]}")
-    answers = smap.top_words(smap.word_probs[cells].astype(float), top)
+    where = lambda i: f"{args.positions} row {lines[i]}"  # noqa: E731
+    _, n_snapped = smap.cells_at(xy, where=where)
+    answers = smap.top_words(smap.word_probs_at(xy, where=where), top)
     if n_snapped:
         print(f"note: {n_snapped} position(s) lie on no labelled pixel (wall, unknown or outside the home) "
               "and were answered from the nearest labelled pixel", file=sys.stderr)
@@ -247,10 +259,7 @@ def _cmd_ros2(args: argparse.Namespace) -> int:
 
     node = load_node_module()
     infer_cfg, session_cfg = _session_config(args)
-    if args.taught_home:
-        from spcomapgan.sessions.taught_homes import taught_settings  # lazy
-
-        session_cfg = taught_settings(session_cfg)
+    session_cfg = _taught_home_config(args, session_cfg)
     keepout = None
     if args.keepout is not None:
         from spcomapgan.ros.nav2 import parse_classes  # lazy
@@ -319,6 +328,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--keepout", default=None, metavar="CLASSES",
                    help="also write keepout_mask.yaml/.png, a Nav2 keep-out filter mask of these classes "
                         "(comma-separated class names of the checkpoint, e.g. toilet,bathroom)")
+    p.add_argument("--taught-home", action="store_true",
+                   help="map with the taught-homes settings (session.taught_homes), as a taught-home folder is: "
+                        "for a session in another format where a person named the room at each taught position")
     p.set_defaults(func=_cmd_map_session)
 
     p = sub.add_parser("query", help="ask a mapped session: words at positions, or where a word is")

@@ -18,6 +18,20 @@ posterior of two pieces of evidence:
   likelihood ratios multiply, so 15 teachings of a place outweigh one stray word, and next to
   its teaching a position takes the taught name.
 
+Two more factors name the rooms nobody named (both off by default):
+
+- the **home's class shares** (``share`` > 0): the names' prior is multiplied by
+  ``(sum_k pi_k m_k(name))**share``, ``pi_k`` the share of the home's free cells the completed map
+  gives class ``k`` (the mean of ``p(k | cell)``) and ``m_k`` the class's dictionary weights
+  normalised. Far from every teaching the map's class per cell is poorly placed (the generator
+  sees nothing there), while how much of a home is bedroom is what it learned from floor plans;
+  a small ``prior_weight`` with ``share`` = 1 keeps that and tempers the placement;
+- **exclusion** (``exclusion`` < 1): a name heard somewhere in the home is multiplied by
+  ``exclusion`` everywhere (the local evidence near its hearings outweighs it), but for the names
+  of the ``shared`` classes, whose rooms share one name (a home has several bedrooms, all
+  寝室): a home has one kitchen, so a room far from where キッチン was taught is more likely
+  the ダイニング nobody named.
+
 With a **gate** (``gate`` > 0 cells) a cell whose nearest hearing (the straight-line distance
 between cell centres) lies within ``gate`` takes that hearing's names outright, as the nearest
 taught position would answer; only the cells farther from every hearing, the rooms nobody named,
@@ -35,8 +49,10 @@ from spcomapgan.concepts.alignment import word_index
 from spcomapgan.concepts.anchoring import METRICS as NAME_METRICS
 from spcomapgan.concepts.anchoring import POOLINGS as NAME_POOLINGS
 from spcomapgan.concepts.anchoring import LocalEvidence
+from spcomapgan.core.geodesic import bfs
 
-__all__ = ["NAME_METRICS", "NAME_POOLINGS", "cell_name_posterior", "gate_to_nearest_hearing", "name_columns"]
+__all__ = ["GATE_METRICS", "NAME_METRICS", "NAME_POOLINGS", "cell_name_posterior", "gate_to_nearest_hearing", "home_name_factor",
+           "name_columns", "shared_class_indices"]
 
 
 def name_columns(vocabulary: Sequence[str], class_place_words) -> tuple[np.ndarray, np.ndarray]:
@@ -64,7 +80,8 @@ completed map is, a name taught at a cell can still win there."""
 def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.ndarray, cells: np.ndarray,
                         S: np.ndarray, vocabulary: Sequence[str], class_place_words, rho0: float, scale: float,
                         beta: float, prior_weight: float = 1.0, metric: str = "geodesic",
-                        pooling: str = "sum", gate: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+                        pooling: str = "sum", gate: float = 0.0, share: float = 0.0, exclusion: float = 1.0,
+                        shared: Sequence[int] = (), gate_metric: str = "euclidean") -> tuple[np.ndarray, np.ndarray]:
     """``(columns (N,), probs (H*W, N))``: per cell the posterior over the place names (module docstring).
 
     ``class_probs`` ``(L, H, W)`` the map's class probabilities; ``labels`` ``(H, W)`` its class per
@@ -75,7 +92,9 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     ``prior_weight`` >= 0 the power of the prior (a tempered prior: 1 trusts the completed map as
     it is, 0 leaves only the local evidence, the nearest teachings' vote); ``gate`` >= 0 (cells;
     0: none) the distance within which a cell takes the names heard at its nearest hearing
-    (:func:`gate_to_nearest_hearing`).
+    (:func:`gate_to_nearest_hearing`); ``share`` >= 0 the power of the home's class shares,
+    ``exclusion`` in ``(0, 1]`` the factor of a name heard in the home, but for the names of the
+    classes ``shared`` (indices; module docstring).
     ``columns`` are the names' vocabulary columns; rows of non-free cells are zero. The prior is
     mixed with :data:`PRIOR_FLOOR` of the uniform distribution (a cell whose classes have no name
     at all gets the uniform prior).
@@ -103,23 +122,65 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     prior = (1.0 - PRIOR_FLOOR) * prior + PRIOR_FLOOR / N
     on_free = fr[cells]
     log_factor = LocalEvidence(free, cells[on_free], E[on_free], rho0, scale, metric, pooling).log_factor[:, fr].T
-    logp = float(prior_weight) * np.log(prior) + log_factor
+    logp = float(prior_weight) * np.log(prior) + log_factor + home_name_factor(
+        class_probs.reshape(L, -1)[:, fr], member, E.sum(axis=0) > 0, share, exclusion, shared)
     logp -= logp.max(axis=1, keepdims=True)
     p = np.exp(logp)
     probs[fr] = p / p.sum(axis=1, keepdims=True)
     if gate > 0:
-        gate_to_nearest_hearing(probs, free, cells[on_free], E[on_free], gate)
+        gate_to_nearest_hearing(probs, free, cells[on_free], E[on_free], gate, gate_metric)
     return cols, probs
 
 
+def shared_class_indices(field: str, shared, class_names) -> list[int]:
+    """The indices in ``class_names`` of the classes ``shared`` (a list of class names; the
+    exclusion's exempt classes); ``ValueError`` naming ``field`` for anything else."""
+    if isinstance(shared, str) or not all(isinstance(c, str) for c in shared):
+        raise ValueError(f"{field}: expected a list of class names, got {shared!r}")
+    known = list(class_names or [])
+    unknown = [c for c in shared if c not in known]
+    if unknown:
+        raise ValueError(f"{field}: unknown class {unknown[0]!r}; the classes are {known} (class_names gives them)")
+    return [known.index(c) for c in shared]
+
+
+def home_name_factor(class_probs_free: np.ndarray, member: np.ndarray, heard: np.ndarray, share: float,
+                     exclusion: float, shared: Sequence[int] = ()) -> np.ndarray:
+    """``(N,)`` log factor of each name for the whole home (module docstring): ``share`` times the log
+    of the home's class shares (``class_probs_free`` ``(L, n_free)``) through the class weights
+    ``member`` ``(L, N)`` normalised per class, plus ``log(exclusion)`` for the names ``heard``
+    ``(N,)`` bool that no class of ``shared`` lists."""
+    if not float(share) >= 0:
+        raise ValueError(f"share: expected a number >= 0, got {share}")
+    if not 0 < float(exclusion) <= 1:
+        raise ValueError(f"exclusion: expected a number in (0, 1], got {exclusion}")
+    out = np.zeros(member.shape[1])
+    if share > 0 and class_probs_free.shape[1]:
+        pi = class_probs_free.mean(axis=1)  # (L,): how much of the home each class covers
+        rows = member.sum(axis=1, keepdims=True)
+        weights = np.divide(member, rows, out=np.zeros_like(member), where=rows > 0)
+        out += float(share) * np.log(np.maximum(pi @ weights, 1e-12))
+    if exclusion < 1:
+        exempt = member[np.asarray(list(shared), dtype=np.intp)].sum(axis=0) > 0
+        out += np.where(np.asarray(heard, dtype=bool) & ~exempt, np.log(float(exclusion)), 0.0)
+    return out
+
+
+GATE_METRICS = ("euclidean", "geodesic")
+
+
 def gate_to_nearest_hearing(probs: np.ndarray, free: np.ndarray, cells: np.ndarray, E: np.ndarray,
-                            gate: float) -> np.ndarray:
+                            gate: float, metric: str = "euclidean") -> np.ndarray:
     """Overwrite, in place, the rows of ``probs`` ``(H*W, N)`` of the free cells within ``gate``
-    cells (straight-line, between cell centres) of their nearest hearing with that hearing's names:
-    the counts ``E`` ``(M, N)`` heard at ``cells`` ``(M,)`` (summed per cell), normalised. Cells
-    where no name was heard are no hearing; with none at all nothing changes. Returns ``probs``."""
+    cells of their nearest hearing with that hearing's names: the counts ``E`` ``(M, N)`` heard at
+    ``cells`` ``(M,)`` (summed per cell), normalised. ``metric``: ``"euclidean"`` (straight-line,
+    between cell centres) or ``"geodesic"`` (4-connected path length through free cells: a teaching
+    does not name the room behind a wall). Cells where no name was heard are no hearing; with none
+    at all nothing changes. Returns ``probs``."""
     if not float(gate) >= 0:
         raise ValueError(f"gate: expected a number >= 0, got {gate}")
+    if metric not in GATE_METRICS:
+        raise ValueError(f"gate metric: expected one of {GATE_METRICS}, got {metric!r}")
     free = np.asarray(free, dtype=bool)
     heard = E.sum(axis=1) > 0
     if not heard.any() or gate == 0:
@@ -127,12 +188,21 @@ def gate_to_nearest_hearing(probs: np.ndarray, free: np.ndarray, cells: np.ndarr
     uniq, inv = np.unique(np.asarray(cells, dtype=np.intp)[heard], return_inverse=True)
     counts = np.zeros((uniq.size, E.shape[1]))
     np.add.at(counts, inv, E[heard])
-    not_heard = np.ones(free.size, dtype=bool)
-    not_heard[uniq] = False
-    dist, (ir, ic) = ndimage.distance_transform_edt(not_heard.reshape(free.shape), return_indices=True)
-    inside = free.reshape(-1) & (dist.reshape(-1) <= float(gate))
-    row = np.full(free.size, -1, dtype=np.intp)
-    row[uniq] = np.arange(uniq.size)
-    near = row[(ir * free.shape[1] + ic).reshape(-1)[inside]]
+    if metric == "geodesic":
+        seeds = np.zeros(free.size, dtype=bool)
+        seeds[uniq] = True
+        labels = np.zeros(free.size, dtype=np.int32)
+        labels[uniq] = np.arange(uniq.size)
+        dist, lab = bfs(free, seeds.reshape(free.shape), labels.reshape(free.shape), max_steps=int(np.floor(gate)))
+        inside = free.reshape(-1) & (dist.reshape(-1) >= 0)
+        near = lab.reshape(-1)[inside].astype(np.intp)
+    else:
+        not_heard = np.ones(free.size, dtype=bool)
+        not_heard[uniq] = False
+        dist, (ir, ic) = ndimage.distance_transform_edt(not_heard.reshape(free.shape), return_indices=True)
+        inside = free.reshape(-1) & (dist.reshape(-1) <= float(gate))
+        row = np.full(free.size, -1, dtype=np.intp)
+        row[uniq] = np.arange(uniq.size)
+        near = row[(ir * free.shape[1] + ic).reshape(-1)[inside]]
     probs[inside] = counts[near] / counts[near].sum(axis=1, keepdims=True)
     return probs

@@ -19,7 +19,7 @@ from pydantic import AfterValidator, ConfigDict, Field
 
 from spcomapgan.concepts.base import INITS, MAX_LABELS
 from spcomapgan.concepts.registry import SAMPLERS
-from spcomapgan.concepts.naming import NAME_METRICS, NAME_POOLINGS
+from spcomapgan.concepts.naming import GATE_METRICS, NAME_METRICS, NAME_POOLINGS
 from spcomapgan.concepts.spcomapgan import CONDITIONS, NAMINGS
 from spcomapgan.core.params import (Bool, Float, Int, Loc, Name, NameMap, NonNegFloat, NonNegInt, Params, PosFloat,
                                     PosInt, Problem, check, defaults_from, dispatch, finite_number, n_jobs_problems,
@@ -97,6 +97,10 @@ class SpCoMapGANSection(SamplerSection):
     name_metric: Literal[NAME_METRICS]
     name_pooling: Literal[NAME_POOLINGS]
     name_gate: NonNegFloat
+    name_share: NonNegFloat
+    name_exclusion: Annotated[Float, Field(gt=0, le=1)]
+    name_shared_classes: list[Name]
+    name_gate_metric: Literal[GATE_METRICS]
 
     def checks(self):
         if self.condition == "words" and self.soft_condition:

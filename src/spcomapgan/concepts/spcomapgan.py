@@ -38,7 +38,8 @@ from spcomapgan.concepts.base import (
     set_modality_weights,
     word_means,
 )
-from spcomapgan.concepts.naming import NAME_METRICS, NAME_POOLINGS, cell_name_posterior
+from spcomapgan.concepts.naming import GATE_METRICS, NAME_METRICS, NAME_POOLINGS, cell_name_posterior, \
+    shared_class_indices
 from spcomapgan.concepts.potts import PottsSampler
 from spcomapgan.concepts.simple import SimpleConceptModel
 from spcomapgan.core.checks import as_rng, check_random_state, float_param, int_param, single_thread_blas
@@ -140,9 +141,17 @@ class SpCoMapGAN(ConceptSampler):
         name_metric, name_pooling: ``naming="cell"``'s distance (``"geodesic"`` through free cells
             or ``"euclidean"``) and how a name's hearings combine (``"sum"``: all of them;
             ``"max"``: the nearest one).
-        name_gate: ``naming="cell"``'s gate (cells, straight-line; 0: none): a cell within this
-            distance of its nearest hearing of a place name takes that hearing's names, the
-            farther cells keep their posterior (docs/method.md#cell-naming).
+        name_gate: ``naming="cell"``'s gate (cells; 0: none): a cell within this distance of its
+            nearest hearing of a place name takes that hearing's names, the farther cells keep
+            their posterior (docs/method.md#cell-naming).
+        name_gate_metric: the gate's distance, ``"euclidean"`` (straight-line between cell
+            centres; the map's answers at positions are then gated from the position itself) or
+            ``"geodesic"`` (4-connected path length through free cells).
+        name_share, name_exclusion, name_shared_classes: ``naming="cell"``'s factors for the rooms
+            nobody named: the power of the home's class shares in the names' prior (0: none), the
+            factor of a name heard in the home (1: none) and the classes exempt from it, whose
+            rooms share one name (class names, e.g. ``["bedroom"]``;
+            :func:`~spcomapgan.concepts.naming.home_name_factor`).
         alignment: ``"one_to_one"`` (Hungarian) or ``"best"`` (each concept to its best
             class; several concepts may share a class).
 
@@ -194,6 +203,10 @@ class SpCoMapGAN(ConceptSampler):
         name_metric: str = "geodesic",
         name_pooling: str = "sum",
         name_gate: float = 0.0,
+        name_share: float = 0.0,
+        name_exclusion: float = 1.0,
+        name_shared_classes: Sequence[str] = (),
+        name_gate_metric: str = "euclidean",
         random_state=None,
     ) -> None:
         if not callable(generator):
@@ -243,6 +256,11 @@ class SpCoMapGAN(ConceptSampler):
         self.name_metric = _choice("name_metric", name_metric, NAME_METRICS)
         self.name_pooling = _choice("name_pooling", name_pooling, NAME_POOLINGS)
         self.name_gate = float_param("name_gate", name_gate, strict=False)
+        self.name_share = float_param("name_share", name_share, strict=False)
+        self.name_exclusion = float_param("name_exclusion", name_exclusion, maximum=1.0)
+        self._shared = shared_class_indices("name_shared_classes", name_shared_classes, names)
+        self.name_shared_classes = list(name_shared_classes)
+        self.name_gate_metric = _choice("name_gate_metric", name_gate_metric, GATE_METRICS)
         self.alignment = _choice("alignment", alignment, ("one_to_one", "best"))
         check_random_state(random_state)
         self.random_state = random_state
@@ -349,7 +367,8 @@ class SpCoMapGAN(ConceptSampler):
                 self.name_columns_, self.name_probs_ = cell_name_posterior(
                     self.class_probs_, self.labels_, occ == FREE, data.cells, data.S, data.vocabulary, self._words,
                     self.name_rho, self.name_scale, self.beta, self.name_prior, self.name_metric, self.name_pooling,
-                    self.name_gate)
+                    self.name_gate, self.name_share, self.name_exclusion,
+                    self._shared, self.name_gate_metric)
         return self
 
     def _run(self, data: HomeData, rng: np.random.Generator) -> None:

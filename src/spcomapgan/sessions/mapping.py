@@ -55,6 +55,7 @@ region's pixels).
 
 from __future__ import annotations
 
+import inspect
 import logging
 import time
 import warnings
@@ -190,7 +191,7 @@ def cell_posteriors(model: ConceptSampler, occupancy: np.ndarray, place_words: l
 def _session_defaults(session_cfg: Mapping[str, Any] | None) -> dict[str, Any]:
     cfg = {"margin_m": 0.3, "snap_radius_m": 0.5, "count_scale": 100, "stop_words": "english",
            "min_region_m2": 0.25, "top_words": 5, "aliases": {}, "method_overrides": {}, "dictionary": False,
-           "place_as_read": False}
+           "place_as_read": False, "name_gate_m": None}
     cfg.update(dict(session_cfg or {}))
     return cfg
 
@@ -207,6 +208,37 @@ def session_infer_config(infer_cfg: Mapping[str, Any], session_cfg: Mapping[str,
             raise ValueError(f"session.method_overrides.{method}: expected a mapping of hyperparameters, got {extra!r}")
         out[method] = {**dict(out[method]), **dict(extra)}
     return out
+
+
+def gate_in_cells(infer_cfg: Mapping[str, Any], method: str, gate_m: float | None, cell_m: float) -> Mapping[str, Any]:
+    """``infer_cfg`` with ``infer.<method>.name_gate`` set to ``gate_m`` metres in cells of ``cell_m``
+    metres, for a method that has a naming gate (``session.name_gate_m``: the homes' grids differ,
+    the distance a teaching names around it does not); unchanged for ``gate_m`` ``None`` or a
+    method without one."""
+    if gate_m is None or "name_gate" not in inspect.signature(SAMPLERS[method]).parameters:
+        return infer_cfg
+    return {**dict(infer_cfg), method: {**dict(infer_cfg[method]), "name_gate": float(gate_m) / float(cell_m)}}
+
+
+def hearings_of(model, session, word_cells: np.ndarray, vocabulary: Sequence[str], stop_words, gate_m: float | None,
+                cell_m: float) -> dict[str, Any]:
+    """The :class:`~spcomapgan.sessions.semantic_map.SemanticMap` fields of the naming gate at
+    positions: where a ``naming="cell"`` model with a gate heard its place names (the utterances
+    placed on the map, at their recorded positions), their names' shares and the gate in metres
+    (``gate_m``, else the model's ``name_gate`` cells times ``cell_m``); ``{}`` for any other model
+    and for a geodesic gate."""
+    cols = getattr(model, "name_columns_", None)
+    gate = float(gate_m) if gate_m is not None else float(getattr(model, "name_gate", 0.0)) * float(cell_m)
+    if cols is None or cols.size == 0 or gate <= 0 or getattr(model, "name_gate_metric", "euclidean") != "euclidean":
+        return {}  # a geodesic gate is the cells' own (a position reads its cell)
+    placed = np.flatnonzero(np.asarray(word_cells) >= 0)
+    counts, _ = count_words([session.utterances[i] for i in placed], vocabulary=list(vocabulary),
+                            stop_words=stop_words)
+    E = counts.toarray()[:, cols].astype(np.float64)
+    heard = E.sum(axis=1) > 0
+    return {"hearing_xy": np.asarray(session.word_xy, dtype=np.float64)[placed][heard],
+            "hearing_names": (E[heard] / E[heard].sum(axis=1, keepdims=True)).astype(np.float32),
+            "name_columns": np.asarray(cols, dtype=np.int64), "name_gate_m": gate}
 
 
 def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], method: str,
@@ -235,6 +267,7 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
     anchors = np.stack(occ_map.world_to_pixel(xy_all[geo_in]), axis=1) if geo_in.any() else None
     frame = fit_frame(occ_map.occupancy, occ_map.resolution, G, float(cfg["margin_m"]), anchors)
     grid_occ = frame.resample(occ_map.occupancy)
+    infer_cfg = gate_in_cells(infer_cfg, method, cfg["name_gate_m"], frame.cell_m)
     step("place observations")
     snap = float(cfg["snap_radius_m"])
     source = full_resolution_source(frame, occ_map.occupancy, grid_occ)
@@ -266,10 +299,11 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
         "hyperparameters": dict(infer_cfg[method]),
         "session_config": {k: v for k, v in cfg.items() if k not in ("aliases", "method_overrides", "validation")},
     }
+    hearings = hearings_of(model, session, wrd.cells, vocab, cfg["stop_words"], cfg["name_gate_m"], frame.cell_m)
     return SemanticMap(
         occupancy=np.asarray(occ_map.occupancy, dtype=np.int8), source=source, resolution=float(occ_map.resolution),
         origin=tuple(float(v) for v in occ_map.origin), class_names=class_names, place_words=place_words,
         vocabulary=list(vocab), cell_labels=post["labels"].reshape(-1), cell_names=post["names"].reshape(-1),
         cell_entropy=post["entropy"].reshape(-1).astype(np.float32), word_probs=post["word_probs"].astype(np.float32),
-        frame=frame, grid_occupancy=grid_occ, meta=meta,
+        frame=frame, grid_occupancy=grid_occ, meta=meta, **hearings,
     )

@@ -81,4 +81,5 @@ class SessionParams(Params):
     validation: SessionValidation | None = None
     dictionary: Bool = False  # sessions.mapping.dictionary_vocabulary
     place_as_read: Bool = False  # sessions.semantic_map.place_observations(source=...)
+    name_gate_m: NonNegFloat | None = None  # sessions.mapping.gate_in_cells
     taught_homes: TaughtHomesSettings | None = None

@@ -294,6 +294,15 @@ class SemanticMap:
     Per map pixel (``(H, W)``): ``occupancy`` (int8), ``source`` (int32 grid cell, ``-1``
     = no label). Per grid cell (``G*G`` rows): ``cell_labels`` (int16 class), ``cell_names``
     (place name), ``cell_entropy`` (nats), ``word_probs`` (``(G*G, V)`` float32).
+
+    The **naming gate at positions** (cell naming with a gate, docs/method.md#cell-naming):
+    ``hearing_xy`` ``(K, 2)`` metres where place names were heard, ``hearing_names`` ``(K, N)``
+    their names' shares over the vocabulary columns ``name_columns`` ``(N,)``, and
+    ``name_gate_m``: a position within ``name_gate_m`` (straight line) of its nearest hearing is
+    answered with that hearing's names, as the cells within the gate are, but measured from the
+    position itself rather than from its grid cell (a cell is 0.2-0.3 m wide on a home's 64 x 64
+    grid, and the snapping would hand a position near a room's edge the neighbour's teaching).
+    Empty (``name_gate_m`` 0) for every other naming.
     """
 
     occupancy: np.ndarray
@@ -310,6 +319,10 @@ class SemanticMap:
     frame: GridFrame
     grid_occupancy: np.ndarray
     meta: dict[str, Any] = field(default_factory=dict)
+    hearing_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    hearing_names: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), np.float32))
+    name_columns: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    name_gate_m: float = 0.0
 
     # ------------------------------------------------------------- per pixel
     @property
@@ -365,9 +378,27 @@ class SemanticMap:
             raise ValueError("the semantic map has no labelled pixel")
         return cells, int(nearest.sum())
 
+    def gated_hearings(self, xy) -> tuple[np.ndarray, np.ndarray]:
+        """``(inside (N,) bool, nearest (N,) intp)``: the positions ``xy`` ``(N, 2)`` (metres) within
+        :attr:`name_gate_m` of their nearest hearing, and that hearing's row (class docstring)."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        if self.name_gate_m <= 0 or len(self.hearing_xy) == 0:
+            return np.zeros(len(xy), dtype=bool), np.zeros(len(xy), dtype=np.intp)
+        d2 = ((xy[:, None, :] - np.asarray(self.hearing_xy)[None, :, :]) ** 2).sum(axis=2)
+        nearest = np.argmin(d2, axis=1)
+        return np.sqrt(d2[np.arange(len(xy)), nearest]) <= self.name_gate_m, nearest
+
     def word_probs_at(self, xy, where=lambda i: f"position {i + 1}") -> np.ndarray:
-        """``(N, V)`` ``p(word | position)``."""
-        return self.word_probs[self.cells_at(xy, where)[0]].astype(np.float64)
+        """``(N, V)`` ``p(word | position)``: the cell's words, its place names those of the nearest
+        hearing where the position lies within the naming gate (class docstring)."""
+        p = self.word_probs[self.cells_at(xy, where)[0]].astype(np.float64)
+        inside, nearest = self.gated_hearings(xy)
+        if inside.any():
+            cols = np.asarray(self.name_columns, dtype=np.intp)
+            rows = p[inside]
+            rows[:, cols] = rows[:, cols].sum(axis=1, keepdims=True) * self.hearing_names[nearest[inside]]
+            p[inside] = rows
+        return p
 
     def words_at(self, xy, top: int = 5, where=lambda i: f"position {i + 1}") -> list[list[tuple[str, float]]]:
         """The ``top`` most probable words (and probabilities) at each position, most probable first."""
@@ -382,8 +413,14 @@ class SemanticMap:
         return [[(self.vocabulary[j], float(p[i, j])) for j in order[i]] for i in range(p.shape[0])]
 
     def place_names_at(self, xy) -> np.ndarray:
-        """``(N,)`` the predicted place name at each position (the map's answer)."""
-        return self.cell_names.reshape(-1)[self.cells_at(xy)[0]]
+        """``(N,)`` the predicted place name at each position (the map's answer): its cell's, or
+        within the naming gate the nearest hearing's most heard name (class docstring)."""
+        names = np.asarray(self.cell_names, dtype=object).reshape(-1)[self.cells_at(xy)[0]]
+        inside, nearest = self.gated_hearings(xy)
+        if inside.any():
+            words = np.asarray(self.vocabulary, dtype=object)[np.asarray(self.name_columns, dtype=np.intp)]
+            names[inside] = words[np.argmax(self.hearing_names[nearest[inside]], axis=1)]
+        return names
 
     def word_index(self, word: str) -> int:
         low = [v.lower() for v in self.vocabulary]
@@ -470,6 +507,10 @@ class SemanticMap:
             "frame": np.asarray([self.frame.row0, self.frame.col0, self.frame.block, self.frame.grid_size],
                                 dtype=np.int64),
             "place_words": np.asarray(json.dumps(self.place_words)),
+            "hearing_xy": np.asarray(self.hearing_xy, dtype=np.float64).reshape(-1, 2),
+            "hearing_names": np.asarray(self.hearing_names, dtype=np.float32),
+            "name_columns": np.asarray(self.name_columns, dtype=np.int64),
+            "name_gate_m": np.float64(self.name_gate_m),
             # timings vary run to run: they go to session.json only, so the npz is byte-deterministic
             "meta": np.asarray(json.dumps({k: v for k, v in self.meta.items() if k not in TIMING_KEYS},
                                           sort_keys=True)),
@@ -505,6 +546,8 @@ class SemanticMap:
             cell_labels=a["cell_labels"], cell_names=a["cell_names"].astype(object), cell_entropy=a["cell_entropy"],
             word_probs=a["word_probs"], frame=frame, grid_occupancy=a["grid_occupancy"],
             meta=json.loads(str(a["meta"])),
+            **({"hearing_xy": a["hearing_xy"], "hearing_names": a["hearing_names"], "name_columns": a["name_columns"],
+                "name_gate_m": float(a["name_gate_m"])} if "name_gate_m" in a else {}),  # maps of older versions: none
         )
 
 

@@ -34,7 +34,7 @@ from spcomapgan.sessions.realspace import BASELINE_EUCLIDEAN, BASELINE_GEODESIC,
     nearest_utterance_geodesic
 from spcomapgan.sessions.taught_homes import TaughtHome, answerable, taught_session, teach_index
 
-__all__ = ["TaughtSpec", "evaluate_home", "summarise_taught"]
+__all__ = ["COUNTS", "TaughtSpec", "evaluate_home", "score_answers", "summarise_taught"]
 
 QUESTION_RADIUS_M = 0.5
 """Questions are asked at the positions within this distance of the map's free space, whatever a
@@ -57,7 +57,7 @@ class TaughtSpec:
     dictionary: bool = True
 
 
-def _scores(pred: np.ndarray, truth: np.ndarray, questions: np.ndarray, taught_place: np.ndarray,
+def score_answers(pred: np.ndarray, truth: np.ndarray, questions: np.ndarray, taught_place: np.ndarray,
             taught: np.ndarray) -> dict[str, int]:
     ok = np.asarray(pred, dtype=object) == np.asarray(truth, dtype=object)
     q = questions
@@ -97,7 +97,7 @@ def evaluate_home(home: TaughtHome, occ_map, generators: Mapping[str, tuple[Any,
             def add(label, pred, seconds, uses_dictionary):
                 rows.append({"home": home.name, "teaching": protocol, "seed": int(seed), "method": label,
                              "dictionary": bool(uses_dictionary), "seconds": round(float(seconds), 3),
-                             **_scores(pred, truth, questions, taught_place, taught & ok_pos)})
+                             **score_answers(pred, truth, questions, taught_place, taught & ok_pos)})
 
             for label, answer in ((BASELINE_EUCLIDEAN, lambda: nearest_utterance(txy, twords, home.xy)),
                                   (BASELINE_GEODESIC, lambda: nearest_utterance_geodesic(occ_map, txy, twords,
