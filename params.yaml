@@ -501,10 +501,18 @@ session:
     spcomapgan_mrf: {condition: words, gamma: 3.0, local_rho: 0.9, naming: region, word_weight: 10.0}
     spcomapping: {gamma: 3.0, n_concepts: 120, word_weight: 1.0}
   taught_homes:
-    session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0}
+    session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0}
     method_overrides:
-      spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 2.0, name_prior: 0.1, name_metric: euclidean,
-        name_pooling: max, name_gate: 7.5}
+      spcomapgan:
+        naming: cell
+        name_rho: 0.99
+        name_scale: 4.0
+        name_prior: 0.5
+        name_metric: euclidean
+        name_pooling: max
+        name_share: 1.0
+        name_exclusion: 0.1
+        name_shared_classes: [bedroom]
   generator: sngan_path
   validation:
     homes: 10

@@ -14,6 +14,9 @@ nearest taught position (Euclidean and wall-aware). Rows:
   settings (``session.taught_homes``: cell naming, chosen on the validation homes) and the
   room-type dictionary (the ``--aliases`` file's words; names a class nobody named);
 - ``SpCoMapGAN (taught homes)``: the same without the dictionary (it can say only what it heard);
+- ``SpCoMapGAN (taught homes, dictionary, no per-cell prior)``: an ablation, ``name_prior`` 0: far
+  from every teaching only the home's class shares and the exclusion name a cell, not where the
+  completed map puts each class (what the generator's placement adds);
 - ``SpCoMapGAN (map-session defaults)``, ``SpCoMapGAN + MRF``, ``SpCoMapping``, ``SpCoA``: each
   method as map-session runs it by default (``session.method_overrides``), without a dictionary;
 - the two nearest-taught-position baselines (no dictionary: they cannot use one).
@@ -54,6 +57,8 @@ def specs(session_cfg: dict) -> list[TaughtSpec]:
         TaughtSpec("SpCoMapGAN (taught homes, dictionary)", "spcomapgan", "gen", taught_settings(session_cfg), True),
         TaughtSpec("SpCoMapGAN (taught homes)", "spcomapgan", "gen",
                    taught_settings(session_cfg, {"dictionary": False}), False),
+        TaughtSpec("SpCoMapGAN (taught homes, dictionary, no per-cell prior)", "spcomapgan", "gen",
+                   taught_settings(session_cfg, {"method_overrides": {"spcomapgan": {"name_prior": 0.0}}}), True),
         TaughtSpec("SpCoMapGAN (map-session defaults)", "spcomapgan", "gen", None, False),
         TaughtSpec("SpCoMapGAN + MRF", "spcomapgan_mrf", "gen", None, False),
         TaughtSpec("SpCoMapping", "spcomapping", "gen", None, False),

@@ -37,15 +37,16 @@ method_overrides:
   spcomapping: {gamma: 3.0, n_concepts: 120, word_weight: 1.0}
 # Taught homes (a person named the room at many positions: the SpCoTMHP layout; map-session on such a
 # folder, benchmarks/taught_homes.py): settings merged over the ones above and over method_overrides,
-# chosen on the shared taught homes 3LDK_01-04 (docs/method.md#taught-homes): cell naming (a name
-# per cell from the map's tempered prior and the nearest teaching of each name; within name_gate
-# cells of a teaching, the nearest teaching's name), the room-type dictionary, observations placed
-# where questions read.
+# chosen on the shared taught homes 3LDK_01-04 (benchmarks/taught_naming_sweep.py,
+# docs/method.md#taught-homes): cell naming (a name per cell from the map's tempered prior, the
+# home's class shares, names taught elsewhere excluded but the bedrooms' and the nearest teaching
+# of each name; within name_gate_m metres of a teaching, the nearest teaching's name, at the cells
+# and at the positions asked), the room-type dictionary, observations placed where questions read.
 taught_homes:
-  session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0}
+  session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0}
   method_overrides:
-    spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 2.0, name_prior: 0.1, name_metric: euclidean,
-                 name_pooling: max, name_gate: 7.5}
+    spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 4.0, name_prior: 0.5, name_metric: euclidean,
+                 name_pooling: max, name_share: 1.0, name_exclusion: 0.1, name_shared_classes: [bedroom]}
 # the trained model whose checkpoint map-session uses (data/models/<generator>/generator.pt), chosen
 # on the same validation homes (its SpCoMapGAN scores best); also the generator of the
 # `spcomapgan_words` row of the semantic-mapping table

@@ -1,0 +1,117 @@
+"""Choice of the taught-homes naming settings on the shared homes (not run by CI; benchmarks/LOG.md).
+
+    python benchmarks/taught_naming_sweep.py [--data ../shared/data/spcotmhp_3ldk]
+        [--checkpoint data/models/sngan_path/generator.pt] [--seeds 0 1 2 3 4] [--jobs 2]
+        [--out /tmp/taught_naming_sweep]
+
+Every candidate of :data:`CANDIDATES` (``session.taught_homes`` with the rooms-nobody-named
+factors of cell naming, docs/method.md#cell-naming: the names' prior tempered by ``name_prior``,
+the home's class shares ``name_share``, the ``name_exclusion`` of names taught elsewhere but for
+``name_shared_classes``, and the gate ``name_gate_m``) runs through map-session's mapping on
+every shared home, teaching protocol and seed of ``benchmarks/taught_homes.py``. Prints the
+pooled accuracy per protocol, and a leave-one-home-out choice (the candidate with the best mean
+accuracy over the four protocols on three homes, scored on the fourth). These homes are the
+validation homes: the settings chosen here are scored on homes that are not in ``shared/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import pandas as pd
+import torch
+import yaml
+
+from spcomapgan.pipeline.compose import compose
+from spcomapgan.ros.mapserver import read_map
+from spcomapgan.sessions.realspace import named_checkpoints
+from spcomapgan.sessions.taught_eval import TaughtSpec, evaluate_home, summarise_taught
+from spcomapgan.sessions.taught_homes import is_taught_home, read_taught_home, taught_settings
+
+ROOT = Path(__file__).resolve().parents[1]
+PROTOCOLS = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
+
+
+def candidate(name_prior, share, exclusion, gate_m, shared=("bedroom",), scale=2.0, metric="euclidean"):
+    label = (f"prior {name_prior} share {share} exclusion {exclusion} gate {gate_m} m {metric} scale {scale} "
+             f"shared {','.join(shared) or '-'}")
+    return label, {"session": {"name_gate_m": gate_m},
+                   "method_overrides": {"spcomapgan": {"name_prior": name_prior, "name_share": share,
+                                                       "name_exclusion": exclusion, "name_scale": scale,
+                                                       "name_gate_metric": metric,
+                                                       "name_shared_classes": list(shared)}}}
+
+
+CANDIDATES = dict([
+    candidate(0.1, 0.0, 1.0, 1.5, ()),  # the gate alone (the last stop's settings, in metres)
+    candidate(0.25, 1.0, 1.0, 2.0),
+    candidate(0.25, 1.0, 0.3, 2.0, ()),
+    candidate(0.25, 1.0, 0.3, 1.5),
+    candidate(0.25, 1.0, 0.3, 2.0),
+    candidate(0.25, 1.0, 0.3, 2.5),
+    candidate(0.25, 1.0, 0.1, 2.0),
+    candidate(0.5, 1.0, 0.3, 2.0),
+    candidate(0.5, 1.0, 0.1, 2.0),
+    candidate(0.5, 1.0, 0.03, 2.0),
+    candidate(0.5, 1.0, 0.1, 2.0, scale=4.0),
+    candidate(0.5, 1.0, 0.1, 2.0, scale=8.0),
+    candidate(0.5, 1.0, 0.1, 2.5, scale=4.0),
+    candidate(0.5, 1.0, 0.1, 2.5, scale=8.0),
+    candidate(1.0, 1.0, 0.3, 2.0),
+    candidate(0.5, 1.0, 0.1, 2.0, scale=4.0, metric="geodesic"),
+    candidate(0.5, 1.0, 0.1, 2.5, scale=4.0, metric="geodesic"),
+    candidate(0.5, 1.0, 0.1, 3.0, scale=4.0, metric="geodesic"),
+])
+
+
+def run_home(job):
+    data, name, checkpoint, aliases, seeds = job
+    torch.set_num_threads(1)
+    cfg = compose(ROOT / "conf")
+    infer_cfg, scfg = cfg["infer"], dict(cfg["session"])
+    scfg["aliases"] = yaml.safe_load(Path(aliases).read_text(encoding="utf-8"))
+    specs = [TaughtSpec(label, "spcomapgan", "gen", taught_settings(scfg, extra)) for label, extra in CANDIDATES.items()]
+    generators = {"gen": named_checkpoints([f"gen={checkpoint}"])["gen"][:2]}
+    home = read_taught_home(Path(data) / name)
+    return evaluate_home(home, read_map(home.map_yaml), generators, specs, infer_cfg, scfg, PROTOCOLS, seeds,
+                         progress=False)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data" / "spcotmhp_3ldk")
+    p.add_argument("--checkpoint", type=Path, default=ROOT / "data" / "models" / "sngan_path" / "generator.pt")
+    p.add_argument("--aliases", type=Path, default=ROOT / "conf" / "session" / "aliases" / "ja.yaml")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--out", type=Path, default=Path("/tmp/taught_naming_sweep"))
+    args = p.parse_args(argv)
+    if not args.data.is_dir():
+        print(f"skipped: taught homes not found at {args.data}")
+        return 0
+    homes = sorted(d.name for d in args.data.iterdir() if is_taught_home(d))
+    jobs = [(str(args.data), h, str(args.checkpoint), str(args.aliases), args.seeds) for h in homes]
+    with ProcessPoolExecutor(args.jobs) as pool:
+        runs = pd.concat(list(pool.map(run_home, jobs)), ignore_index=True)
+    args.out.mkdir(parents=True, exist_ok=True)
+    runs.to_csv(args.out / "per_run.csv", index=False)
+    pd.set_option("display.width", 250)
+    pd.set_option("display.max_colwidth", 90)
+    table = summarise_taught(runs).pivot(index="method", columns="teaching", values="acc")[PROTOCOLS]
+    table["mean"] = table.mean(axis=1)
+    print(table.sort_values("mean", ascending=False).round(3).to_string())
+    held = []
+    for h in homes:
+        acc = summarise_taught(runs[runs.home != h]).pivot(index="method", columns="teaching", values="acc")
+        best = acc[PROTOCOLS].mean(axis=1).idxmax()
+        print(f"held out {h}: chose {best}")
+        held.append(runs[(runs.home == h) & (runs.method == best)].assign(method="leave-one-home-out"))
+    print(summarise_taught(pd.concat(held)).set_index("teaching")[["acc", "acc_taught_place", "acc_untaught_place",
+                                                                  "reproduced"]].round(3).to_string())
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
