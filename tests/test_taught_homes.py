@@ -352,7 +352,8 @@ def test_the_naming_gate_at_positions_answers_from_the_position_not_its_cell(hom
     assert plain.name_gate_m == 0 and len(plain.hearing_xy) == 0
 
 
-def test_map_session_taught_home_flag_maps_a_csv_session_as_a_taught_home_folder(home_dir, checkpoint, tmp_path):  # noqa: F811
+def test_map_session_taught_home_flag_maps_a_csv_session_as_a_taught_home_folder(home_dir, checkpoint, tmp_path,  # noqa: F811
+                                                                                 capsys):
     from spcomapgan.sessions.session import write_csv_session
 
     aliases = tmp_path / "ja.yaml"
@@ -370,6 +371,15 @@ def test_map_session_taught_home_flag_maps_a_csv_session_as_a_taught_home_folder
     np.testing.assert_array_equal(flag.place_names_at(home.xy), folder.place_names_at(home.xy))
     np.testing.assert_array_equal(flag.cell_names, folder.cell_names)
     assert flag.name_gate_m == 2.0 and len(flag.hearing_xy) == 12  # the gate at the positions asked
+    # query --positions answers a position next to a teaching with the name taught there
+    taught_at = teach_index(len(home), "random:0.2", 1)[:3]
+    near = home.xy[taught_at] + np.array([0.25, 0.0])
+    (tmp_path / "q.csv").write_text("x,y\n" + "".join(f"{x},{y}\n" for x, y in near), encoding="utf-8")
+    capsys.readouterr()
+    assert main(["query", str(tmp_path / "flag"), "--positions", str(tmp_path / "q.csv"), "--top", "1"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()[1:]
+    said = [line.split(",")[2] for line in lines]
+    assert said == [str(home.names[i]) for i in taught_at]
     # the wall-aware gate of docs/robots.md: the cells' own, no gate at positions
     assert main([*csv_args, "--taught-home", "--out", str(tmp_path / "geo"), "-o",
                  "+session.taught_homes.method_overrides.spcomapgan.name_gate_metric=geodesic"]) == 0
