@@ -51,8 +51,8 @@ from spcomapgan.concepts.anchoring import POOLINGS as NAME_POOLINGS
 from spcomapgan.concepts.anchoring import LocalEvidence
 from spcomapgan.core.geodesic import bfs
 
-__all__ = ["GATE_METRICS", "NAME_METRICS", "NAME_POOLINGS", "cell_name_posterior", "gate_to_nearest_hearing", "home_name_factor",
-           "name_columns", "shared_class_indices"]
+__all__ = ["GATE_METRICS", "NAME_METRICS", "NAME_POOLINGS", "cell_name_posterior", "gate_to_nearest_hearing",
+           "home_name_factor", "name_columns", "shared_class_indices"]
 
 
 def name_columns(vocabulary: Sequence[str], class_place_words) -> tuple[np.ndarray, np.ndarray]:

@@ -58,7 +58,7 @@ class TaughtSpec:
 
 
 def score_answers(pred: np.ndarray, truth: np.ndarray, questions: np.ndarray, taught_place: np.ndarray,
-            taught: np.ndarray) -> dict[str, int]:
+                  taught: np.ndarray) -> dict[str, int]:
     ok = np.asarray(pred, dtype=object) == np.asarray(truth, dtype=object)
     q = questions
     return {"n": int(q.sum()), "correct": int(ok[q].sum()),

@@ -37,7 +37,7 @@ from tqdm import tqdm
 from spcomapgan.core.grid import FREE
 from spcomapgan.observe.features import features_model_from_config
 from spcomapgan.raster.shards import load_split
-from spcomapgan.sessions.mapping import dictionary_vocabulary, fit_method, session_counts
+from spcomapgan.sessions.mapping import dictionary_vocabulary, fit_method, gate_in_cells, session_counts
 from spcomapgan.sessions.realspace import BASELINE_EUCLIDEAN, nearest_utterance
 from spcomapgan.sessions.taught_eval import score_answers
 from spcomapgan.sessions.taught_homes import teach_index
@@ -120,7 +120,7 @@ def evaluate_taught_grid(homes: Sequence[TaughtGridHome], sections: Mapping[str,
     ``dictionary`` and ``seconds``:
     every ``sections`` label's hyperparameters (``infer.<method>`` with the session's overrides
     merged) and the nearest-taught-position baseline. ``gate_m`` (metres) sets ``name_gate``
-    cells per home; ``dictionary`` adds every place word to the vocabulary (the room-type
+    cells per home (:func:`~spcomapgan.sessions.mapping.gate_in_cells`, as map-session does); ``dictionary`` adds every place word to the vocabulary (the room-type
     dictionary)."""
     rows = []
     runs = [(p, s) for p in protocols for s in (seeds if not str(p).startswith("first:") else [0])]
@@ -148,13 +148,11 @@ def evaluate_taught_grid(homes: Sequence[TaughtGridHome], sections: Mapping[str,
                 counts = session_counts(home.cells[idx], home.features[idx], home.cells[idx], said, G,
                                         count_scale, stop_words, vocab)
                 for label, section in sections.items():
-                    sec = dict(section)
-                    if gate_m is not None:
-                        sec["name_gate"] = float(gate_m) / home.metres_per_cell
+                    infer = gate_in_cells({method: section}, method, gate_m, home.metres_per_cell)
                     t0 = time.perf_counter()
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore")
-                        model = fit_method(method, {method: sec}, generator, list(classes), place_words,
+                        model = fit_method(method, infer, generator, list(classes), place_words,
                                            home.occupancy, *counts, int(seed))
                     grid = np.asarray(model.predicted_place_names(place_words), dtype=object).reshape(-1)
                     add(label, grid[home.cells], time.perf_counter() - t0, dictionary)
