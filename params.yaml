@@ -500,6 +500,8 @@ session:
       local_scale: 4.0, naming: region, output: mean, word_weight: 1.0}
     spcomapgan_mrf: {condition: words, gamma: 3.0, local_rho: 0.9, naming: region, word_weight: 10.0}
     spcomapping: {gamma: 3.0, n_concepts: 120, word_weight: 1.0}
+  profile: auto
+  teaching_share: 0.9
   taught_homes:
     session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0}
     method_overrides:

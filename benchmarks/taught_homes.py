@@ -10,15 +10,17 @@ each method is built from the taught positions alone and asked the room name at 
 position within 0.5 m of the free space; the baselines answer with the name taught at the
 nearest taught position (Euclidean and wall-aware). Rows:
 
-- ``SpCoMapGAN (taught homes, dictionary)``: map-session on a taught home, with the taught-homes
-  settings (``session.taught_homes``: cell naming, chosen on the validation homes) and the
-  room-type dictionary (the ``--aliases`` file's words; names a class nobody named);
+- ``SpCoMapGAN (taught homes, dictionary)``: map-session on a taught home (its folder, or a
+  teaching in another format: ``session.profile`` ``auto`` takes the taught profile), with the
+  taught-homes settings (``session.taught_homes``: cell naming, chosen on the validation homes)
+  and the room-type dictionary (the ``--aliases`` file's words; names a class nobody named);
 - ``SpCoMapGAN (taught homes)``: the same without the dictionary (it can say only what it heard);
 - ``SpCoMapGAN (taught homes, dictionary, no per-cell prior)``: an ablation, ``name_prior`` 0: far
   from every teaching only the home's class shares and the exclusion name a cell, not where the
   completed map puts each class (what the generator's placement adds);
-- ``SpCoMapGAN (map-session defaults)``, ``SpCoMapGAN + MRF``, ``SpCoMapping``, ``SpCoA``: each
-  method as map-session runs it by default (``session.method_overrides``), without a dictionary;
+- ``SpCoMapGAN (session profile)``, ``SpCoMapGAN + MRF``, ``SpCoMapping``, ``SpCoA``: each
+  method as map-session runs a tour (``--profile session``: ``session.method_overrides``, chosen on
+  procedural tours), without a dictionary;
 - the two nearest-taught-position baselines (no dictionary: they cannot use one).
 
 Columns: accuracy over the questions, at positions in taught places and in never-taught places,
@@ -59,7 +61,7 @@ def specs(session_cfg: dict) -> list[TaughtSpec]:
                    taught_settings(session_cfg, {"dictionary": False}), False),
         TaughtSpec("SpCoMapGAN (taught homes, dictionary, no per-cell prior)", "spcomapgan", "gen",
                    taught_settings(session_cfg, {"method_overrides": {"spcomapgan": {"name_prior": 0.0}}}), True),
-        TaughtSpec("SpCoMapGAN (map-session defaults)", "spcomapgan", "gen", None, False),
+        TaughtSpec("SpCoMapGAN (session profile)", "spcomapgan", "gen", None, False),
         TaughtSpec("SpCoMapGAN + MRF", "spcomapgan_mrf", "gen", None, False),
         TaughtSpec("SpCoMapping", "spcomapping", "gen", None, False),
         TaughtSpec("SpCoA", "spcoa", "gen", None, False),

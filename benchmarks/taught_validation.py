@@ -9,7 +9,7 @@ aliases, bank features), the protocols of ``benchmarks/taught_homes.py``; rows: 
 position, SpCoMapGAN with the taught-homes settings (``session.taught_homes``; with and without
 the dictionary, and without ``name_shared_classes`` and without the exclusion, to see what each
 part does on homes of another kind, and with the geodesic gate), SpCoMapGAN with map-session's
-defaults. Prints and writes the pooled table (``<out>/procedural.md``, ``procedural.csv``). A
+session profile (the settings of a tour, ``--profile session``). Prints and writes the pooled table (``<out>/procedural.md``, ``procedural.csv``). A
 check of the settings chosen on the shared taught homes on homes of another kind, which no score
 is taken on.
 """
@@ -79,7 +79,7 @@ def main(argv=None) -> int:
                 "  without the exclusion": {**section, "name_exclusion": 1.0},
                 "  without the class shares": {**section, "name_share": 0.0},
                 "  with a geodesic gate": {**section, "name_gate_metric": "geodesic"},
-                "SpCoMapGAN (map-session defaults)": session_infer_config(infer_cfg, scfg)["spcomapgan"]}
+                "SpCoMapGAN (session profile)": session_infer_config(infer_cfg, scfg)["spcomapgan"]}
     gate_m = taught.get("name_gate_m")
     runs = evaluate_taught_grid(homes, sections, "spcomapgan", gen, classes, place_words, PROTOCOLS, args.seeds,
                                 float(scfg["count_scale"]), scfg["stop_words"], True, gate_m)

@@ -27,8 +27,10 @@ from spcomapgan.sessions.taught_homes import (
     answerable,
     is_taught_home,
     read_taught_home,
+    session_profile,
     taught_session,
     teach_index,
+    teaching_shares,
 )
 
 pytestmark = pytest.mark.filterwarnings("ignore::UserWarning")
@@ -364,12 +366,19 @@ def test_map_session_taught_home_flag_maps_a_csv_session_as_a_taught_home_folder
     assert main(["map-session", str(home_dir), "--teach", "random:0.2", "--out", str(tmp_path / "folder"), *common]) == 0
     csv_args = ["map-session", str(tmp_path / "csv"), "--map", str(home.map_yaml), *common]
     assert main([*csv_args, "--taught-home", "--out", str(tmp_path / "flag")]) == 0
-    assert main([*csv_args, "--out", str(tmp_path / "plain")]) == 0
-    folder, flag, plain = (SemanticMap.load(tmp_path / d) for d in ("folder", "flag", "plain"))
-    assert flag.meta["hyperparameters"] == folder.meta["hyperparameters"]
+    assert main([*csv_args, "--out", str(tmp_path / "auto")]) == 0  # every utterance a room name: a teaching
+    assert "taught settings (a teaching: 100% of the utterances" in capsys.readouterr().out
+    assert main([*csv_args, "--profile", "session", "--out", str(tmp_path / "plain")]) == 0
+    folder, flag, auto, plain = (SemanticMap.load(tmp_path / d) for d in ("folder", "flag", "auto", "plain"))
+    assert flag.meta["hyperparameters"] == folder.meta["hyperparameters"] == auto.meta["hyperparameters"]
     assert flag.meta["hyperparameters"]["naming"] == "cell" and plain.meta["hyperparameters"]["naming"] != "cell"
-    np.testing.assert_array_equal(flag.place_names_at(home.xy), folder.place_names_at(home.xy))
-    np.testing.assert_array_equal(flag.cell_names, folder.cell_names)
+    assert folder.meta["profile"]["why"] == "a taught-home folder"
+    assert plain.meta["profile"] == {"profile": "session", "why": "session.profile session"}
+    for other in (flag, auto):
+        np.testing.assert_array_equal(other.place_names_at(home.xy), folder.place_names_at(home.xy))
+        np.testing.assert_array_equal(other.cell_names, folder.cell_names)
+    assert main([*csv_args, "--taught-home", "--profile", "session", "--out", str(tmp_path / "both")]) == 2
+    assert "--taught-home is --profile taught" in capsys.readouterr().err
     assert flag.name_gate_m == 2.0 and len(flag.hearing_xy) == 12  # the gate at the positions asked
     # query --positions answers a position next to a teaching with the name taught there
     taught_at = teach_index(len(home), "random:0.2", 1)[:3]
@@ -452,3 +461,66 @@ def test_shared_classes_are_checked_against_the_generator_classes(smoke_generato
         SpCoMapGAN(gen, class_names=classes, name_gate_metric="manhattan")
     with pytest.raises(ValueError, match="name_exclusion"):
         SpCoMapGAN(gen, class_names=classes, name_exclusion=0.0)
+
+
+def test_the_profile_maps_a_teaching_with_the_taught_settings_and_a_tour_with_the_session_ones(home_dir):
+    from spcomapgan.sessions.mapping import class_place_words
+
+    words = class_place_words(["kitchen", "bedroom", "living_room"], {"kitchen": ["キッチン", "ダイニング"]})
+    teaching = ["キッチン ", "bedroom", "Living", "ダイニング", "キッチン", "bedroom", "living", "bedroom", "キッチン",
+                "これは何"]  # 9 of 10 are one place name each
+    session = taught_session(read_taught_home(home_dir), np.arange(10))  # an image and a word at each position
+    assert session_profile(session, words) == ("taught", "a taught-home folder")
+    session.fmt = "csv"  # the same teaching in another format
+
+    def profile(utterances, chosen="auto", share=0.9):
+        session.utterances = list(utterances)
+        return session_profile(session, words, chosen, share)
+
+    assert teaching_shares(session, words) == (1.0, 1.0)  # its own name, キッチン, at every position
+    chosen, why = profile(teaching)
+    assert chosen == "taught" and why.startswith("a teaching: 90% of the utterances are one place name, ")
+    assert why.endswith("of the images were taken where one was said (>= 90%)")
+    assert profile([*teaching[:9], " "])[1].startswith("a teaching: 100% of the utterances")  # " " is no utterance
+    assert profile(teaching, share=1.0)[0] == "session"
+    tour = ["kitchen", "chair", "bedroom", "bed", "wall", "living", "tv", "bedroom", "living", "sofa"]
+    chosen, why = profile(tour)  # kitchen is キッチン here; some positions lie within 0.1 m of another
+    assert chosen == "session" and why.startswith("40% of the utterances are one place name, ")
+    assert why.endswith("of the images were taken where one was said (a teaching needs >= 90% of both)")
+    assert profile(tour, "taught") == ("taught", "session.profile taught")
+    assert profile([""] * 10)[0] == "session"
+    # place names only, but said now and then along a tour that takes an image at every step
+    session.image_xy = np.vstack([session.image_xy, session.image_xy + 50.0])
+    session.features = np.vstack([session.features, session.features])
+    session.utterances = teaching
+    named, spoken_at = teaching_shares(session, [["キッチン"], ["bedroom"], ["living"], ["ダイニング"], ["これは何"]])
+    assert named == 1.0 and spoken_at == 0.5
+    assert profile(teaching)[0] == "session"
+    with pytest.raises(ValueError, match="session.profile: expected one of auto, session, taught"):
+        profile(tour, "always")
+    with pytest.raises(ValueError, match="session.teaching_share"):
+        profile(tour, share=0.0)
+
+
+def test_the_cli_profile_choices_are_the_profiles():
+    from spcomapgan.cli import build_parser
+    from spcomapgan.sessions.taught_homes import PROFILES
+
+    action = next(a for a in build_parser()._subparsers._group_actions[0].choices["map-session"]._actions
+                  if a.dest == "profile")
+    assert tuple(action.choices) == PROFILES
+
+
+def test_the_ros2_node_takes_the_taught_settings_only_when_told():
+    import argparse
+
+    from spcomapgan.cli import _taught_home_config
+    from spcomapgan.pipeline.compose import compose
+    from spcomapgan.sessions.taught_homes import taught_settings
+
+    cfg = dict(compose(CONF)["session"])
+    assert cfg["profile"] == "auto"
+    live = argparse.Namespace(taught_home=False)
+    assert _taught_home_config(live, cfg) == cfg  # auto: nothing said yet at the start
+    assert _taught_home_config(live, {**cfg, "profile": "taught"})["name_gate_m"] == 2.0
+    assert _taught_home_config(argparse.Namespace(taught_home=True), cfg) == taught_settings(cfg)

@@ -42,6 +42,12 @@ method_overrides:
 # home's class shares, names taught elsewhere excluded but the bedrooms' and the nearest teaching
 # of each name; within name_gate_m metres of a teaching, the nearest teaching's name, at the cells
 # and at the positions asked), the room-type dictionary, observations placed where questions read.
+# Which settings map a session (docs/robots.md#which-settings-map-a-session): `session` (the
+# settings above, chosen on procedural tours), `taught` (taught_homes below over them, chosen on
+# taught homes) or `auto`: taught for a taught-home folder and for a teaching, a session in which
+# at least `teaching_share` of the utterances are one place name each; session for the rest.
+profile: auto
+teaching_share: 0.9
 taught_homes:
   session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0}
   method_overrides:

@@ -91,7 +91,10 @@ def _cmd_map_session(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise ValueError(f"--seed: expected an integer >= 0, got {args.seed}")
     infer_cfg, session_cfg = _session_config(args)
-    session_cfg = _taught_home_config(args, session_cfg)
+    if args.taught_home and args.profile not in (None, "taught"):
+        raise ValueError(f"--taught-home is --profile taught: it contradicts --profile {args.profile}")
+    if args.taught_home or args.profile is not None:
+        session_cfg["profile"] = "taught" if args.taught_home else args.profile
     keepout = _keepout_classes(args.keepout, args.checkpoint)  # checked before the run
     smap = map_session(args.session_dir, args.map, args.checkpoint, args.out, method=args.method,
                        trials=args.trials, seed=args.seed, infer_cfg=infer_cfg, session_cfg=session_cfg,
@@ -101,16 +104,18 @@ def _cmd_map_session(args: argparse.Namespace) -> int:
           f"{m['images']['total'] - m['images']['dropped']} images, "
           f"{m['utterances']['total'] - m['utterances']['dropped']} utterances, {m['vocabulary_size']} words; "
           f"grid {m['grid']['grid_size']}x{m['grid']['grid_size']} at {m['grid']['cell_m']:.3f} m per cell; "
-          f"{m['total_seconds']:.1f} s -> {args.out}")
+          f"{m['profile']['profile']} settings ({m['profile']['why']}); {m['total_seconds']:.1f} s -> {args.out}")
     if keepout is not None:
         _report_keepout(args.out, smap, keepout)
     return 0
 
 
 def _taught_home_config(args: argparse.Namespace, session_cfg):
-    """``--taught-home``: the session settings with ``session.taught_homes`` over them (as map-session
-    uses them on a taught-home folder: docs/robots.md#taught-homes-teach-a-few-positions-ask-the-rest)."""
-    if not args.taught_home:
+    """The node's settings: with ``--taught-home`` or ``session.profile: taught`` the session settings
+    with ``session.taught_homes`` over them (as map-session uses them on a taught-home folder:
+    docs/robots.md#which-settings-map-a-session); else, ``auto`` included (a live session has no
+    utterances to judge at the start), the session settings."""
+    if not (args.taught_home or session_cfg.get("profile") == "taught"):
         return session_cfg
     from spcomapgan.sessions.taught_homes import taught_settings  # lazy
 
@@ -328,9 +333,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--keepout", default=None, metavar="CLASSES",
                    help="also write keepout_mask.yaml/.png, a Nav2 keep-out filter mask of these classes "
                         "(comma-separated class names of the checkpoint, e.g. toilet,bathroom)")
-    p.add_argument("--taught-home", action="store_true",
-                   help="map with the taught-homes settings (session.taught_homes), as a taught-home folder is: "
-                        "for a session in another format where a person named the room at each taught position")
+    p.add_argument("--profile", default=None, choices=("auto", "session", "taught"),  # taught_homes.PROFILES
+                   help="which settings map the session (default: session.profile, auto): session (chosen on "
+                        "tours), taught (session.taught_homes, chosen on taught homes), or auto: taught for a "
+                        "taught-home folder and for a session whose utterances are place names (a teaching)")
+    p.add_argument("--taught-home", action="store_true", help="the same as --profile taught")
     p.set_defaults(func=_cmd_map_session)
 
     p = sub.add_parser("query", help="ask a mapped session: words at positions, or where a word is")

@@ -12,6 +12,7 @@ work and replaced as a whole in one rename (:mod:`spcomapgan.sessions.outdir`).
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from pathlib import Path
@@ -29,14 +30,16 @@ from spcomapgan.ros.mapserver import read_map, write_map
 from spcomapgan.ros.nav2 import write_keepout, write_navigation_layer
 from spcomapgan.ros.semantic_topics import semantic_layer
 from spcomapgan.sessions.files import file_sha256
-from spcomapgan.sessions.mapping import build_semantic_map
+from spcomapgan.sessions.mapping import build_semantic_map, class_place_words
 from spcomapgan.sessions.outdir import check_out_dir, owned_dir
 from spcomapgan.sessions.query import display_scale, heat_png
 from spcomapgan.sessions.semantic_map import NPZ_NAME, SemanticMap
 from spcomapgan.sessions.session import read_session
-from spcomapgan.sessions.taught_homes import (is_taught_home, read_taught_home, taught_session, taught_settings,
-                                              teach_index)
+from spcomapgan.sessions.taught_homes import (is_taught_home, read_taught_home, session_profile, taught_session,
+                                              taught_settings, teach_index)
 from spcomapgan.viewer.page import HTML_NAME, write_semantic_map_html
+
+log = logging.getLogger(__name__)
 
 
 def semantic_map_png(smap: SemanticMap, region: np.ndarray, rows: list[dict[str, Any]], title: str) -> np.ndarray:
@@ -139,8 +142,10 @@ def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcom
     ``out_dir`` is checked before any work and replaced as a whole in one rename
     (:mod:`spcomapgan.sessions.outdir`); ``keepout`` names classes for a Nav2 keep-out mask
     written with the rest. ``map_yaml`` may be ``None`` for a taught home (its own map), whose
-    taught positions ``teach`` chooses (:func:`read_session_folder`) and which is mapped with the
-    taught-homes settings (:func:`~spcomapgan.sessions.taught_homes.taught_settings`).
+    taught positions ``teach`` chooses (:func:`read_session_folder`). ``session.profile`` says
+    which settings map the session (:func:`~spcomapgan.sessions.taught_homes.session_profile`;
+    ``auto``: the taught-homes settings, :func:`~spcomapgan.sessions.taught_homes.taught_settings`,
+    for a taught home and a teaching); ``meta["profile"]`` records the choice and why.
     """
     if method not in SAMPLERS:
         raise ValueError(f"--method: expected one of {', '.join(SAMPLERS)}, got {method!r}")
@@ -150,13 +155,18 @@ def map_session(session_dir, map_yaml, checkpoint, out_dir, method: str = "spcom
     t0 = time.perf_counter()
     with tqdm(total=5, desc="read session", unit="step", disable=not show_progress) as bar:
         session, map_yaml = read_session_folder(session_dir, map_yaml, trials, teach, seed)
-        if session.fmt == "spcotmhp":
-            session_cfg = taught_settings(session_cfg)
         occ_map = read_map(map_yaml)
         generator, ck_meta = load_session_generator(checkpoint, int(infer_cfg.get("torch_threads", 1)))
+        session_cfg = dict(session_cfg or {})
+        profile, why = session_profile(session, class_place_words(ck_meta["class_names"], session_cfg.get("aliases")),
+                                       session_cfg.get("profile", "auto"), session_cfg.get("teaching_share", 0.9))
+        log.info("%s: mapped with the %s settings (%s)", session.source, profile, why)
+        if profile == "taught":
+            session_cfg = taught_settings(session_cfg)
         bar.update(1)
         smap = build_semantic_map(session, occ_map, generator, ck_meta["class_names"], method, infer_cfg,
                                   session_cfg, seed, progress=bar)
+        smap.meta["profile"] = {"profile": profile, "why": why}
         smap.meta["checkpoint"] = {"path": str(checkpoint), "sha256": file_sha256(checkpoint),
                                    "grid_size": int(ck_meta["grid_size"]), "class_names": list(ck_meta["class_names"])}
         bar.set_description("write outputs")

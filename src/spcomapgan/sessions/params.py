@@ -5,7 +5,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, Field
 
@@ -83,3 +83,6 @@ class SessionParams(Params):
     place_as_read: Bool = False  # sessions.semantic_map.place_observations(source=...)
     name_gate_m: NonNegFloat | None = None  # sessions.mapping.gate_in_cells
     taught_homes: TaughtHomesSettings | None = None
+    # which settings map a session: sessions.taught_homes.session_profile
+    profile: Literal["auto", "session", "taught"] = "auto"
+    teaching_share: Annotated[Float, Field(gt=0, le=1)] = 0.9

@@ -35,13 +35,14 @@ from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
+from scipy.spatial import cKDTree
 
 from spcomapgan.core.grid import FREE
 from spcomapgan.observe.session_files import SessionError
 from spcomapgan.sessions.session import Origin, Session
 
-__all__ = ["PLACE_SIZE", "TEACH_MODES", "TaughtHome", "answerable", "is_taught_home", "read_taught_home",
-           "taught_session", "taught_settings", "teach_index"]
+__all__ = ["PLACE_SIZE", "PROFILES", "TEACH_MODES", "TaughtHome", "answerable", "is_taught_home", "read_taught_home",
+           "session_profile", "taught_session", "taught_settings", "teach_index", "teaching_shares"]
 
 PLACE_SIZE = 15
 """Positions per place in the data set's order (position ``i`` is in place ``i // PLACE_SIZE``)."""
@@ -50,6 +51,9 @@ TEACH_MODES = ("all", "random", "first")
 """How the taught positions are chosen (:func:`teach_index`)."""
 
 _POSITION_COLUMNS = ("x", "y")
+
+PROFILES = ("auto", "session", "taught")
+"""``session.profile``: which settings map a session (:func:`session_profile`)."""
 
 
 @dataclass(eq=False)
@@ -253,3 +257,55 @@ def taught_settings(session_cfg, extra=None) -> dict:
         cfg.update(layer)
     cfg["method_overrides"] = over
     return cfg
+
+
+TEACHING_RADIUS_M = 0.1
+"""An image and an utterance this close (metres) were taken at one taught position (:func:`teaching_shares`)."""
+
+
+def teaching_shares(session, place_words) -> tuple[float, float]:
+    """``(named, spoken_at)``: the share of the non-empty utterances that are one place name of the
+    classes as a whole (``place_words``: per class, its lower-case place-name words; case and
+    surrounding spaces ignored), and the share of the images with such an utterance within
+    :data:`TEACHING_RADIUS_M` (1 for a session without images); ``(0, 0)`` without utterances."""
+    names = {w for words in place_words for w in words}
+    said = np.array([str(u).strip().lower() for u in session.utterances], dtype=object)
+    spoken = np.array([s != "" for s in said], dtype=bool)
+    if not spoken.any():
+        return 0.0, 0.0
+    named = np.array([s in names for s in said], dtype=bool)
+    image_xy = np.asarray(session.image_xy, dtype=np.float64).reshape(-1, 2)
+    if len(image_xy) == 0:
+        return float(named[spoken].mean()), 1.0
+    if not named.any():
+        return 0.0, 0.0
+    d, _ = cKDTree(np.asarray(session.word_xy, dtype=np.float64).reshape(-1, 2)[named]).query(image_xy)
+    return float(named[spoken].mean()), float(np.mean(d <= TEACHING_RADIUS_M))
+
+
+def session_profile(session, place_words, profile: str = "auto", min_share: float = 0.9) -> tuple[str, str]:
+    """``(profile, why)``: ``"taught"`` or ``"session"``, the settings that map ``session``
+    (docs/robots.md#which-settings-map-a-session).
+
+    ``profile``: ``"taught"`` or ``"session"`` choose; ``"auto"`` takes the taught-homes settings
+    for a taught-home folder and for a *teaching*, a session in which a person named the room
+    where the robot stood, position after position: at least ``min_share`` of the utterances are
+    one place name of the classes each, and at least ``min_share`` of the images were taken where
+    one was said (:func:`teaching_shares`); and the session settings for anything else (a tour,
+    where images are taken all along the way, a word now and then, and people also name objects,
+    as in the recorded sessions). The two were chosen on validation data of those two kinds, and
+    each loses on the other kind (docs/method.md#taught-homes)."""
+    if profile not in PROFILES:
+        raise ValueError(f"session.profile: expected one of {', '.join(PROFILES)}, got {profile!r}")
+    if not 0 < float(min_share) <= 1:
+        raise ValueError(f"session.teaching_share: expected a number in (0, 1], got {min_share!r}")
+    if profile != "auto":
+        return profile, f"session.profile {profile}"
+    if session.fmt == "spcotmhp":
+        return "taught", "a taught-home folder"
+    named, spoken_at = teaching_shares(session, place_words)
+    shares = (f"{named:.0%} of the utterances are one place name, {spoken_at:.0%} of the images were taken where "
+              f"one was said")
+    if min(named, spoken_at) >= float(min_share):
+        return "taught", f"a teaching: {shares} (>= {float(min_share):.0%})"
+    return "session", f"{shares} (a teaching needs >= {float(min_share):.0%} of both)"
