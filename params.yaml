@@ -503,16 +503,16 @@ session:
   profile: auto
   teaching_share: 0.9
   taught_homes:
-    session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0}
+    session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0, grid_scale: 1.5}
     method_overrides:
       spcomapgan:
         naming: cell
         name_rho: 0.99
-        name_scale: 4.0
-        name_prior: 0.5
+        name_scale: 6.0
+        name_prior: 0.25
         name_metric: euclidean
         name_pooling: max
-        name_share: 1.0
+        name_share: 0.5
         name_exclusion: 0.1
         name_shared_classes: [bedroom]
   generator: sngan_path

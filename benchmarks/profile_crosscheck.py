@@ -9,8 +9,9 @@ taught settings, chosen on the shared taught homes (``benchmarks/taught_naming_s
 taught homes' table (``benchmarks/taught_homes.py``) already scores the session profile on taught
 homes; this script scores SpCoMapGAN with either profile on the tours of session validation (the
 same homes, tours, words and protocol as :mod:`spcomapgan.sessions.validation`), the taught
-settings' gate converted with each home's cell size as map-session does, and the taught settings
-with one of their parts removed at a time. Prints one line per row: score (the mean of the two
+settings' gate converted with each home's cell size as map-session does (``grid_scale`` does not
+apply: these homes are grids at the training scale already), and the taught settings with one of
+their parts removed at a time. Prints one line per row: score (the mean of the two
 accuracies), accuracy, accuracy far from every training utterance. Skips with a message when the
 feature bank is absent.
 """

@@ -524,3 +524,43 @@ def test_the_ros2_node_takes_the_taught_settings_only_when_told():
     assert _taught_home_config(live, cfg) == cfg  # auto: nothing said yet at the start
     assert _taught_home_config(live, {**cfg, "profile": "taught"})["name_gate_m"] == 2.0
     assert _taught_home_config(argparse.Namespace(taught_home=True), cfg) == taught_settings(cfg)
+
+
+def test_a_finer_grid_runs_the_same_generator_on_more_cells(home_dir, smoke_generator, checkpoint, tmp_path,  # noqa: F811
+                                                            capsys):
+    from spcomapgan.sessions.mapping import generator_at
+
+    gen, classes = smoke_generator
+    step = 2 ** gen.module.depth
+    finer = generator_at(gen, 64)
+    assert generator_at(gen, gen.grid_size) is gen
+    assert finer.grid_size == finer.module.grid_size == 64 and gen.grid_size == gen.module.grid_size == 32
+    assert finer.module.downs is gen.module.downs  # the same weights
+    x = np.zeros((1, len(classes) + 3, 64, 64), np.float32)
+    x[0, len(classes) + 2] = 1.0
+    assert finer(x).shape == (1, len(classes), 64, 64)
+    with pytest.raises(ValueError, match=f"its side must be a multiple of {step}"):
+        generator_at(gen, 64 + step // 2)
+    with pytest.raises(ValueError, match="completes 32x32 grids only"):
+        generator_at(type("Fixed", (), {"grid_size": 32, "__call__": lambda self, c: c})(), 64)
+    # map-session on a taught home at the checkpoint's grid and at twice it (numpy generator)
+    aliases = tmp_path / "ja.yaml"
+    aliases.write_text(yaml.safe_dump(ALIASES, allow_unicode=True), encoding="utf-8")
+    common = [str(home_dir), "--checkpoint", str(checkpoint), "--teach", "random:0.3", "--aliases", str(aliases), *SMOKE]
+    assert main(["map-session", *common, "--out", str(tmp_path / "own"), "-o",
+                 "session.taught_homes.session.grid_scale=1"]) == 0
+    assert main(["map-session", *common, "--out", str(tmp_path / "fine"), "-o",
+                 "session.taught_homes.session.grid_scale=2"]) == 0
+    own, fine = SemanticMap.load(tmp_path / "own"), SemanticMap.load(tmp_path / "fine")
+    assert own.meta["grid"]["grid_size"] == 32 and fine.meta["grid"]["grid_size"] == 64
+    assert fine.meta["grid"]["cell_m"] == pytest.approx(own.meta["grid"]["cell_m"] / 2, rel=0.1)
+    home = read_taught_home(home_dir)
+    taught = teach_index(len(home), "random:0.3", 0)
+    np.testing.assert_array_equal(fine.place_names_at(home.xy[taught]), np.asarray(home.names)[taught])
+    capsys.readouterr()
+    assert main(["map-session", *common, "--out", str(tmp_path / "bad"), "-o",
+                 f"session.taught_homes.session.grid_scale={(64 + step // 2) / 32}"]) == 2
+    assert "session.grid_scale 2.25: 72x72 cells: the generator halves the grid" in capsys.readouterr().err
+    assert main(["map-session", *common, "--out", str(tmp_path / "bad"), "-o",
+                 "session.taught_homes.session.grid_scale=1.01"]) == 2
+    assert "session.grid_scale: expected a number > 0 that makes" in capsys.readouterr().err

@@ -49,10 +49,10 @@ method_overrides:
 profile: auto
 teaching_share: 0.9
 taught_homes:
-  session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0}
+  session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0, grid_scale: 1.5}
   method_overrides:
-    spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 4.0, name_prior: 0.5, name_metric: euclidean,
-                 name_pooling: max, name_share: 1.0, name_exclusion: 0.1, name_shared_classes: [bedroom]}
+    spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 6.0, name_prior: 0.25, name_metric: euclidean,
+                 name_pooling: max, name_share: 0.5, name_exclusion: 0.1, name_shared_classes: [bedroom]}
 # the trained model whose checkpoint map-session uses (data/models/<generator>/generator.pt), chosen
 # on the same validation homes (its SpCoMapGAN scores best); also the generator of the
 # `spcomapgan_words` row of the semantic-mapping table

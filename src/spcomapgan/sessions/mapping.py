@@ -55,6 +55,7 @@ region's pixels).
 
 from __future__ import annotations
 
+import copy
 import inspect
 import logging
 import time
@@ -191,7 +192,7 @@ def cell_posteriors(model: ConceptSampler, occupancy: np.ndarray, place_words: l
 def _session_defaults(session_cfg: Mapping[str, Any] | None) -> dict[str, Any]:
     cfg = {"margin_m": 0.3, "snap_radius_m": 0.5, "count_scale": 100, "stop_words": "english",
            "min_region_m2": 0.25, "top_words": 5, "aliases": {}, "method_overrides": {}, "dictionary": False,
-           "place_as_read": False, "name_gate_m": None}
+           "place_as_read": False, "name_gate_m": None, "grid_scale": 1.0}
     cfg.update(dict(session_cfg or {}))
     return cfg
 
@@ -241,20 +242,64 @@ def hearings_of(model, session, word_cells: np.ndarray, vocabulary: Sequence[str
             "name_columns": np.asarray(cols, dtype=np.int64), "name_gate_m": gate}
 
 
+def scaled_grid_size(generator, grid_scale: float) -> int:
+    """``G``: ``grid_scale`` times the generator's grid side (``session.grid_scale``; 1: its own),
+    which must come to a whole number of cells."""
+    own = int(getattr(generator, "grid_size"))
+    scale = float(grid_scale)
+    if not scale > 0 or abs(own * scale - round(own * scale)) > 1e-9:
+        raise ValueError(f"session.grid_scale: expected a number > 0 that makes the checkpoint's {own} cells a whole "
+                         f"number, got {grid_scale!r}")
+    return int(round(own * scale))
+
+
+def generator_at(generator, grid_size: int):
+    """``generator`` run on ``grid_size`` x ``grid_size`` grids: itself at its own size; else a copy
+    whose U-Net (a :class:`~spcomapgan.completion.numpy_unet.NumpyUNet`, or the torch module of an
+    :class:`~spcomapgan.completion.networks.ArrayGenerator`) takes that size, with the same
+    weights. The U-Net is fully convolutional, so it completes any grid that its ``depth``
+    halvings divide evenly. A home whose rooms come out smaller, in cells, than the training
+    plans' at the checkpoint's size is then mapped finer, with rooms of the size the generator
+    learned (``session.grid_scale``, docs/method.md#taught-homes). ``ValueError`` otherwise."""
+    own = getattr(generator, "grid_size", None)
+    G = int(grid_size)
+    if own is None or int(own) == G:
+        return generator
+    net = getattr(generator, "module", generator)
+    depth = getattr(net, "depth", None)
+    if not isinstance(depth, (int, np.integer)):
+        raise ValueError(f"{G}x{G} cells: this generator completes {own}x{own} grids only")
+    step = 2 ** int(depth)
+    if G < step or G % step:
+        raise ValueError(f"{G}x{G} cells: the generator halves the grid {int(depth)} times, so its side must be a "
+                         f"multiple of {step}")
+    resized = copy.copy(net)
+    resized.grid_size = G
+    if net is generator:
+        return resized
+    out = copy.copy(generator)
+    out.module, out.grid_size = resized, G
+    return out
+
+
 def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], method: str,
                        infer_cfg: Mapping[str, Any], session_cfg: Mapping[str, Any] | None = None,
                        seed: int = 0, grid_size: int | None = None, vocabulary: Sequence[str] | None = None,
                        progress=None) -> SemanticMap:
     """Map ``session`` on ``occ_map`` with ``method`` (steps 1-5 of the module docstring).
 
-    ``generator``: the checkpoint's generator (its ``grid_size`` sets ``G`` unless
-    ``grid_size`` is given; used by the GAN methods). ``vocabulary``: fixed bag-of-words
+    ``generator``: the checkpoint's generator (its ``grid_size`` times ``session.grid_scale`` sets
+    ``G`` unless ``grid_size`` is given, :func:`generator_at`; used by the GAN methods). ``vocabulary``: fixed bag-of-words
     columns (default: the session's words). ``progress``: a tqdm bar to advance.
     """
     cfg = _session_defaults(session_cfg)
     infer_cfg = session_infer_config(infer_cfg, cfg)
     class_names = list(class_names)
-    G = int(grid_size or getattr(generator, "grid_size"))
+    G = int(grid_size) if grid_size else scaled_grid_size(generator, cfg["grid_scale"])
+    try:
+        generator = generator_at(generator, G)
+    except ValueError as exc:
+        raise ValueError(f"session.grid_scale {cfg['grid_scale']}: {exc}") from None
 
     def step(desc):
         if progress is not None:

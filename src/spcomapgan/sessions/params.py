@@ -82,6 +82,8 @@ class SessionParams(Params):
     dictionary: Bool = False  # sessions.mapping.dictionary_vocabulary
     place_as_read: Bool = False  # sessions.semantic_map.place_observations(source=...)
     name_gate_m: NonNegFloat | None = None  # sessions.mapping.gate_in_cells
+    # sessions.mapping.scaled_grid_size: the grid side, times the checkpoint's (at most 8x: memory)
+    grid_scale: Annotated[Float, Field(gt=0, le=8)] = 1.0
     taught_homes: TaughtHomesSettings | None = None
     # which settings map a session: sessions.taught_homes.session_profile
     profile: Literal["auto", "session", "taught"] = "auto"
