@@ -44,7 +44,8 @@ def main(argv=None) -> int:
     infer_cfg, scfg = cfg["infer"], cfg["session"]
     vcfg = dict(scfg["validation"])
     if not (ROOT / vcfg["features"]["root"]).resolve().is_dir():
-        print(f"skipped: the SIGVerse feature bank is not at {vcfg['features']['root']} (session.validation.features.root)")
+        print(f"skipped: the SIGVerse feature bank is not at {vcfg['features']['root']} "
+              "(session.validation.features.root)")
         return 0
     if args.homes is not None:
         vcfg["homes"] = args.homes

@@ -21,7 +21,10 @@ nearest taught position (Euclidean and wall-aware). Rows:
 - ``SpCoMapGAN (session profile)``, ``SpCoMapGAN + MRF``, ``SpCoMapping``, ``SpCoA``: each
   method as map-session runs a tour (``--profile session``: ``session.method_overrides``, chosen on
   procedural tours), without a dictionary;
-- the two nearest-taught-position baselines (no dictionary: they cannot use one).
+- the two nearest-taught-position baselines (no dictionary: they cannot use one), and a baseline
+  with the dictionary and the training plans but no map (``PriorBaseline``): the nearest taught
+  position within the taught settings' gate, else the dictionary's word of the class the training
+  plans cover most (``--raster-stats``: the rasterise stage's class shares of the train split).
 
 Columns: accuracy over the questions, at positions in taught places and in never-taught places,
 the taught positions reproduced, seconds per map. Writes ``<out>/table.md``, ``summary.csv``,
@@ -33,6 +36,7 @@ validation homes: a table of the shared homes is a validation table, not a test.
 from __future__ import annotations
 
 import argparse
+import json
 import platform
 import sys
 import time
@@ -46,7 +50,8 @@ from spcomapgan.core import io
 from spcomapgan.pipeline.compose import compose
 from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.realspace import named_checkpoints
-from spcomapgan.sessions.taught_eval import TaughtSpec, evaluate_home, summarise_taught
+from spcomapgan.sessions.mapping import class_place_words
+from spcomapgan.sessions.taught_eval import PriorBaseline, TaughtSpec, evaluate_home, summarise_taught
 from spcomapgan.sessions.taught_homes import is_taught_home, read_taught_home, taught_settings
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -66,6 +71,15 @@ def specs(session_cfg: dict) -> list[TaughtSpec]:
         TaughtSpec("SpCoMapping", "spcomapping", "gen", None, False),
         TaughtSpec("SpCoA", "spcoa", "gen", None, False),
     ]
+
+
+def prior_baseline(stats_json: Path, classes: list[str], session_cfg) -> PriorBaseline:
+    """The :class:`PriorBaseline` of the class with the largest share of the training plans' cells
+    (``stats_json``, the train split) and the taught settings' gate."""
+    shares = json.loads(Path(stats_json).read_text())["splits"]["train"]["class_cell_fraction"]
+    largest = max(shares, key=shares.get)
+    words = class_place_words(classes, session_cfg.get("aliases"))[list(classes).index(largest)]
+    return PriorBaseline(float(taught_settings(session_cfg)["name_gate_m"]), words[0])
 
 
 def markdown(summary: pd.DataFrame, n_homes: int, seeds: list[int]) -> str:
@@ -96,6 +110,9 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     p.add_argument("--out", type=Path, default=ROOT / "reports" / "taught_homes")
     p.add_argument("--conf", type=Path, default=ROOT / "conf")
+    p.add_argument("--raster-stats", type=Path, default=ROOT / "reports" / "rasterise" / "stats.json",
+                   help="the rasterise stage's stats.json: its train split's class shares pick the prior "
+                        "baseline's class")
     args = p.parse_args(argv)
 
     if not args.data.is_dir():
@@ -112,12 +129,13 @@ def main(argv=None) -> int:
     session_cfg["aliases"] = yaml.safe_load(args.aliases.read_text(encoding="utf-8"))
     generators = {"gen": named_checkpoints([f"gen={args.checkpoint}"])["gen"][:2]}
     rows = specs(session_cfg)
+    prior = prior_baseline(args.raster_stats, generators["gen"][1], session_cfg)
     t0 = time.perf_counter()
     per_run = []
     for name in homes:
         home = read_taught_home(args.data / name)
         per_run.append(evaluate_home(home, read_map(home.map_yaml), generators, rows, infer_cfg, session_cfg,
-                                     args.teaching, args.seeds))
+                                     args.teaching, args.seeds, prior=prior))
     runs = pd.concat(per_run, ignore_index=True)
     summary = summarise_taught(runs)
     per_home = summarise_taught(runs, by=("home", "teaching", "method"))

@@ -9,7 +9,8 @@ aliases, bank features), the protocols of ``benchmarks/taught_homes.py``; rows: 
 position, SpCoMapGAN with the taught-homes settings (``session.taught_homes``; with and without
 the dictionary, and without ``name_shared_classes`` and without the exclusion, to see what each
 part does on homes of another kind, and with the geodesic gate), SpCoMapGAN with map-session's
-session profile (the settings of a tour, ``--profile session``). Prints and writes the pooled table (``<out>/procedural.md``, ``procedural.csv``). A
+session profile (the settings of a tour, ``--profile session``). Prints and writes the pooled
+table (``<out>/procedural.md``, ``procedural.csv``). A
 check of the settings chosen on the shared taught homes on homes of another kind, which no score
 is taken on.
 """

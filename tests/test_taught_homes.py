@@ -6,6 +6,8 @@ A synthetic taught home is written in the SpCoTMHP layout (two rooms of the test
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import yaml
@@ -546,7 +548,8 @@ def test_a_finer_grid_runs_the_same_generator_on_more_cells(home_dir, smoke_gene
     # map-session on a taught home at the checkpoint's grid and at twice it (numpy generator)
     aliases = tmp_path / "ja.yaml"
     aliases.write_text(yaml.safe_dump(ALIASES, allow_unicode=True), encoding="utf-8")
-    common = [str(home_dir), "--checkpoint", str(checkpoint), "--teach", "random:0.3", "--aliases", str(aliases), *SMOKE]
+    common = [str(home_dir), "--checkpoint", str(checkpoint), "--teach", "random:0.3", "--aliases", str(aliases),
+              *SMOKE]
     assert main(["map-session", *common, "--out", str(tmp_path / "own"), "-o",
                  "session.taught_homes.session.grid_scale=1"]) == 0
     assert main(["map-session", *common, "--out", str(tmp_path / "fine"), "-o",
@@ -564,3 +567,30 @@ def test_a_finer_grid_runs_the_same_generator_on_more_cells(home_dir, smoke_gene
     assert main(["map-session", *common, "--out", str(tmp_path / "bad"), "-o",
                  "session.taught_homes.session.grid_scale=1.01"]) == 2
     assert "session.grid_scale: expected a number > 0 that makes" in capsys.readouterr().err
+
+
+def test_the_prior_baseline_answers_the_nearest_teaching_near_it_and_the_largest_class_beyond(home_dir, tmp_path):
+    import json
+    import sys
+
+    from spcomapgan.sessions.taught_eval import PriorBaseline
+
+    prior = PriorBaseline(2.0, "寝室")
+    taught_xy, names = np.array([[0.0, 0.0], [5.0, 0.0]]), np.array(["キッチン", "トイレ"], dtype=object)
+    got = prior.answer(taught_xy, names, np.array([[0.5, 0.0], [1.99, 0.0], [2.5, 0.0], [4.0, 0.0], [5.0, 0.0]]))
+    assert list(got) == ["キッチン", "キッチン", "寝室", "トイレ", "トイレ"]
+    assert prior.label == "nearest taught position within 2 m, else 寝室 (largest training class)"
+    home = read_taught_home(home_dir)
+    rows = evaluate_home(home, read_map(home.map_yaml), {}, [], {}, {}, ["random:0.2", "first:0.5"], [0],
+                         progress=False, prior=prior)
+    row = rows[rows["method"] == prior.label].set_index("teaching")
+    assert row["dictionary"].all() and (row["reproduced"] == row["n_taught"]).all()
+    assert row.loc["first:0.5", "correct_untaught_place"] == 0  # no bedroom among the never-visited places
+    # the benchmark picks the largest class of the train split and the taught settings' gate
+    sys.path.insert(0, str(Path(CONF).parent / "benchmarks"))
+    from taught_homes import prior_baseline
+
+    stats = tmp_path / "stats.json"
+    stats.write_text(json.dumps({"splits": {"train": {"class_cell_fraction": {"kitchen": 0.2, "bedroom": 0.5}}}}))
+    assert prior_baseline(stats, ["kitchen", "bedroom"], {"aliases": ALIASES, "taught_homes": {
+        "session": {"name_gate_m": 1.5}}}) == PriorBaseline(1.5, "寝室")

@@ -289,8 +289,9 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
     """Map ``session`` on ``occ_map`` with ``method`` (steps 1-5 of the module docstring).
 
     ``generator``: the checkpoint's generator (its ``grid_size`` times ``session.grid_scale`` sets
-    ``G`` unless ``grid_size`` is given, :func:`generator_at`; used by the GAN methods). ``vocabulary``: fixed bag-of-words
-    columns (default: the session's words). ``progress``: a tqdm bar to advance.
+    ``G`` unless ``grid_size`` is given, :func:`generator_at`; used by the GAN methods).
+    ``vocabulary``: fixed bag-of-words columns (default: the session's words). ``progress``: a tqdm
+    bar to advance.
     """
     cfg = _session_defaults(session_cfg)
     infer_cfg = session_infer_config(infer_cfg, cfg)

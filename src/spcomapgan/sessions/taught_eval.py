@@ -12,9 +12,12 @@ For every teaching protocol (:func:`~spcomapgan.sessions.taught_homes.teach_inde
 The baselines answer with the name taught at the nearest taught position, Euclidean and
 wall-aware (:func:`~spcomapgan.sessions.realspace.nearest_utterance`,
 :func:`~spcomapgan.sessions.realspace.nearest_utterance_geodesic`). A method row may use the
-room-type dictionary (the aliases file's words in the home's language, ``dictionary``); the
-baselines cannot use one. Nothing of the untaught positions reaches a fit: only their positions
-and names reach the scoring.
+room-type dictionary (the aliases file's words in the home's language, ``dictionary``); those two
+baselines cannot use one. A third baseline, :class:`PriorBaseline`, uses the dictionary and the
+training plans but no map: the nearest taught position's name within the gate, else the word of
+the class the training plans cover most (what a map that only knows class shares would say).
+Nothing of the untaught positions reaches a fit: only their positions and names reach the
+scoring.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from scipy.spatial import cKDTree
 from tqdm import tqdm
 
 from spcomapgan.sessions.mapping import build_semantic_map
@@ -34,7 +38,7 @@ from spcomapgan.sessions.realspace import BASELINE_EUCLIDEAN, BASELINE_GEODESIC,
     nearest_utterance_geodesic
 from spcomapgan.sessions.taught_homes import TaughtHome, answerable, taught_session, teach_index
 
-__all__ = ["COUNTS", "TaughtSpec", "evaluate_home", "score_answers", "summarise_taught"]
+__all__ = ["COUNTS", "PriorBaseline", "TaughtSpec", "evaluate_home", "score_answers", "summarise_taught"]
 
 QUESTION_RADIUS_M = 0.5
 """Questions are asked at the positions within this distance of the map's free space, whatever a
@@ -57,6 +61,24 @@ class TaughtSpec:
     dictionary: bool = True
 
 
+@dataclass(frozen=True)
+class PriorBaseline:
+    """The name taught at the nearest taught position within ``gate_m`` metres (straight line), else
+    ``word``: the dictionary's word for the class the training plans cover most (module docstring)."""
+
+    gate_m: float
+    word: str
+
+    @property
+    def label(self) -> str:
+        return f"nearest taught position within {self.gate_m:g} m, else {self.word} (largest training class)"
+
+    def answer(self, taught_xy: np.ndarray, taught_names: np.ndarray, xy: np.ndarray) -> np.ndarray:
+        """``(N,)`` the answer at each position ``xy`` ``(N, 2)`` metres."""
+        d, i = cKDTree(np.asarray(taught_xy, dtype=np.float64).reshape(-1, 2)).query(np.asarray(xy, np.float64))
+        return np.where(d <= float(self.gate_m), np.asarray(taught_names, dtype=object)[i], self.word).astype(object)
+
+
 def score_answers(pred: np.ndarray, truth: np.ndarray, questions: np.ndarray, taught_place: np.ndarray,
                   taught: np.ndarray) -> dict[str, int]:
     ok = np.asarray(pred, dtype=object) == np.asarray(truth, dtype=object)
@@ -71,21 +93,24 @@ def score_answers(pred: np.ndarray, truth: np.ndarray, questions: np.ndarray, ta
 def evaluate_home(home: TaughtHome, occ_map, generators: Mapping[str, tuple[Any, list[str]]],
                   specs: Sequence[TaughtSpec], infer_cfg: Mapping[str, Any], session_cfg: Mapping[str, Any],
                   protocols: Sequence[str], seeds: Sequence[int], progress: bool = True,
-                  question_radius_m: float = QUESTION_RADIUS_M) -> pd.DataFrame:
+                  question_radius_m: float = QUESTION_RADIUS_M, prior: PriorBaseline | None = None) -> pd.DataFrame:
     """One row per (protocol, seed, method) with the counts of :data:`COUNTS` and ``seconds``.
 
     ``generators``: checkpoint name -> ``(generator, class names)``. A ``first:<f>`` protocol
     draws nothing: it runs once (seed 0) whatever ``seeds`` says. The map's answer at a
     position is :meth:`~spcomapgan.sessions.semantic_map.SemanticMap.place_names_at`. The
     questions are the positions :func:`~spcomapgan.sessions.taught_homes.answerable` within
-    ``question_radius_m``; the baselines and the methods get every taught position.
+    ``question_radius_m``; the baselines and the methods get every taught position. ``prior``: also
+    the :class:`PriorBaseline` row.
     """
     truth = np.asarray(home.names, dtype=object)
     ok_pos = answerable(occ_map, home.xy, float(question_radius_m))
     places = home.places
     rows = []
     runs = [(p, s) for p in protocols for s in (seeds if not str(p).startswith("first:") else [0])]
-    with tqdm(total=len(runs) * (2 + len(specs)), desc=f"taught {home.name}", unit="run", disable=not progress) as bar:
+    n_base = 2 + (prior is not None)
+    with tqdm(total=len(runs) * (n_base + len(specs)), desc=f"taught {home.name}", unit="run",
+              disable=not progress) as bar:
         for protocol, seed in runs:
             idx = teach_index(len(home), protocol, int(seed))
             taught = np.zeros(len(home), dtype=bool)
@@ -105,6 +130,11 @@ def evaluate_home(home: TaughtHome, occ_map, generators: Mapping[str, tuple[Any,
                 t0 = time.perf_counter()
                 pred = answer()
                 add(label, pred, time.perf_counter() - t0, False)
+                bar.update(1)
+            if prior is not None:
+                t0 = time.perf_counter()
+                pred = prior.answer(txy, twords, home.xy)
+                add(prior.label, pred, time.perf_counter() - t0, True)
                 bar.update(1)
             session = taught_session(home, idx)
             for spec in specs:
