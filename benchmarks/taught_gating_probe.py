@@ -13,8 +13,12 @@ the same segment for a segment rule), the others take a fallback:
   distance transform split hierarchically wherever >= 2 sub-cores of at least ``A`` m² appear,
   grown back over free space from the widest parts down: a watershed on ``-dt``);
   ``b class regions``: the connected regions of the map's class labels; ``c dist<=d``: the
-  nearest taught position within ``d`` m; ``oracle``: the place had a taught position (ground
-  truth: a bound, not a rule);
+  nearest taught position within ``d`` m; ``d sight<=d``: the nearest taught position within ``d``
+  m whose straight line to the position crosses no occupied pixel of the map (the 0.15 m at either
+  end not looked at: positions lie next to walls); ``e dist<=2 veto k``: ``c dist<=2`` unless the
+  ungated map's most probable name at the position is another one, ``k`` times as probable as the
+  nearest taught name (the completion overruling a teaching next door); ``oracle``: the place had
+  a taught position (ground truth: a bound, not a rule);
 - fallbacks: ``post``: the map's answer (its name posterior), ``prior``: the map's prior over the
   names alone (with the dictionary); ``w``: the names already taught in the home multiplied by
   ``w`` (0: never).
@@ -41,7 +45,7 @@ from scipy import ndimage
 from spcomapgan.concepts.base import HomeData
 from spcomapgan.concepts.naming import cell_name_posterior
 from spcomapgan.pipeline.compose import compose
-from spcomapgan.ros.mapserver import read_map
+from spcomapgan.ros.mapserver import OCCUPIED, read_map
 from spcomapgan.sessions import mapping
 from spcomapgan.sessions.realspace import named_checkpoints, nearest_utterance
 from spcomapgan.sessions.taught_eval import QUESTION_RADIUS_M
@@ -52,6 +56,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PROTOCOLS = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
 CORES_M2 = [0.05, 0.1, 0.2, 0.3, 0.5]
 DISTANCES_M = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0]
+SIGHT_M = [2.0, 3.0, 4.0, 6.0]
+VETO = [2.0, 10.0, 100.0]
 WEIGHTS = [1.0, 0.3, 0.1, 0.0]
 COUNTS = ["n", "c", "nt", "ct", "nu", "cu", "nr", "cr"]
 
@@ -104,6 +110,21 @@ def position_segments(seg: np.ndarray, occ_map, xy: np.ndarray) -> np.ndarray:
     return seg[ir[r, c], ic[r, c]]
 
 
+def in_sight(occ_map, xy: np.ndarray, targets: np.ndarray, end_m: float = 0.15, step_m: float = 0.05) -> np.ndarray:
+    """``(N, M)`` bool: the straight line from each position to each target crosses no occupied pixel
+    (but within ``end_m`` of either end)."""
+    blocked = np.asarray(occ_map.occupancy) == OCCUPIED
+    a, b = np.asarray(xy, float)[:, None, None], np.asarray(targets, float)[None, :, None]
+    length = np.linalg.norm(b - a, axis=-1)  # (N, M, 1)
+    t = np.linspace(0.0, 1.0, int(np.ceil(10.0 / step_m)) + 1)[None, None, :]  # lines up to 10 m
+    pts = a + (b - a) * t[..., None]
+    r, c = occ_map.world_to_pixel(pts.reshape(-1, 2))
+    r, c = np.clip(r, 0, blocked.shape[0] - 1), np.clip(c, 0, blocked.shape[1] - 1)
+    along = t * length
+    looked = (along > end_m) & (along < length - end_m)
+    return ~(blocked[r, c].reshape(pts.shape[:3]) & looked).any(axis=2)
+
+
 def collect(home, occ_map, gen, classes, infer_cfg, tcfg, protocol, seed):
     """One run's map (ungated) and what the rules need, per position."""
     captured = {}
@@ -140,7 +161,7 @@ def collect(home, occ_map, gen, classes, infer_cfg, tcfg, protocol, seed):
                 nn=nearest_utterance(home.xy[idx], truth[idx], home.xy))
 
 
-def variants(r, xy, segs, places):
+def variants(r, xy, segs, places, occ_map):
     """Every rule's answer at every position."""
     idx, truth = r["idx"], r["truth"]
     taught_names = list(set(truth[idx]))
@@ -157,6 +178,16 @@ def variants(r, xy, segs, places):
         gates[name] = (same.any(axis=1), truth[idx][np.argmin(np.where(same, d, np.inf), axis=1)])
     for dm in DISTANCES_M:
         gates[f"c dist<={dm}"] = (d.min(axis=1) <= dm, r["nn"])
+    d_sight = np.where(in_sight(occ_map, xy, xy[idx]), d, np.inf)
+    for dm in SIGHT_M:
+        gates[f"d sight<={dm}"] = (d_sight.min(axis=1) <= dm, truth[idx][np.argmin(d_sight, axis=1)])
+    post = r["post"]
+    at_nn = np.array([list(r["names"]).index(n) if n in list(r["names"]) else -1 for n in r["nn"]])
+    p_nn = np.where(at_nn >= 0, post[np.arange(len(post)), np.maximum(at_nn, 0)], np.inf)
+    for k in VETO:
+        overruled = post.max(axis=1) > k * p_nn
+        gates[f"e dist<=2 veto {k:g}"] = (d.min(axis=1) <= 2.0, np.where(overruled, r["names"][np.argmax(post, axis=1)],
+                                                                          r["nn"]))
     gates["oracle(place taught)"] = (np.isin(places, places[idx]), r["nn"])
     for (g, (inside, name)), (f, fp) in itertools.product(gates.items(), fb.items()):
         out[f"{g} | {f}"] = np.where(inside, name, fp)
@@ -216,7 +247,7 @@ def main(argv=None) -> int:
         for protocol in PROTOCOLS:
             for seed in (args.seeds if protocol.startswith("random") else [0]):
                 r = collect(home, occ, gen, classes, infer_cfg, tcfg, protocol, seed)
-                for v, pred in variants(r, home.xy, segs, home.places).items():
+                for v, pred in variants(r, home.xy, segs, home.places, occ).items():
                     rows.append(dict(home=name, protocol=protocol, seed=seed, variant=v,
                                      **counts(r, pred, ok_pos, home.places)))
         print(f"{name} done", flush=True)
@@ -232,7 +263,9 @@ def main(argv=None) -> int:
     print(t.round(3).to_string())
     for label, fam in (("a rooms + post", [v for v in t.index if v.startswith("a rooms") and v.endswith("post w=1.0")]),
                        ("c dist + post", [v for v in t.index if v.startswith("c dist") and v.endswith("post w=1.0")]),
-                       ("c dist + any fallback", [v for v in t.index if v.startswith("c dist")])):
+                       ("c dist + any fallback", [v for v in t.index if v.startswith("c dist")]),
+                       ("d sight + post", [v for v in t.index if v.startswith("d sight") and v.endswith("post w=1.0")]),
+                       ("e veto + post", [v for v in t.index if v.startswith("e dist") and v.endswith("post w=1.0")])):
         print(f"leave-one-home-out, {label}:")
         print(loho(df, fam).round(3).to_string())
     return 0

@@ -3,7 +3,7 @@
     python benchmarks/taught_homes.py [--data ../shared/data/spcotmhp_3ldk] [--homes 3LDK_01 ...]
         [--checkpoint data/models/sngan_path/generator.pt] [--aliases conf/session/aliases/ja.yaml]
         [--teaching random:0.05 random:0.1 random:0.25 first:0.5] [--seeds 0 1 2 3 4]
-        [--out reports/taught_homes]
+        [--out reports/taught_homes] [--generator homes_r2v=homes_r2v_sngan_path.pt ...]
 
 For every home, teaching protocol and seed (:mod:`spcomapgan.sessions.taught_eval`): the map of
 each method is built from the taught positions alone and asked the room name at every other
@@ -18,6 +18,9 @@ nearest taught position (Euclidean and wall-aware). Rows:
 - ``SpCoMapGAN (taught homes, dictionary, no per-cell prior)``: an ablation, ``name_prior`` 0: far
   from every teaching only the home's class shares and the exclusion name a cell, not where the
   completed map puts each class (what the generator's placement adds);
+- ``SpCoMapGAN (taught homes, dictionary, <NAME> generator)``: the main row with another generator
+  (``--generator NAME=CKPT``, repeatable; e.g. the HOME'S one, docs/experiments.md#the-homes-experiment),
+  the same settings;
 - ``SpCoMapGAN (session profile)``, ``SpCoMapGAN + MRF``, ``SpCoMapping``, ``SpCoA``: each
   method as map-session runs a tour (``--profile session``: ``session.method_overrides``, chosen on
   procedural tours), without a dictionary;
@@ -40,6 +43,7 @@ import json
 import platform
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -58,10 +62,13 @@ ROOT = Path(__file__).resolve().parents[1]
 TEACHING = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
 
 
-def specs(session_cfg: dict) -> list[TaughtSpec]:
-    """The method rows (module docstring) over the composed ``session`` section."""
+def specs(session_cfg: dict, other_generators: Sequence[str] = ()) -> list[TaughtSpec]:
+    """The method rows (module docstring) over the composed ``session`` section; one more main row
+    for each name of ``other_generators`` (a key of the benchmark's generators)."""
     return [
         TaughtSpec("SpCoMapGAN (taught homes, dictionary)", "spcomapgan", "gen", taught_settings(session_cfg), True),
+        *[TaughtSpec(f"SpCoMapGAN (taught homes, dictionary, {name} generator)", "spcomapgan", name,
+                     taught_settings(session_cfg), True) for name in other_generators],
         TaughtSpec("SpCoMapGAN (taught homes)", "spcomapgan", "gen",
                    taught_settings(session_cfg, {"dictionary": False}), False),
         TaughtSpec("SpCoMapGAN (taught homes, dictionary, no per-cell prior)", "spcomapgan", "gen",
@@ -110,6 +117,8 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     p.add_argument("--out", type=Path, default=ROOT / "reports" / "taught_homes")
     p.add_argument("--conf", type=Path, default=ROOT / "conf")
+    p.add_argument("--generator", nargs="+", default=[], metavar="NAME=CKPT",
+                   help="more generators, one main row each with the same settings (e.g. homes_r2v=PATH)")
     p.add_argument("--raster-stats", type=Path, default=ROOT / "reports" / "rasterise" / "stats.json",
                    help="the rasterise stage's stats.json: its train split's class shares pick the prior "
                         "baseline's class")
@@ -127,8 +136,16 @@ def main(argv=None) -> int:
     cfg = compose(args.conf)
     infer_cfg, session_cfg = cfg["infer"], dict(cfg["session"])
     session_cfg["aliases"] = yaml.safe_load(args.aliases.read_text(encoding="utf-8"))
-    generators = {"gen": named_checkpoints([f"gen={args.checkpoint}"])["gen"][:2]}
-    rows = specs(session_cfg)
+    try:
+        others = {name: g[:2] for name, g in named_checkpoints(args.generator).items()}
+    except ValueError as err:
+        print(f"error: {err}".replace("--checkpoint", "--generator"), file=sys.stderr)
+        return 2
+    if "gen" in others:
+        print("error: --generator gen=...: the name 'gen' is the --checkpoint's", file=sys.stderr)
+        return 2
+    generators = {"gen": named_checkpoints([f"gen={args.checkpoint}"])["gen"][:2], **others}
+    rows = specs(session_cfg, list(others))
     prior = prior_baseline(args.raster_stats, generators["gen"][1], session_cfg)
     t0 = time.perf_counter()
     per_run = []

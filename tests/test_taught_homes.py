@@ -594,3 +594,17 @@ def test_the_prior_baseline_answers_the_nearest_teaching_near_it_and_the_largest
     stats.write_text(json.dumps({"splits": {"train": {"class_cell_fraction": {"kitchen": 0.2, "bedroom": 0.5}}}}))
     assert prior_baseline(stats, ["kitchen", "bedroom"], {"aliases": ALIASES, "taught_homes": {
         "session": {"name_gate_m": 1.5}}}) == PriorBaseline(1.5, "寝室")
+
+
+def test_the_benchmark_gives_another_generator_the_main_rows_settings():
+    import sys
+
+    sys.path.insert(0, str(Path(CONF).parent / "benchmarks"))
+    from taught_homes import specs
+
+    cfg = {"aliases": ALIASES, "taught_homes": {"session": {"name_gate_m": 1.5}}}
+    rows = {r.label: r for r in specs(cfg, ["homes_r2v"])}
+    main, other = rows["SpCoMapGAN (taught homes, dictionary)"], rows["SpCoMapGAN (taught homes, dictionary, homes_r2v generator)"]
+    assert (other.checkpoint, main.checkpoint) == ("homes_r2v", "gen")
+    assert other.session == main.session and other.dictionary and other.method == main.method
+    assert len(rows) == len(specs(cfg)) + 1
