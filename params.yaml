@@ -503,7 +503,8 @@ session:
   profile: auto
   teaching_share: 0.9
   taught_homes:
-    session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0, grid_scale: 1.5}
+    session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0, grid_scale: 1.5,
+      clear_obstacles_m2: 1.0}
     method_overrides:
       spcomapgan:
         naming: cell

@@ -7,8 +7,8 @@
 Every candidate of :data:`CANDIDATES` (``session.taught_homes`` with the rooms-nobody-named
 factors of cell naming, docs/method.md#cell-naming: the names' prior tempered by ``name_prior``,
 the home's class shares ``name_share``, the ``name_exclusion`` of names taught elsewhere but for
-``name_shared_classes``, the gate ``name_gate_m``, and the grid, ``session.grid_scale`` times the
-checkpoint's 64 cells) runs through map-session's mapping on
+``name_shared_classes``, the gate ``name_gate_m``, the grid, ``session.grid_scale`` times the
+checkpoint's 64 cells, and ``session.clear_obstacles_m2``) runs through map-session's mapping on
 every shared home, teaching protocol and seed of ``benchmarks/taught_homes.py``. Prints the
 pooled accuracy per protocol, and a leave-one-home-out choice (the candidate with the best mean
 accuracy over the four protocols on three homes, scored on the fourth). These homes are the
@@ -35,10 +35,12 @@ ROOT = Path(__file__).resolve().parents[1]
 PROTOCOLS = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
 
 
-def candidate(name_prior, share, exclusion, gate_m, shared=("bedroom",), scale=2.0, metric="euclidean", grid=None):
+def candidate(name_prior, share, exclusion, gate_m, shared=("bedroom",), scale=2.0, metric="euclidean", grid=None,
+              clear_m2=0.0):
     label = (f"prior {name_prior} share {share} exclusion {exclusion} gate {gate_m} m {metric} scale {scale} "
-             f"shared {','.join(shared) or '-'}" + (f" grid {grid}" if grid else ""))
-    return label, {"session": {"name_gate_m": gate_m, "grid_scale": (grid or 64) / 64},
+             f"shared {','.join(shared) or '-'}" + (f" grid {grid}" if grid else "")
+             + (f" clear {clear_m2} m2" if clear_m2 else ""))
+    return label, {"session": {"name_gate_m": gate_m, "grid_scale": (grid or 64) / 64, "clear_obstacles_m2": clear_m2},
                    "method_overrides": {"spcomapgan": {"name_prior": name_prior, "name_share": share,
                                                        "name_exclusion": exclusion, "name_scale": scale,
                                                        "name_gate_metric": metric,
@@ -64,7 +66,7 @@ CANDIDATES = dict([
     candidate(0.5, 1.0, 0.1, 2.0, scale=4.0, metric="geodesic"),
     candidate(0.5, 1.0, 0.1, 2.5, scale=4.0, metric="geodesic"),
     candidate(0.5, 1.0, 0.1, 3.0, scale=4.0, metric="geodesic"),
-    # a finer grid: rooms of the size, in cells, of the training plans' (name_scale in cells grows with it)
+    # a larger grid (name_scale in cells grows with it)
     candidate(0.5, 1.0, 0.1, 2.0, scale=6.0, grid=96),
     candidate(0.25, 1.0, 0.1, 2.0, scale=6.0, grid=96),
     candidate(0.25, 1.0, 0.1, 2.0, scale=4.0, grid=96),
@@ -73,6 +75,12 @@ CANDIDATES = dict([
     candidate(0.25, 1.0, 0.1, 1.5, scale=6.0, grid=96),
     candidate(0.5, 1.0, 0.1, 2.0, scale=8.0, grid=128),
     candidate(0.25, 1.0, 0.1, 2.0, scale=8.0, grid=128),
+    # the generator's grid without furniture and scan specks (occupied blobs below the area freed)
+    candidate(0.25, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=0.2),
+    candidate(0.25, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=0.5),
+    candidate(0.25, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0),
+    candidate(0.25, 1.0, 0.1, 2.0, scale=6.0, grid=96, clear_m2=0.5),
+    candidate(0.25, 1.0, 0.1, 2.0, scale=8.0, grid=128, clear_m2=0.5),
 ])
 
 

@@ -696,3 +696,41 @@ def test_leave_one_trial_out_room1ldk4(room1ldk4, smoke_generator):
     assert "far (>= 0.5 m)" in markdown_table(summary)
     with pytest.raises(ValueError, match="2 trials"):
         leave_one_trial_out(session.select_trials([0]), occ_map, {}, [], infer, scfg, [0], progress=False)
+
+
+def test_clear_small_obstacles_frees_blobs_below_the_area_and_keeps_walls():
+    from spcomapgan.sessions.occupancy import clear_small_obstacles
+
+    occ = two_room_occupancy()
+    occ[20:22, 20:22] = OCCUPIED  # a 2x2 speck
+    occ[30, 30] = occ[31, 31] = occ[32, 32] = OCCUPIED  # a diagonal chain: one blob of 3 (8-connected)
+    occ[40:46, 80:86] = OCCUPIED  # a 6x6 table
+    res = 0.1
+    got = clear_small_obstacles(occ, res, 0.05)  # below 5 pixels of 0.01 m²
+    assert (got[20:22, 20:22] == FREE).all() and (got[30:33, 30:33].diagonal() == FREE).all()
+    assert (got[40:46, 80:86] == OCCUPIED).all()
+    assert np.array_equal(got[5:75, 60], occ[5:75, 60]) and (got == OCCUPIED).sum() > 300  # walls kept
+    bigger = clear_small_obstacles(occ, res, 0.5)
+    assert (bigger[40:46, 80:86] == FREE).all() and (bigger[5, 5:115] == OCCUPIED).all()
+    assert np.array_equal(clear_small_obstacles(occ, res, 0.0), occ)
+    assert got is not occ and (occ[20:22, 20:22] == OCCUPIED).all()  # a copy
+    assert np.array_equal(got == UNKNOWN, occ == UNKNOWN)  # unknown stays unknown
+    for bad in (-1.0, float("nan")):
+        with pytest.raises(ValueError, match="max_area_m2"):
+            clear_small_obstacles(occ, res, bad)
+
+
+def test_map_session_clears_small_obstacles_only_in_the_generators_grid(smoke_generator):
+    gen, classes = smoke_generator
+    infer, scfg = smoke_cfg()
+    occ = two_room_occupancy()
+    occ[20:26, 20:26] = OCCUPIED  # furniture in the left room
+    m = OccupancyMap(occ, RES, (-1.0, -2.0, 0.0), "furnished.yaml")
+    s, _, _ = two_room_session(m)
+    plain = build_semantic_map(s, m, gen, classes, "spcoa", infer, scfg, 0)
+    cleared = build_semantic_map(s, m, gen, classes, "spcoa", infer, dict(scfg, clear_obstacles_m2=0.5), 0)
+    assert np.array_equal(plain.occupancy, cleared.occupancy)  # the map's own pixels are kept
+    cells = cleared.frame.cells_of_pixels(np.arange(20, 26).repeat(6), np.tile(np.arange(20, 26), 6))
+    assert (plain.grid_occupancy.reshape(-1)[cells] == OCCUPIED).any()
+    assert (cleared.grid_occupancy.reshape(-1)[cells] == FREE).all()
+    assert (cleared.grid_occupancy == OCCUPIED).sum() < (plain.grid_occupancy == OCCUPIED).sum()

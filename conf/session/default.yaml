@@ -41,7 +41,9 @@ method_overrides:
 # docs/method.md#taught-homes): cell naming (a name per cell from the map's tempered prior, the
 # home's class shares, names taught elsewhere excluded but the bedrooms' and the nearest teaching
 # of each name; within name_gate_m metres of a teaching, the nearest teaching's name, at the cells
-# and at the positions asked), the room-type dictionary, observations placed where questions read.
+# and at the positions asked), the room-type dictionary, observations placed where questions read,
+# and the generator's grid without the map's occupied blobs under 1 m² (furniture, specks and the
+# short pieces these maps break their interior walls into).
 # Which settings map a session (docs/robots.md#which-settings-map-a-session): `session` (the
 # settings above, chosen on procedural tours), `taught` (taught_homes below over them, chosen on
 # taught homes) or `auto`: taught for a taught-home folder and for a teaching, a session in which
@@ -49,7 +51,8 @@ method_overrides:
 profile: auto
 teaching_share: 0.9
 taught_homes:
-  session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0, grid_scale: 1.5}
+  session: {dictionary: true, place_as_read: true, snap_radius_m: 2.0, name_gate_m: 2.0, grid_scale: 1.5,
+            clear_obstacles_m2: 1.0}
   method_overrides:
     spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 6.0, name_prior: 0.25, name_metric: euclidean,
                  name_pooling: max, name_share: 0.5, name_exclusion: 0.1, name_shared_classes: [bedroom]}

@@ -71,6 +71,7 @@ from spcomapgan.core.checks import single_thread_blas
 from spcomapgan.core.grid import FREE, NO_LABEL
 from spcomapgan.core.vocabulary import default_place_words, normalise_place_words
 from spcomapgan.observe.counting import aggregate, count_words, to_counts
+from spcomapgan.sessions.occupancy import clear_small_obstacles
 from spcomapgan.sessions.semantic_map import (
     SemanticMap,
     fit_frame,
@@ -192,7 +193,8 @@ def cell_posteriors(model: ConceptSampler, occupancy: np.ndarray, place_words: l
 def _session_defaults(session_cfg: Mapping[str, Any] | None) -> dict[str, Any]:
     cfg = {"margin_m": 0.3, "snap_radius_m": 0.5, "count_scale": 100, "stop_words": "english",
            "min_region_m2": 0.25, "top_words": 5, "aliases": {}, "method_overrides": {}, "dictionary": False,
-           "place_as_read": False, "name_gate_m": None, "grid_scale": 1.0}
+           "place_as_read": False, "name_gate_m": None, "grid_scale": 1.0,
+           "clear_obstacles_m2": 0.0}
     cfg.update(dict(session_cfg or {}))
     return cfg
 
@@ -312,7 +314,9 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
     geo_in = occ_map.contains(xy_all) if len(xy_all) else np.zeros(0, bool)
     anchors = np.stack(occ_map.world_to_pixel(xy_all[geo_in]), axis=1) if geo_in.any() else None
     frame = fit_frame(occ_map.occupancy, occ_map.resolution, G, float(cfg["margin_m"]), anchors)
-    grid_occ = frame.resample(occ_map.occupancy)
+    # the crop is the map's; the walls the generator sees are without small obstacles
+    grid_occ = frame.resample(clear_small_obstacles(occ_map.occupancy, occ_map.resolution,
+                                                    float(cfg["clear_obstacles_m2"])))
     infer_cfg = gate_in_cells(infer_cfg, method, cfg["name_gate_m"], frame.cell_m)
     step("place observations")
     snap = float(cfg["snap_radius_m"])

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from scipy import ndimage
 
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 
@@ -138,6 +139,28 @@ class OccupancyMap:
         x = ox + c * mx - s * my
         y = oy + s * mx + c * my
         return float(x.min()), float(x.max()), float(y.min()), float(y.max())
+
+
+def clear_small_obstacles(occupancy: np.ndarray, resolution: float, max_area_m2: float) -> np.ndarray:
+    """``(H, W)`` int8 copy of ``occupancy`` with every occupied blob (8-connected pixels) of less
+    than ``max_area_m2`` square metres made FREE; ``resolution`` in metres per pixel.
+
+    A robot's map holds furniture and scan specks that no floor plan has; the generator learned
+    rooms from plans, so the grid it completes is given the walls without them
+    (``session.clear_obstacles_m2``, docs/method.md#taught-homes). Thin walls broken into short
+    pieces are blobs too: a threshold above a wall piece's area removes walls.
+    """
+    occ = np.array(occupancy, dtype=np.int8, copy=True)
+    area = float(max_area_m2)
+    if not (math.isfinite(area) and area >= 0):
+        raise ValueError(f"max_area_m2: expected a number >= 0, got {max_area_m2!r}")
+    if area == 0:
+        return occ
+    blobs, n = ndimage.label(occ == OCCUPIED, structure=np.ones((3, 3), dtype=bool))
+    small = np.bincount(blobs.ravel(), minlength=n + 1) * float(resolution) ** 2 < area
+    small[0] = False
+    occ[small[blobs]] = FREE
+    return occ
 
 
 def _points(xy) -> np.ndarray:

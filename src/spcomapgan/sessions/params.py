@@ -84,6 +84,9 @@ class SessionParams(Params):
     name_gate_m: NonNegFloat | None = None  # sessions.mapping.gate_in_cells
     # sessions.mapping.scaled_grid_size: the grid side, times the checkpoint's (at most 8x: memory)
     grid_scale: Annotated[Float, Field(gt=0, le=8)] = 1.0
+    # sessions.occupancy.clear_small_obstacles: occupied blobs below this area (m²) are free space
+    # in the grid the generator completes (0: none)
+    clear_obstacles_m2: NonNegFloat = 0.0
     taught_homes: TaughtHomesSettings | None = None
     # which settings map a session: sessions.taught_homes.session_profile
     profile: Literal["auto", "session", "taught"] = "auto"
