@@ -315,8 +315,11 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
     anchors = np.stack(occ_map.world_to_pixel(xy_all[geo_in]), axis=1) if geo_in.any() else None
     frame = fit_frame(occ_map.occupancy, occ_map.resolution, G, float(cfg["margin_m"]), anchors)
     # the crop is the map's; the walls the generator sees are without small obstacles
-    grid_occ = frame.resample(clear_small_obstacles(occ_map.occupancy, occ_map.resolution,
-                                                    float(cfg["clear_obstacles_m2"])))
+    try:
+        walls = clear_small_obstacles(occ_map.occupancy, occ_map.resolution, cfg["clear_obstacles_m2"])
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"session.clear_obstacles_m2 {cfg['clear_obstacles_m2']!r}: {exc}") from None
+    grid_occ = frame.resample(walls)
     infer_cfg = gate_in_cells(infer_cfg, method, cfg["name_gate_m"], frame.cell_m)
     step("place observations")
     snap = float(cfg["snap_radius_m"])
