@@ -260,9 +260,10 @@ def generator_at(generator, grid_size: int):
     whose U-Net (a :class:`~spcomapgan.completion.numpy_unet.NumpyUNet`, or the torch module of an
     :class:`~spcomapgan.completion.networks.ArrayGenerator`) takes that size, with the same
     weights. The U-Net is fully convolutional, so it completes any grid that its ``depth``
-    halvings divide evenly. A home whose rooms come out smaller, in cells, than the training
-    plans' at the checkpoint's size is then mapped finer, with rooms of the size the generator
-    learned (``session.grid_scale``, docs/method.md#taught-homes). ``ValueError`` otherwise."""
+    halvings divide evenly (``session.grid_scale``). The map's cells stay a whole number of map
+    pixels (:func:`~spcomapgan.sessions.semantic_map.fit_frame`), so a larger grid gives finer
+    cells only where the home needs that many; else the home covers less of the grid
+    (docs/method.md#taught-homes). ``ValueError`` otherwise."""
     own = getattr(generator, "grid_size", None)
     G = int(grid_size)
     if own is None or int(own) == G:
