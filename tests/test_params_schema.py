@@ -315,7 +315,7 @@ def test_sampler_sections_default_as_their_constructors():
     for name, model in SAMPLER_SECTIONS.items():
         sig = {k: p.default for k, p in inspect.signature(SAMPLERS[name].__init__).parameters.items()
                if p.default is not inspect.Parameter.empty and k not in ("random_state", "class_place_words",
-                                                                          "class_names")}
+                                                                          "class_names", "name_arrangement")}
         ours = {k: f.default for k, f in model.model_fields.items() if k in sig}
         assert ours == sig, name
     assert set(DEFAULTS) <= set(ModelSettings.model_fields), "train_model reads keys the schema would refuse"

@@ -3,6 +3,11 @@
 # (chosen on the procedural homes), the generator is the checkpoint given on the command line.
 defaults:
   - aliases: sigverse
+  # the arrangement prior of cell naming (docs/method.md#arrangement-prior): how far apart the rooms
+  # of a home lie, by name, fitted on the shared SIGVerse 3LDK homes (`spcomapgan fit-arrangement`);
+  # its names are Japanese, so it weighs only on sessions whose place names are (the taught profile
+  # uses it, name_arrangement_weight below); `none` for none
+  - arrangement: ja_3ldk
 # free space of the home plus this margin (metres) is cropped before resampling
 margin_m: 0.3
 # an observation on a cell that is not free after resampling moves to the nearest free cell
@@ -41,7 +46,8 @@ method_overrides:
 # docs/method.md#taught-homes): cell naming (a name per cell from the map's tempered prior, the
 # home's class shares, names taught elsewhere excluded but the bedrooms' and the nearest teaching
 # of each name; within name_gate_m metres of a teaching, the nearest teaching's name, at the cells
-# and at the positions asked), the room-type dictionary, observations placed where questions read,
+# and at the positions asked), the arrangement prior (session.arrangement) at half weight, the
+# room-type dictionary, observations placed where questions read,
 # and the generator's grid without the map's occupied blobs under 1 m² (furniture, specks and the
 # short pieces these maps break their interior walls into).
 # Which settings map a session (docs/robots.md#which-settings-map-a-session): `session` (the
@@ -55,7 +61,8 @@ taught_homes:
             clear_obstacles_m2: 1.0}
   method_overrides:
     spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 6.0, name_prior: 0.25, name_metric: euclidean,
-                 name_pooling: max, name_share: 0.5, name_exclusion: 0.1, name_shared_classes: [bedroom]}
+                 name_pooling: max, name_share: 0.5, name_exclusion: 0.1, name_shared_classes: [bedroom],
+                 name_arrangement_weight: 0.5}
 # the trained model whose checkpoint map-session uses (data/models/<generator>/generator.pt), chosen
 # on the same validation homes (its SpCoMapGAN scores best); also the generator of the
 # `spcomapgan_words` row of the semantic-mapping table

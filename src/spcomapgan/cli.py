@@ -1,5 +1,5 @@
-"""The ``spcomapgan`` command line: ``compose``, ``map-session``, ``query``, ``evaluate``, ``complete``, ``export``,
-``import-bag``, ``ros2``.
+"""The ``spcomapgan`` command line: ``compose``, ``map-session``, ``fit-arrangement``, ``query``, ``evaluate``,
+``complete``, ``export``, ``import-bag``, ``ros2``.
 
 Each command imports what it needs when it runs (marked ``# lazy``): ``compose``, ``query``, ``export`` and
 ``map-session`` import none of torch, Lightning and scikit-learn (``tests/test_cli_startup.py`` checks; ``map-session``
@@ -66,23 +66,53 @@ def _conf_dir(given: Path | None) -> Path:
     raise FileNotFoundError("no conf/ directory found: run from the project root or pass --conf")
 
 
+def _yaml_mapping(flag: str, path: Path, what: str) -> dict:
+    """The mapping in the YAML file ``path`` given as ``flag``; errors name the flag and the file."""
+    try:
+        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{flag} {path}: file not found") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        why = getattr(exc, "problem", None) or str(exc)
+        raise ValueError(f"{flag} {path}: not valid YAML{where}: {why}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{flag} {path}: expected {what}")
+    return data
+
+
 def _session_config(args: argparse.Namespace) -> tuple[dict, dict]:
     cfg = compose_cached(_conf_dir(args.conf), args.override or [])
     session_cfg = dict(cfg["session"])
     if args.aliases is not None:
-        try:
-            aliases = yaml.safe_load(Path(args.aliases).read_text())
-        except FileNotFoundError:
-            raise FileNotFoundError(f"--aliases {args.aliases}: file not found") from None
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-            why = getattr(exc, "problem", None) or str(exc)
-            raise ValueError(f"--aliases {args.aliases}: not valid YAML{where}: {why}") from None
-        if not isinstance(aliases, dict):
-            raise ValueError(f"--aliases {args.aliases}: expected a mapping class -> [words]")
-        session_cfg["aliases"] = aliases
+        session_cfg["aliases"] = _yaml_mapping("--aliases", args.aliases, "a mapping class -> [words]")
+    if getattr(args, "arrangement", None) is not None:
+        from spcomapgan.concepts.arrangement import ArrangementPrior  # lazy
+
+        data = _yaml_mapping("--arrangement", args.arrangement, "an arrangement prior (spcomapgan fit-arrangement)")
+        ArrangementPrior.from_dict(data, f"--arrangement {args.arrangement}")
+        session_cfg["arrangement"] = data
     return dict(cfg["infer"]), session_cfg
+
+
+def _cmd_fit_arrangement(args: argparse.Namespace) -> int:
+    from spcomapgan.core import io  # lazy
+    from spcomapgan.sessions.taught_homes import fit_arrangement, is_taught_home  # lazy
+
+    homes = [Path(h) for h in args.homes]
+    for h in homes:
+        if not is_taught_home(h):
+            raise FileNotFoundError(f"{h}: not a taught-home folder (no position/<name>_position.csv)")
+    prior = fit_arrangement(homes, args.bin_m, args.bins, args.smoothing_per_home)
+    header = ("# The arrangement prior of cell naming (docs/method.md#arrangement-prior): position pairs per\n"
+              "# (name, name, distance bin), written by `spcomapgan fit-arrangement`. Use it with\n"
+              "# map-session --arrangement THIS_FILE, or put it in conf/session/arrangement/.\n")
+    body = yaml.safe_dump(prior.to_dict(), allow_unicode=True, sort_keys=False, default_flow_style=None, width=200)
+    io.write_text(args.out, header + body)
+    print(f"wrote {args.out}: {len(prior.names)} names, {int(prior.counts.sum())} position pairs of "
+          f"{len(homes)} homes")
+    return 0
 
 
 def _cmd_map_session(args: argparse.Namespace) -> int:
@@ -338,7 +368,21 @@ def build_parser() -> argparse.ArgumentParser:
                         "tours), taught (session.taught_homes, chosen on taught homes), or auto: taught for a "
                         "taught-home folder and for a session whose utterances are place names (a teaching)")
     p.add_argument("--taught-home", action="store_true", help="the same as --profile taught")
+    p.add_argument("--arrangement", type=Path, default=None,
+                   help="YAML arrangement prior of cell naming, from fit-arrangement (default: session.arrangement "
+                        "of the config, fitted on the shared SIGVerse 3LDK homes)")
     p.set_defaults(func=_cmd_map_session)
+
+    p = sub.add_parser("fit-arrangement", help="fit the arrangement prior of cell naming on taught homes",
+                       description="Count, over taught-home folders, how far apart positions of each pair of room "
+                                   "names lie (docs/method.md#arrangement-prior); write the prior as YAML.")
+    p.add_argument("homes", nargs="+", type=Path, help="taught-home folders (position/, name/, map/)")
+    p.add_argument("--out", required=True, type=Path, help="output YAML (e.g. conf/session/arrangement/mine.yaml)")
+    p.add_argument("--bin-m", type=float, default=0.5, help="distance bin width, metres (default: 0.5)")
+    p.add_argument("--bins", type=int, default=24, help="distance bins, the last open-ended (default: 24)")
+    p.add_argument("--smoothing-per-home", type=float, default=3.0,
+                   help="pseudo-count per bin and home (default: 3, chosen on the shared homes)")
+    p.set_defaults(func=_cmd_fit_arrangement)
 
     p = sub.add_parser("query", help="ask a mapped session: words at positions, or where a word is")
     p.add_argument("out_dir", type=Path, help="an OUT_DIR written by map-session")

@@ -32,6 +32,11 @@ Two more factors name the rooms nobody named (both off by default):
   寝室): a home has one kitchen, so a room far from where キッチン was taught is more likely
   the ダイニング nobody named.
 
+With an **arrangement prior** (``arrangement``, weight ``arrangement_weight`` > 0) the names'
+log posterior also gets ``arrangement_weight`` times the log factor of
+:meth:`~spcomapgan.concepts.arrangement.ArrangementPrior.log_factor`: how far from each hearing a
+room of each name lies in labelled homes (the straight-line distance between cell centres).
+
 With a **gate** (``gate`` > 0 cells) a cell whose nearest hearing (the straight-line distance
 between cell centres) lies within ``gate`` takes that hearing's names outright, as the nearest
 taught position would answer; only the cells farther from every hearing, the rooms nobody named,
@@ -49,9 +54,10 @@ from spcomapgan.concepts.alignment import word_index
 from spcomapgan.concepts.anchoring import METRICS as NAME_METRICS
 from spcomapgan.concepts.anchoring import POOLINGS as NAME_POOLINGS
 from spcomapgan.concepts.anchoring import LocalEvidence
+from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.core.geodesic import bfs
 
-__all__ = ["GATE_METRICS", "NAME_METRICS", "NAME_POOLINGS", "cell_name_posterior", "gate_to_nearest_hearing",
+__all__ = ["GATE_METRICS", "NAME_METRICS", "NAME_POOLINGS", "arrangement_factor", "cell_name_posterior", "gate_to_nearest_hearing",
            "home_name_factor", "name_columns", "shared_class_indices"]
 
 
@@ -81,7 +87,9 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
                         S: np.ndarray, vocabulary: Sequence[str], class_place_words, rho0: float, scale: float,
                         beta: float, prior_weight: float = 1.0, metric: str = "geodesic",
                         pooling: str = "sum", gate: float = 0.0, share: float = 0.0, exclusion: float = 1.0,
-                        shared: Sequence[int] = (), gate_metric: str = "euclidean") -> tuple[np.ndarray, np.ndarray]:
+                        shared: Sequence[int] = (), gate_metric: str = "euclidean",
+                        arrangement: ArrangementPrior | None = None,
+                        arrangement_weight: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """``(columns (N,), probs (H*W, N))``: per cell the posterior over the place names (module docstring).
 
     ``class_probs`` ``(L, H, W)`` the map's class probabilities; ``labels`` ``(H, W)`` its class per
@@ -94,7 +102,8 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     0: none) the distance within which a cell takes the names heard at its nearest hearing
     (:func:`gate_to_nearest_hearing`); ``share`` >= 0 the power of the home's class shares,
     ``exclusion`` in ``(0, 1]`` the factor of a name heard in the home, but for the names of the
-    classes ``shared`` (indices; module docstring).
+    classes ``shared`` (indices; module docstring); ``arrangement`` (bins in cells) and
+    ``arrangement_weight`` >= 0 the arrangement prior (0 or ``None``: none).
     ``columns`` are the names' vocabulary columns; rows of non-free cells are zero. The prior is
     mixed with :data:`PRIOR_FLOOR` of the uniform distribution (a cell whose classes have no name
     at all gets the uniform prior).
@@ -124,12 +133,31 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     log_factor = LocalEvidence(free, cells[on_free], E[on_free], rho0, scale, metric, pooling).log_factor[:, fr].T
     logp = float(prior_weight) * np.log(prior) + log_factor + home_name_factor(
         class_probs.reshape(L, -1)[:, fr], member, E.sum(axis=0) > 0, share, exclusion, shared)
+    if arrangement is not None and float(arrangement_weight) > 0:
+        names = [str(vocabulary[c]) for c in cols]
+        logp += float(arrangement_weight) * arrangement_factor(arrangement, free, cells, E, names)
     logp -= logp.max(axis=1, keepdims=True)
     p = np.exp(logp)
     probs[fr] = p / p.sum(axis=1, keepdims=True)
     if gate > 0:
         gate_to_nearest_hearing(probs, free, cells[on_free], E[on_free], gate, gate_metric)
     return cols, probs
+
+
+def arrangement_factor(arrangement: ArrangementPrior, free: np.ndarray, cells: np.ndarray, E: np.ndarray,
+                       names: Sequence[str]) -> np.ndarray:
+    """``(n_free, N)`` the arrangement prior's log factor of the names ``names`` ``(N,)`` at the free
+    cells of ``free`` ``(H, W)``, from the counts ``E`` ``(M, N)`` of those names heard at the
+    flat cells ``cells`` ``(M,)`` (summed per cell; distances between cell centres, in cells)."""
+    free = np.asarray(free, dtype=bool)
+    heard = E.sum(axis=1) > 0
+    uniq, inv = np.unique(np.asarray(cells, dtype=np.intp)[heard], return_inverse=True)
+    counts = np.zeros((uniq.size, E.shape[1]))
+    np.add.at(counts, inv, E[heard])
+    rc = np.stack(np.nonzero(free), axis=1).astype(np.float64)
+    hrc = np.stack(np.unravel_index(uniq, free.shape), axis=1).astype(np.float64)
+    distance = np.sqrt(((rc[:, None, :] - hrc[None, :, :]) ** 2).sum(axis=2))
+    return arrangement.log_factor(distance, counts, names, names)
 
 
 def shared_class_indices(field: str, shared, class_names) -> list[int]:

@@ -31,7 +31,8 @@ __all__ = ["GAN_SAMPLERS", "SAMPLER_SECTIONS", "InferParams", "SamplerSection", 
 GAN_SAMPLERS = tuple(name for name, cls in SAMPLERS.items() if cls.needs_generator)
 """Samplers that complete maps with a trained generator (``needs_generator``): their sections name it."""
 
-_SKIP = ("class_place_words", "class_names", "random_state")  # given by the caller, not by a section
+# given by the caller, not by a section (name_arrangement: map-session's session.arrangement)
+_SKIP = ("class_place_words", "class_names", "random_state", "name_arrangement")
 _GAN = signature_defaults(SAMPLERS["spcomapgan"], skip=_SKIP)
 _MRF = signature_defaults(SAMPLERS["spcomapgan_mrf"], skip=_SKIP)
 _SPCOMAPPING = signature_defaults(SAMPLERS["spcomapping"], skip=_SKIP)
@@ -101,6 +102,7 @@ class SpCoMapGANSection(SamplerSection):
     name_exclusion: Annotated[Float, Field(gt=0, le=1)]
     name_shared_classes: list[Name]
     name_gate_metric: Literal[GATE_METRICS]
+    name_arrangement_weight: NonNegFloat
 
     def checks(self):
         if self.condition == "words" and self.soft_condition:

@@ -38,6 +38,7 @@ from spcomapgan.concepts.base import (
     set_modality_weights,
     word_means,
 )
+from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.concepts.naming import GATE_METRICS, NAME_METRICS, NAME_POOLINGS, cell_name_posterior, \
     shared_class_indices
 from spcomapgan.concepts.potts import PottsSampler
@@ -152,6 +153,9 @@ class SpCoMapGAN(ConceptSampler):
             factor of a name heard in the home (1: none) and the classes exempt from it, whose
             rooms share one name (class names, e.g. ``["bedroom"]``;
             :func:`~spcomapgan.concepts.naming.home_name_factor`).
+        name_arrangement, name_arrangement_weight: ``naming="cell"``'s arrangement prior (an
+            :class:`~spcomapgan.concepts.arrangement.ArrangementPrior` with its bins in cells, or
+            ``None``) and its weight (0: none; docs/method.md#arrangement-prior).
         alignment: ``"one_to_one"`` (Hungarian) or ``"best"`` (each concept to its best
             class; several concepts may share a class).
 
@@ -207,6 +211,8 @@ class SpCoMapGAN(ConceptSampler):
         name_exclusion: float = 1.0,
         name_shared_classes: Sequence[str] = (),
         name_gate_metric: str = "euclidean",
+        name_arrangement: ArrangementPrior | None = None,
+        name_arrangement_weight: float = 0.0,
         random_state=None,
     ) -> None:
         if not callable(generator):
@@ -261,6 +267,11 @@ class SpCoMapGAN(ConceptSampler):
         self._shared = shared_class_indices("name_shared_classes", name_shared_classes, names)
         self.name_shared_classes = list(name_shared_classes)
         self.name_gate_metric = _choice("name_gate_metric", name_gate_metric, GATE_METRICS)
+        if name_arrangement is not None and not isinstance(name_arrangement, ArrangementPrior):
+            raise ValueError(f"name_arrangement: expected an ArrangementPrior or None, got "
+                             f"{type(name_arrangement).__name__}")
+        self.name_arrangement = name_arrangement
+        self.name_arrangement_weight = float_param("name_arrangement_weight", name_arrangement_weight, strict=False)
         self.alignment = _choice("alignment", alignment, ("one_to_one", "best"))
         check_random_state(random_state)
         self.random_state = random_state
@@ -368,7 +379,7 @@ class SpCoMapGAN(ConceptSampler):
                     self.class_probs_, self.labels_, occ == FREE, data.cells, data.S, data.vocabulary, self._words,
                     self.name_rho, self.name_scale, self.beta, self.name_prior, self.name_metric, self.name_pooling,
                     self.name_gate, self.name_share, self.name_exclusion,
-                    self._shared, self.name_gate_metric)
+                    self._shared, self.name_gate_metric, self.name_arrangement, self.name_arrangement_weight)
         return self
 
     def _run(self, data: HomeData, rng: np.random.Generator) -> None:

@@ -65,6 +65,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from scipy import sparse
 
+from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.concepts.base import ConceptSampler
 from spcomapgan.concepts.registry import SAMPLERS, build_sampler
 from spcomapgan.core.checks import single_thread_blas
@@ -194,7 +195,7 @@ def _session_defaults(session_cfg: Mapping[str, Any] | None) -> dict[str, Any]:
     cfg = {"margin_m": 0.3, "snap_radius_m": 0.5, "count_scale": 100, "stop_words": "english",
            "min_region_m2": 0.25, "top_words": 5, "aliases": {}, "method_overrides": {}, "dictionary": False,
            "place_as_read": False, "name_gate_m": None, "grid_scale": 1.0,
-           "clear_obstacles_m2": 0.0}
+           "clear_obstacles_m2": 0.0, "arrangement": {}}
     cfg.update(dict(session_cfg or {}))
     return cfg
 
@@ -221,6 +222,20 @@ def gate_in_cells(infer_cfg: Mapping[str, Any], method: str, gate_m: float | Non
     if gate_m is None or "name_gate" not in inspect.signature(SAMPLERS[method]).parameters:
         return infer_cfg
     return {**dict(infer_cfg), method: {**dict(infer_cfg[method]), "name_gate": float(gate_m) / float(cell_m)}}
+
+
+def arrangement_in_cells(infer_cfg: Mapping[str, Any], method: str, arrangement: Mapping[str, Any] | None,
+                         cell_m: float) -> Mapping[str, Any]:
+    """``infer_cfg`` with ``infer.<method>.name_arrangement`` the arrangement prior of
+    ``session.arrangement`` (:meth:`~spcomapgan.concepts.arrangement.ArrangementPrior.from_dict`)
+    with its bins in cells of ``cell_m`` metres, for a method that takes one; unchanged for an empty
+    ``arrangement``, a method without one, or a weight of 0 (``name_arrangement_weight``)."""
+    if not arrangement or "name_arrangement" not in inspect.signature(SAMPLERS[method]).parameters:
+        return infer_cfg
+    if not float(dict(infer_cfg[method]).get("name_arrangement_weight", 0.0) or 0.0) > 0:
+        return infer_cfg
+    prior = ArrangementPrior.from_dict(arrangement, "session.arrangement").in_cells(cell_m)
+    return {**dict(infer_cfg), method: {**dict(infer_cfg[method]), "name_arrangement": prior}}
 
 
 def hearings_of(model, session, word_cells: np.ndarray, vocabulary: Sequence[str], stop_words, gate_m: float | None,
@@ -322,6 +337,7 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
         raise ValueError(f"session.clear_obstacles_m2 {cfg['clear_obstacles_m2']!r}: {exc}") from None
     grid_occ = frame.resample(walls)
     infer_cfg = gate_in_cells(infer_cfg, method, cfg["name_gate_m"], frame.cell_m)
+    infer_cfg = arrangement_in_cells(infer_cfg, method, cfg["arrangement"], frame.cell_m)
     step("place observations")
     snap = float(cfg["snap_radius_m"])
     source = full_resolution_source(frame, occ_map.occupancy, grid_occ)
@@ -350,8 +366,10 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
         "images": {"total": int(img.cells.size), "snapped": int(img.snapped.sum()), "dropped": img.n_dropped},
         "utterances": {"total": int(wrd.cells.size), "snapped": int(wrd.snapped.sum()), "dropped": wrd.n_dropped},
         "observed_cells": int(observed.sum()), "vocabulary_size": len(vocab), "fit_seconds": round(fit_s, 3),
-        "hyperparameters": dict(infer_cfg[method]),
-        "session_config": {k: v for k, v in cfg.items() if k not in ("aliases", "method_overrides", "validation")},
+        "hyperparameters": {k: (v.summary() if isinstance(v, ArrangementPrior) else v)
+                            for k, v in dict(infer_cfg[method]).items()},
+        "session_config": {k: v for k, v in cfg.items()
+                           if k not in ("aliases", "method_overrides", "validation", "arrangement")},
     }
     hearings = hearings_of(model, session, wrd.cells, vocab, cfg["stop_words"], cfg["name_gate_m"], frame.cell_m)
     return SemanticMap(

@@ -10,6 +10,7 @@ from typing import Annotated, Any, Literal
 from pydantic import AfterValidator, Field
 
 from spcomapgan.completion.train_params import zone_problems
+from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.core.params import (Bool, Float, Name, Names, NonNegFloat, Params, PosFloat, PosInt, Prob, Seed, Str,
                                     Words, Zones, dispatch)
 from spcomapgan.observe.params import FEATURES, TOURS, WordsParams
@@ -88,6 +89,15 @@ class SessionParams(Params):
     # in the grid the generator completes (0: none)
     clear_obstacles_m2: NonNegFloat = 0.0
     taught_homes: TaughtHomesSettings | None = None
+    # the arrangement prior of cell naming (conf/session/arrangement/, concepts.arrangement; {}: none)
+    arrangement: dict[Str, Any] = {}
     # which settings map a session: sessions.taught_homes.session_profile
     profile: Literal["auto", "session", "taught"] = "auto"
     teaching_share: Annotated[Float, Field(gt=0, le=1)] = 0.9
+
+    def checks(self):
+        if self.arrangement:
+            try:
+                ArrangementPrior.from_dict(self.arrangement, "")
+            except ValueError as exc:
+                yield ("arrangement",), str(exc).lstrip(": ")

@@ -33,6 +33,7 @@ import pandas as pd
 from scipy.spatial import cKDTree
 from tqdm import tqdm
 
+from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.sessions.mapping import build_semantic_map
 from spcomapgan.sessions.realspace import BASELINE_EUCLIDEAN, BASELINE_GEODESIC, nearest_utterance, \
     nearest_utterance_geodesic
@@ -64,19 +65,40 @@ class TaughtSpec:
 @dataclass(frozen=True)
 class PriorBaseline:
     """The name taught at the nearest taught position within ``gate_m`` metres (straight line), else
-    ``word``: the dictionary's word for the class the training plans cover most (module docstring)."""
+    ``word``: the dictionary's word for the class the training plans cover most (module docstring).
+
+    With an ``arrangement`` (:class:`~spcomapgan.concepts.arrangement.ArrangementPrior`, metres)
+    the answer beyond the gate is instead the name of the arrangement's homes most probable there,
+    its share times ``arrangement_weight`` times the arrangement's factor of the taught names: the
+    arrangement prior without a map."""
 
     gate_m: float
     word: str
+    arrangement: ArrangementPrior | None = None
+    arrangement_weight: float = 1.0
 
     @property
     def label(self) -> str:
+        if self.arrangement is not None:
+            return (f"nearest taught position within {self.gate_m:g} m, else the arrangement prior "
+                    f"(weight {self.arrangement_weight:g}, smoothing {self.arrangement.smoothing:g}, no map)")
         return f"nearest taught position within {self.gate_m:g} m, else {self.word} (largest training class)"
 
     def answer(self, taught_xy: np.ndarray, taught_names: np.ndarray, xy: np.ndarray) -> np.ndarray:
         """``(N,)`` the answer at each position ``xy`` ``(N, 2)`` metres."""
-        d, i = cKDTree(np.asarray(taught_xy, dtype=np.float64).reshape(-1, 2)).query(np.asarray(xy, np.float64))
-        return np.where(d <= float(self.gate_m), np.asarray(taught_names, dtype=object)[i], self.word).astype(object)
+        taught_xy = np.asarray(taught_xy, dtype=np.float64).reshape(-1, 2)
+        xy = np.asarray(xy, np.float64).reshape(-1, 2)
+        names = np.asarray(taught_names, dtype=object)
+        d, i = cKDTree(taught_xy).query(xy)
+        far = np.full(len(xy), self.word, dtype=object)
+        if self.arrangement is not None:
+            heard, inverse = np.unique(names.astype(str), return_inverse=True)
+            onehot = np.eye(len(heard))[inverse]  # (M, H)
+            dist = np.linalg.norm(xy[:, None] - taught_xy[None], axis=2)
+            score = self.arrangement.log_share[None] + float(self.arrangement_weight) * self.arrangement.log_factor(
+                dist, onehot, list(heard), self.arrangement.names)
+            far = np.asarray(self.arrangement.names, dtype=object)[score.argmax(axis=1)]
+        return np.where(d <= float(self.gate_m), names[i], far).astype(object)
 
 
 def score_answers(pred: np.ndarray, truth: np.ndarray, questions: np.ndarray, taught_place: np.ndarray,
@@ -93,7 +115,8 @@ def score_answers(pred: np.ndarray, truth: np.ndarray, questions: np.ndarray, ta
 def evaluate_home(home: TaughtHome, occ_map, generators: Mapping[str, tuple[Any, list[str]]],
                   specs: Sequence[TaughtSpec], infer_cfg: Mapping[str, Any], session_cfg: Mapping[str, Any],
                   protocols: Sequence[str], seeds: Sequence[int], progress: bool = True,
-                  question_radius_m: float = QUESTION_RADIUS_M, prior: PriorBaseline | None = None) -> pd.DataFrame:
+                  question_radius_m: float = QUESTION_RADIUS_M,
+                  prior: PriorBaseline | Sequence[PriorBaseline] | None = None) -> pd.DataFrame:
     """One row per (protocol, seed, method) with the counts of :data:`COUNTS` and ``seconds``.
 
     ``generators``: checkpoint name -> ``(generator, class names)``. A ``first:<f>`` protocol
@@ -101,14 +124,15 @@ def evaluate_home(home: TaughtHome, occ_map, generators: Mapping[str, tuple[Any,
     position is :meth:`~spcomapgan.sessions.semantic_map.SemanticMap.place_names_at`. The
     questions are the positions :func:`~spcomapgan.sessions.taught_homes.answerable` within
     ``question_radius_m``; the baselines and the methods get every taught position. ``prior``: also
-    the :class:`PriorBaseline` row.
+    the :class:`PriorBaseline` row (one per baseline, given several).
     """
     truth = np.asarray(home.names, dtype=object)
     ok_pos = answerable(occ_map, home.xy, float(question_radius_m))
     places = home.places
     rows = []
     runs = [(p, s) for p in protocols for s in (seeds if not str(p).startswith("first:") else [0])]
-    n_base = 2 + (prior is not None)
+    priors = [] if prior is None else [prior] if isinstance(prior, PriorBaseline) else list(prior)
+    n_base = 2 + len(priors)
     with tqdm(total=len(runs) * (n_base + len(specs)), desc=f"taught {home.name}", unit="run",
               disable=not progress) as bar:
         for protocol, seed in runs:
@@ -131,10 +155,10 @@ def evaluate_home(home: TaughtHome, occ_map, generators: Mapping[str, tuple[Any,
                 pred = answer()
                 add(label, pred, time.perf_counter() - t0, False)
                 bar.update(1)
-            if prior is not None:
+            for baseline in priors:
                 t0 = time.perf_counter()
-                pred = prior.answer(txy, twords, home.xy)
-                add(prior.label, pred, time.perf_counter() - t0, True)
+                pred = baseline.answer(txy, twords, home.xy)
+                add(baseline.label, pred, time.perf_counter() - t0, True)
                 bar.update(1)
             session = taught_session(home, idx)
             for spec in specs:

@@ -1,0 +1,1 @@
+# No arrangement prior: cell naming without it (docs/method.md#arrangement-prior).
