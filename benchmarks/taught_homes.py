@@ -15,6 +15,8 @@ nearest taught position (Euclidean and wall-aware). Rows:
   taught-homes settings (``session.taught_homes``: cell naming, chosen on the validation homes)
   and the room-type dictionary (the ``--aliases`` file's words; names a class nobody named);
 - ``SpCoMapGAN (taught homes)``: the same without the dictionary (it can say only what it heard);
+- ``SpCoMapGAN (taught homes, dictionary, no arrangement prior)``: an ablation,
+  ``name_arrangement_weight`` 0 (docs/method.md#arrangement-prior);
 - ``SpCoMapGAN (taught homes, dictionary, no per-cell prior)``: an ablation, ``name_prior`` 0: far
   from every teaching only the home's class shares and the exclusion name a cell, not where the
   completed map puts each class (what the generator's placement adds);
@@ -27,7 +29,13 @@ nearest taught position (Euclidean and wall-aware). Rows:
 - the two nearest-taught-position baselines (no dictionary: they cannot use one), and a baseline
   with the dictionary and the training plans but no map (``PriorBaseline``): the nearest taught
   position within the taught settings' gate, else the dictionary's word of the class the training
-  plans cover most (``--raster-stats``: the rasterise stage's class shares of the train split).
+  plans cover most (``--raster-stats``: the rasterise stage's class shares of the train split);
+  and the same with the arrangement prior instead of that word beyond the gate (no map; its
+  weight and smoothing chosen on the shared homes by ``benchmarks/taught_naming_sweep.py``).
+
+The arrangement prior (``session.arrangement``) is fitted on taught homes; a home it was fitted on
+is scored with a prior refitted on its other homes (``--arrangement-homes``, the shared ones), so
+no home is scored with a prior that saw it.
 
 Columns: accuracy over the questions, at positions in taught places and in never-taught places,
 the taught positions reproduced, seconds per map. Writes ``<out>/table.md``, ``summary.csv``,
@@ -39,6 +47,7 @@ validation homes: a table of the shared homes is a validation table, not a test.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import platform
 import sys
@@ -50,16 +59,20 @@ import pandas as pd
 import torch
 import yaml
 
+from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.core import io
 from spcomapgan.pipeline.compose import compose
 from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.realspace import named_checkpoints
 from spcomapgan.sessions.mapping import class_place_words
 from spcomapgan.sessions.taught_eval import PriorBaseline, TaughtSpec, evaluate_home, summarise_taught
-from spcomapgan.sessions.taught_homes import is_taught_home, read_taught_home, taught_settings
+from spcomapgan.sessions.taught_homes import fit_arrangement, is_taught_home, read_taught_home, taught_settings
 
 ROOT = Path(__file__).resolve().parents[1]
 TEACHING = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
+BASELINE_ARRANGEMENT = (0.5, 5.0)
+"""The no-map arrangement baseline's (weight, smoothing per home), its best mean accuracy over
+``taught_naming_sweep.BASELINE_GRID`` on the shared homes (benchmarks/LOG.md)."""
 
 
 def specs(session_cfg: dict, other_generators: Sequence[str] = ()) -> list[TaughtSpec]:
@@ -71,6 +84,9 @@ def specs(session_cfg: dict, other_generators: Sequence[str] = ()) -> list[Taugh
                      taught_settings(session_cfg), True) for name in other_generators],
         TaughtSpec("SpCoMapGAN (taught homes)", "spcomapgan", "gen",
                    taught_settings(session_cfg, {"dictionary": False}), False),
+        TaughtSpec("SpCoMapGAN (taught homes, dictionary, no arrangement prior)", "spcomapgan", "gen",
+                   taught_settings(session_cfg, {"method_overrides": {"spcomapgan": {"name_arrangement_weight": 0.0}}}),
+                   True),
         TaughtSpec("SpCoMapGAN (taught homes, dictionary, no per-cell prior)", "spcomapgan", "gen",
                    taught_settings(session_cfg, {"method_overrides": {"spcomapgan": {"name_prior": 0.0}}}), True),
         TaughtSpec("SpCoMapGAN (session profile)", "spcomapgan", "gen", None, False),
@@ -89,11 +105,33 @@ def prior_baseline(stats_json: Path, classes: list[str], session_cfg) -> PriorBa
     return PriorBaseline(float(taught_settings(session_cfg)["name_gate_m"]), words[0])
 
 
-def markdown(summary: pd.DataFrame, n_homes: int, seeds: list[int]) -> str:
+def arrangement_for(configured: dict, home: str, arrangement_homes: Path) -> ArrangementPrior:
+    """The arrangement prior that scores ``home``: ``configured`` (``session.arrangement``), refitted
+    without ``home`` on the others of its homes (folders below ``arrangement_homes``) when it was
+    fitted on ``home``."""
+    prior = ArrangementPrior.from_dict(configured, "session.arrangement")
+    if home not in prior.homes:
+        return prior
+    others = [arrangement_homes / h for h in prior.homes if h != home]
+    missing = [str(o) for o in others if not is_taught_home(o)]
+    if missing:
+        raise FileNotFoundError(f"session.arrangement was fitted on {home}: refitting it without {home} needs "
+                                f"{missing[0]} (pass --arrangement-homes)")
+    return fit_arrangement(others, prior.bin, prior.n_bins, prior.smoothing / len(prior.homes))
+
+
+def markdown(summary: pd.DataFrame, n_homes: int, seeds: list[int], fitted_on: dict[str, Sequence[str]] | None = None) -> str:
+    """The table; ``fitted_on``: per scored home, the homes its arrangement prior was fitted on."""
     lines = [f"# Taught homes ({n_homes} homes; random teaching over seeds {', '.join(map(str, seeds))}, "
              "first-half once)", "",
              "Teach a few positions, ask the room name at every other position within 0.5 m of the free space "
              "(`benchmarks/taught_homes.py`, docs/method.md#taught-homes).", ""]
+    if fitted_on:
+        lines += ["The SpCoMapGAN taught rows (but the one without it) and the no-map arrangement baseline use the "
+                  "arrangement prior (docs/method.md#arrangement-prior), fitted on SIGVerse 3LDK taught homes, the "
+                  "kind of home scored here; no home is scored with a prior fitted on it: "
+                  + "; ".join(f"{h} with {', '.join(o) or '(no homes named)'}" for h, o in fitted_on.items()) + ".",
+                  ""]
     for teaching, part in summary.groupby("teaching", sort=False):
         lines += [f"## Teaching `{teaching}`", "",
                   "| method | dictionary | accuracy | in taught places | in never-taught places | "
@@ -119,6 +157,9 @@ def main(argv=None) -> int:
     p.add_argument("--conf", type=Path, default=ROOT / "conf")
     p.add_argument("--generator", nargs="+", default=[], metavar="NAME=CKPT",
                    help="more generators, one main row each with the same settings (e.g. homes_r2v=PATH)")
+    p.add_argument("--arrangement-homes", type=Path, default=ROOT.parent / "shared" / "data" / "spcotmhp_3ldk",
+                   help="the taught homes session.arrangement was fitted on (a scored home among them gets a "
+                        "prior refitted on the others)")
     p.add_argument("--raster-stats", type=Path, default=ROOT / "reports" / "rasterise" / "stats.json",
                    help="the rasterise stage's stats.json: its train split's class shares pick the prior "
                         "baseline's class")
@@ -145,14 +186,20 @@ def main(argv=None) -> int:
         print("error: --generator gen=...: the name 'gen' is the --checkpoint's", file=sys.stderr)
         return 2
     generators = {"gen": named_checkpoints([f"gen={args.checkpoint}"])["gen"][:2], **others}
-    rows = specs(session_cfg, list(others))
     prior = prior_baseline(args.raster_stats, generators["gen"][1], session_cfg)
+    weight, smoothing = BASELINE_ARRANGEMENT
     t0 = time.perf_counter()
-    per_run = []
+    per_run, fitted_on = [], {}
     for name in homes:
         home = read_taught_home(args.data / name)
-        per_run.append(evaluate_home(home, read_map(home.map_yaml), generators, rows, infer_cfg, session_cfg,
-                                     args.teaching, args.seeds, prior=prior))
+        arrangement = arrangement_for(session_cfg["arrangement"], name, args.arrangement_homes)
+        home_cfg = {**session_cfg, "arrangement": arrangement.to_dict()}
+        fitted_on[name] = arrangement.homes
+        no_map = dataclasses.replace(prior, arrangement=ArrangementPrior(
+            arrangement.names, arrangement.counts, arrangement.bin, smoothing * max(len(arrangement.homes), 1),
+            arrangement.source, arrangement.homes), arrangement_weight=weight)
+        per_run.append(evaluate_home(home, read_map(home.map_yaml), generators, specs(home_cfg, list(others)),
+                                     infer_cfg, home_cfg, args.teaching, args.seeds, prior=[prior, no_map]))
     runs = pd.concat(per_run, ignore_index=True)
     summary = summarise_taught(runs)
     per_home = summarise_taught(runs, by=("home", "teaching", "method"))
@@ -161,10 +208,10 @@ def main(argv=None) -> int:
     io.write_text(out / "per_run.csv", runs.to_csv(index=False))
     io.write_text(out / "summary.csv", summary.to_csv(index=False, float_format="%.4f"))
     io.write_text(out / "per_home.csv", per_home.to_csv(index=False, float_format="%.4f"))
-    io.write_text(out / "table.md", markdown(summary, len(homes), args.seeds))
+    io.write_text(out / "table.md", markdown(summary, len(homes), args.seeds, fitted_on))
     headline = {f"{r['teaching']}/{r['method']}/acc": round(float(r["acc"]), 4) for _, r in summary.iterrows()}
     io.write_json(out / "headline.json", headline)
-    print(markdown(summary, len(homes), args.seeds))
+    print(markdown(summary, len(homes), args.seeds, fitted_on))
     print(f"{len(runs)} rows in {time.perf_counter() - t0:.0f} s on {platform.processor() or platform.machine()} "
           f"-> {out}")
     return 0

@@ -8,9 +8,12 @@ Every candidate of :data:`CANDIDATES` (``session.taught_homes`` with the rooms-n
 factors of cell naming, docs/method.md#cell-naming: the names' prior tempered by ``name_prior``,
 the home's class shares ``name_share``, the ``name_exclusion`` of names taught elsewhere but for
 ``name_shared_classes``, the gate ``name_gate_m``, the grid, ``session.grid_scale`` times the
-checkpoint's 64 cells, and ``session.clear_obstacles_m2``) runs through map-session's mapping on
-every shared home, teaching protocol and seed of ``benchmarks/taught_homes.py``. Prints the
-pooled accuracy per protocol, and a leave-one-home-out choice (the candidate with the best mean
+checkpoint's 64 cells, ``session.clear_obstacles_m2``, and the arrangement prior's weight
+``name_arrangement_weight`` and smoothing per home, docs/method.md#arrangement-prior, the prior
+fitted on the other shared homes, never on the scored one) runs through map-session's mapping on
+every shared home, teaching protocol and seed of ``benchmarks/taught_homes.py``; so does the
+no-map arrangement baseline over :data:`BASELINE_GRID`. Prints the pooled accuracy per protocol,
+and a leave-one-home-out choice (the candidate with the best mean
 accuracy over the four protocols on three homes, scored on the fourth). These homes are the
 validation homes: the settings chosen here are scored on homes that are not in ``shared/``.
 """
@@ -28,23 +31,26 @@ import yaml
 from spcomapgan.pipeline.compose import compose
 from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.realspace import named_checkpoints
-from spcomapgan.sessions.taught_eval import TaughtSpec, evaluate_home, summarise_taught
-from spcomapgan.sessions.taught_homes import is_taught_home, read_taught_home, taught_settings
+from spcomapgan.sessions.taught_eval import PriorBaseline, TaughtSpec, evaluate_home, summarise_taught
+from spcomapgan.sessions.taught_homes import fit_arrangement, is_taught_home, read_taught_home, taught_settings
 
 ROOT = Path(__file__).resolve().parents[1]
 PROTOCOLS = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
 
 
 def candidate(name_prior, share, exclusion, gate_m, shared=("bedroom",), scale=2.0, metric="euclidean", grid=None,
-              clear_m2=0.0):
+              clear_m2=0.0, arrangement=0.0, smoothing=3.0):
     label = (f"prior {name_prior} share {share} exclusion {exclusion} gate {gate_m} m {metric} scale {scale} "
              f"shared {','.join(shared) or '-'}" + (f" grid {grid}" if grid else "")
-             + (f" clear {clear_m2} m2" if clear_m2 else ""))
-    return label, {"session": {"name_gate_m": gate_m, "grid_scale": (grid or 64) / 64, "clear_obstacles_m2": clear_m2},
+             + (f" clear {clear_m2} m2" if clear_m2 else "")
+             + (f" arrangement {arrangement} smoothing {smoothing}" if arrangement else ""))
+    return label, {"session": {"name_gate_m": gate_m, "grid_scale": (grid or 64) / 64, "clear_obstacles_m2": clear_m2,
+                               "arrangement": {"fit": {"smoothing_per_home": smoothing}} if arrangement else {}},
                    "method_overrides": {"spcomapgan": {"name_prior": name_prior, "name_share": share,
                                                        "name_exclusion": exclusion, "name_scale": scale,
                                                        "name_gate_metric": metric,
-                                                       "name_shared_classes": list(shared)}}}
+                                                       "name_shared_classes": list(shared),
+                                                       "name_arrangement_weight": arrangement}}}
 
 
 CANDIDATES = dict([
@@ -81,20 +87,40 @@ CANDIDATES = dict([
     candidate(0.25, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0),
     candidate(0.25, 1.0, 0.1, 2.0, scale=6.0, grid=96, clear_m2=0.5),
     candidate(0.25, 1.0, 0.1, 2.0, scale=8.0, grid=128, clear_m2=0.5),
+    # the arrangement prior, fitted on the other shared homes (never on the scored one)
+    *[candidate(0.25, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0, arrangement=w, smoothing=sm)
+      for w, sm in ((0.5, 1.0), (0.5, 3.0), (0.5, 5.0), (0.25, 3.0), (0.75, 3.0), (1.0, 3.0), (1.0, 1.0))],
+    candidate(0.25, 0.0, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0, arrangement=0.5, smoothing=3.0),
+    candidate(0.5, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0, arrangement=0.5, smoothing=3.0),
 ])
+
+BASELINE_GRID = [(w, sm) for w in (0.25, 0.5, 1.0, 2.0) for sm in (0.5, 1.0, 3.0, 5.0)]
+"""The no-map arrangement baseline's grid (``PriorBaseline`` with an arrangement: weight, smoothing
+per home), as large as the method's arrangement candidates."""
+
+
+def fitted(settings: dict, others: list[Path]) -> dict:
+    """``settings`` with a ``{"fit": {...}}`` arrangement replaced by the prior fitted on ``others``."""
+    arr = (settings.get("arrangement") or {}).get("fit")
+    if arr is None:
+        return settings
+    return {**settings, "arrangement": fit_arrangement(others, **arr).to_dict()}
 
 
 def run_home(job):
-    data, name, checkpoint, aliases, seeds = job
+    data, name, checkpoint, aliases, seeds, others = job
     torch.set_num_threads(1)
     cfg = compose(ROOT / "conf")
     infer_cfg, scfg = cfg["infer"], dict(cfg["session"])
     scfg["aliases"] = yaml.safe_load(Path(aliases).read_text(encoding="utf-8"))
-    specs = [TaughtSpec(label, "spcomapgan", "gen", taught_settings(scfg, extra)) for label, extra in CANDIDATES.items()]
+    others = [Path(data) / h for h in others]  # never the scored home
+    specs = [TaughtSpec(label, "spcomapgan", "gen", fitted(taught_settings(scfg, extra), others))
+             for label, extra in CANDIDATES.items()]
+    priors = [PriorBaseline(2.0, "", fit_arrangement(others, smoothing_per_home=sm), w) for w, sm in BASELINE_GRID]
     generators = {"gen": named_checkpoints([f"gen={checkpoint}"])["gen"][:2]}
     home = read_taught_home(Path(data) / name)
     return evaluate_home(home, read_map(home.map_yaml), generators, specs, infer_cfg, scfg, PROTOCOLS, seeds,
-                         progress=False)
+                         progress=False, prior=priors)
 
 
 def main(argv=None) -> int:
@@ -110,7 +136,8 @@ def main(argv=None) -> int:
         print(f"skipped: taught homes not found at {args.data}")
         return 0
     homes = sorted(d.name for d in args.data.iterdir() if is_taught_home(d))
-    jobs = [(str(args.data), h, str(args.checkpoint), str(args.aliases), args.seeds) for h in homes]
+    jobs = [(str(args.data), h, str(args.checkpoint), str(args.aliases), args.seeds, [o for o in homes if o != h])
+            for h in homes]
     with ProcessPoolExecutor(args.jobs) as pool:
         runs = pd.concat(list(pool.map(run_home, jobs)), ignore_index=True)
     args.out.mkdir(parents=True, exist_ok=True)
