@@ -78,6 +78,13 @@ def test_the_yaml_form_round_trips_and_bad_files_name_the_field(tmp_path):
         ArrangementPrior.from_dict({k: v for k, v in d.items() if k != "counts"})
     with pytest.raises(ValueError, match=r"my.yaml: counts: expected shape \(3, 3, bins\)"):
         ArrangementPrior.from_dict({**d, "counts": [[1, 2]]}, "my.yaml")
+    assert d["counts"]["寝室"]["風呂"] == " ".join(str(int(v)) for v in prior.counts[0, 2])  # one line per pair
+    with pytest.raises(ValueError, match="counts.寝室.寝室: missing"):
+        ArrangementPrior.from_dict({**d, "counts": {"寝室": {}}})
+    with pytest.raises(ValueError, match="counts.寝室.玄関: expected numbers"):
+        ArrangementPrior.from_dict({**d, "counts": {**d["counts"], "寝室": {**d["counts"]["寝室"], "玄関": "1 x"}}})
+    with pytest.raises(ValueError, match="counts.玄関: expected a mapping"):
+        ArrangementPrior.from_dict({**d, "counts": {**d["counts"], "玄関": "1 2"}})
     with pytest.raises(ValueError, match="smoothing"):
         ArrangementPrior.from_dict({**d, "smoothing": 0})
     with pytest.raises(ValueError, match="distinct"):

@@ -108,7 +108,7 @@ def _cmd_fit_arrangement(args: argparse.Namespace) -> int:
     header = ("# The arrangement prior of cell naming (docs/method.md#arrangement-prior): position pairs per\n"
               "# (name, name, distance bin), written by `spcomapgan fit-arrangement`. Use it with\n"
               "# map-session --arrangement THIS_FILE, or put it in conf/session/arrangement/.\n")
-    body = yaml.safe_dump(prior.to_dict(), allow_unicode=True, sort_keys=False, default_flow_style=None, width=200)
+    body = yaml.safe_dump(prior.to_dict(), allow_unicode=True, sort_keys=False, default_flow_style=False, width=200)
     io.write_text(args.out, header + body)
     print(f"wrote {args.out}: {len(prior.names)} names, {int(prior.counts.sum())} position pairs of "
           f"{len(homes)} homes")

@@ -146,9 +146,13 @@ class ArrangementPrior:
         return out
 
     def to_dict(self) -> dict[str, Any]:
-        """The YAML form (``conf/session/arrangement/*.yaml``): counts as integers where whole."""
+        """The YAML form (``conf/session/arrangement/*.yaml``): ``counts`` as ``{a: {b: "n0 n1 ..."}}``,
+        each pair's histogram one line of numbers (integers where whole), so that params.yaml and
+        dvc.lock hold one line per pair."""
         c = self.counts
-        counts = c.astype(np.int64).tolist() if np.all(c == np.round(c)) else c.tolist()
+        whole = bool(np.all(c == np.round(c)))
+        line = (lambda h: " ".join(str(int(v)) for v in h)) if whole else (lambda h: " ".join(repr(float(v)) for v in h))
+        counts = {a: {b: line(c[i, j]) for j, b in enumerate(self.names)} for i, a in enumerate(self.names)}
         return {"source": self.source, "homes": list(self.homes), "bin_m": self.bin, "smoothing": self.smoothing,
                 "names": list(self.names), "counts": counts}
 
@@ -161,8 +165,12 @@ class ArrangementPrior:
         if missing:
             raise ValueError(f"{field_name}: missing {', '.join(missing)}")
         try:
-            return cls(tuple(d["names"]), np.asarray(d["counts"], dtype=np.float64), d["bin_m"],
-                       d.get("smoothing", 1.0), str(d.get("source", "")), tuple(d.get("homes") or ()))
+            names = tuple(d["names"])
+            counts = d["counts"]
+            if isinstance(counts, Mapping):  # the YAML form: {a: {b: "n0 n1 ..."}}
+                counts = _histograms(counts, names)
+            return cls(names, np.asarray(counts, dtype=np.float64), d["bin_m"], d.get("smoothing", 1.0),
+                       str(d.get("source", "")), tuple(d.get("homes") or ()))
         except (TypeError, ValueError) as exc:
             raise ValueError(f"{field_name}: {exc}") from None
 
@@ -170,3 +178,26 @@ class ArrangementPrior:
         """What a map's metadata records: the names, bins and source, not the counts."""
         return {"names": list(self.names), "bin": self.bin, "bins": self.n_bins, "smoothing": self.smoothing,
                 "pairs": int(self.counts.sum()), "source": self.source, "homes": list(self.homes)}
+
+
+def _histograms(counts: Mapping[str, Any], names: Sequence[str]) -> np.ndarray:
+    """``(K, K, B)`` from ``{a: {b: "n0 n1 ..."}}`` over ``names`` (:meth:`ArrangementPrior.to_dict`)."""
+    rows = []
+    for a in names:
+        row = counts.get(a)
+        if not isinstance(row, Mapping):
+            raise ValueError(f"counts.{a}: expected a mapping name -> histogram, one per name")
+        hist = []
+        for b in names:
+            if b not in row:
+                raise ValueError(f"counts.{a}.{b}: missing (one histogram per pair of names)")
+            try:
+                hist.append([float(v) for v in str(row[b]).split()])
+            except ValueError:
+                raise ValueError(f"counts.{a}.{b}: expected numbers separated by spaces, got {row[b]!r}") from None
+        if len({len(h) for h in hist}) > 1:
+            raise ValueError(f"counts.{a}: the histograms differ in length")
+        rows.append(hist)
+    if len({len(r[0]) for r in rows}) > 1:
+        raise ValueError("counts: the histograms differ in length")
+    return np.asarray(rows, dtype=np.float64)
