@@ -15,6 +15,7 @@ stages:
       - src/spcomapgan/completion/train_params.py
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
+      - src/spcomapgan/concepts/arrangement.py
       - src/spcomapgan/concepts/base.py
       - src/spcomapgan/concepts/naming.py
       - src/spcomapgan/concepts/params.py
@@ -310,6 +311,7 @@ stages:
       - src/spcomapgan/completion/numpy_unet.py
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
+      - src/spcomapgan/concepts/arrangement.py
       - src/spcomapgan/concepts/base.py
       - src/spcomapgan/concepts/naming.py
       - src/spcomapgan/concepts/params.py
@@ -377,6 +379,7 @@ stages:
       - src/spcomapgan/completion/numpy_unet.py
       - src/spcomapgan/concepts/alignment.py
       - src/spcomapgan/concepts/anchoring.py
+      - src/spcomapgan/concepts/arrangement.py
       - src/spcomapgan/concepts/base.py
       - src/spcomapgan/concepts/naming.py
       - src/spcomapgan/concepts/params.py

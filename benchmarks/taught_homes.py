@@ -59,6 +59,7 @@ import pandas as pd
 import torch
 import yaml
 
+from spcomapgan.commands.fit_arrangement import fit_arrangement
 from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.core import io
 from spcomapgan.pipeline.compose import compose
@@ -66,7 +67,7 @@ from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.realspace import named_checkpoints
 from spcomapgan.sessions.mapping import class_place_words
 from spcomapgan.sessions.taught_eval import PriorBaseline, TaughtSpec, evaluate_home, summarise_taught
-from spcomapgan.sessions.taught_homes import fit_arrangement, is_taught_home, read_taught_home, taught_settings
+from spcomapgan.sessions.taught_homes import is_taught_home, read_taught_home, taught_settings
 
 ROOT = Path(__file__).resolve().parents[1]
 TEACHING = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
@@ -120,7 +121,8 @@ def arrangement_for(configured: dict, home: str, arrangement_homes: Path) -> Arr
     return fit_arrangement(others, prior.bin, prior.n_bins, prior.smoothing / len(prior.homes))
 
 
-def markdown(summary: pd.DataFrame, n_homes: int, seeds: list[int], fitted_on: dict[str, Sequence[str]] | None = None) -> str:
+def markdown(summary: pd.DataFrame, n_homes: int, seeds: list[int],
+             fitted_on: dict[str, Sequence[str]] | None = None) -> str:
     """The table; ``fitted_on``: per scored home, the homes its arrangement prior was fitted on."""
     lines = [f"# Taught homes ({n_homes} homes; random teaching over seeds {', '.join(map(str, seeds))}, "
              "first-half once)", "",

@@ -28,11 +28,12 @@ import pandas as pd
 import torch
 import yaml
 
+from spcomapgan.commands.fit_arrangement import fit_arrangement
 from spcomapgan.pipeline.compose import compose
 from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.realspace import named_checkpoints
 from spcomapgan.sessions.taught_eval import PriorBaseline, TaughtSpec, evaluate_home, summarise_taught
-from spcomapgan.sessions.taught_homes import fit_arrangement, is_taught_home, read_taught_home, taught_settings
+from spcomapgan.sessions.taught_homes import is_taught_home, read_taught_home, taught_settings
 
 ROOT = Path(__file__).resolve().parents[1]
 PROTOCOLS = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]

@@ -18,7 +18,7 @@ from spcomapgan.concepts.naming import cell_name_posterior
 from spcomapgan.sessions.mapping import arrangement_in_cells
 from spcomapgan.sessions.params import SessionParams
 from spcomapgan.sessions.taught_eval import PriorBaseline
-from spcomapgan.sessions.taught_homes import fit_arrangement
+from spcomapgan.commands.fit_arrangement import fit_arrangement
 
 pytestmark = pytest.mark.filterwarnings("ignore::UserWarning")
 
@@ -82,7 +82,8 @@ def test_the_yaml_form_round_trips_and_bad_files_name_the_field(tmp_path):
     with pytest.raises(ValueError, match="counts.寝室.寝室: missing"):
         ArrangementPrior.from_dict({**d, "counts": {"寝室": {}}})
     with pytest.raises(ValueError, match="counts.寝室.玄関: expected numbers"):
-        ArrangementPrior.from_dict({**d, "counts": {**d["counts"], "寝室": {**d["counts"]["寝室"], "玄関": "1 x"}}})
+        bad = {**d["counts"], "寝室": {**d["counts"]["寝室"], "玄関": "1 x"}}
+        ArrangementPrior.from_dict({**d, "counts": bad})
     with pytest.raises(ValueError, match="counts.玄関: expected a mapping"):
         ArrangementPrior.from_dict({**d, "counts": {**d["counts"], "玄関": "1 2"}})
     with pytest.raises(ValueError, match="smoothing"):
@@ -179,3 +180,23 @@ def test_the_no_map_baseline_answers_the_nearest_teaching_near_it_and_the_arrang
     got = base.answer(taught_xy, names, np.array([[0.6, 0.0], [1.6, 0.0], [6.5, 0.0]]))
     assert list(got) == ["玄関", "風呂", "寝室"]
     assert "arrangement prior" in base.label and "no map" in base.label
+
+
+def test_the_factor_is_the_sum_over_hearings_of_each_names_share_of_the_log_ratio():
+    """The vectorised factor against the definition, hearing by hearing, with mixed hearings."""
+    prior = ArrangementPrior.fit(_line_homes(), bin_m=0.5, n_bins=16)
+    rng = np.random.default_rng(3)
+    heard_names, candidates = ["玄関", "風呂", "廊下"], ["寝室", "風呂", "玄関", "物置き"]
+    E = rng.random((6, 3)) * (rng.random((6, 3)) < 0.6)
+    E[:, 0] += 1.0
+    dist = rng.uniform(0, 9, (20, 6))
+    got = prior.log_factor(dist, E, heard_names, candidates)
+    index = {n: i for i, n in enumerate(prior.names)}
+    ratio = prior._log_ratio
+    want = np.zeros((20, 3))
+    for h, a in enumerate(heard_names[:2]):  # 廊下: not in the prior, says nothing
+        share = E[:, h] / E[:, h].sum()
+        for j in range(6):
+            bins = np.minimum((dist[:, j] / 0.5).astype(int), 15)
+            want += share[j] * ratio[index[a]][[index[b] for b in candidates[:3]]][:, bins].T
+    assert np.allclose(got[:, :3], want) and np.allclose(got[:, 3], want.min(axis=1))

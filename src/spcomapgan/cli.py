@@ -97,19 +97,15 @@ def _session_config(args: argparse.Namespace) -> tuple[dict, dict]:
 
 
 def _cmd_fit_arrangement(args: argparse.Namespace) -> int:
-    from spcomapgan.core import io  # lazy
-    from spcomapgan.sessions.taught_homes import fit_arrangement, is_taught_home  # lazy
+    from spcomapgan.commands.fit_arrangement import fit_arrangement, write_arrangement  # lazy
+    from spcomapgan.sessions.taught_homes import is_taught_home  # lazy
 
     homes = [Path(h) for h in args.homes]
     for h in homes:
         if not is_taught_home(h):
             raise FileNotFoundError(f"{h}: not a taught-home folder (no position/<name>_position.csv)")
     prior = fit_arrangement(homes, args.bin_m, args.bins, args.smoothing_per_home)
-    header = ("# The arrangement prior of cell naming (docs/method.md#arrangement-prior): position pairs per\n"
-              "# (name, name, distance bin), written by `spcomapgan fit-arrangement`. Use it with\n"
-              "# map-session --arrangement THIS_FILE, or put it in conf/session/arrangement/.\n")
-    body = yaml.safe_dump(prior.to_dict(), allow_unicode=True, sort_keys=False, default_flow_style=False, width=200)
-    io.write_text(args.out, header + body)
+    write_arrangement(prior, args.out)
     print(f"wrote {args.out}: {len(prior.names)} names, {int(prior.counts.sum())} position pairs of "
           f"{len(homes)} homes")
     return 0

@@ -71,6 +71,13 @@ class ArrangementPrior:
         marginal /= marginal.sum(axis=1, keepdims=True)  # p(bin | a)
         object.__setattr__(self, "_log_ratio", np.log(pair) - np.log(marginal)[:, None, :])
 
+    @staticmethod
+    def check(field_name: str, value: "ArrangementPrior | None") -> "ArrangementPrior | None":
+        """``value`` if it is an :class:`ArrangementPrior` or ``None``; ``ValueError`` naming ``field_name``."""
+        if value is not None and not isinstance(value, ArrangementPrior):
+            raise ValueError(f"{field_name}: expected an ArrangementPrior or None, got {type(value).__name__}")
+        return value
+
     @property
     def n_bins(self) -> int:
         return int(self.counts.shape[2])
@@ -135,12 +142,16 @@ class ArrangementPrior:
         w = heard[:, known_h]
         totals = w.sum(axis=0, keepdims=True)
         w = np.divide(w, totals, out=np.zeros_like(w), where=totals > 0)  # (M, H'): one vote per name
-        # per hearing, the ratio table of its names' mix: (M, N', B)
-        table = np.einsum("mh,hnb->mnb", w, self._log_ratio[hn[known_h]][:, cand[known_c]])
-        bins = np.minimum((distance / self.bin).astype(np.intp), self.n_bins - 1)  # (Q, M)
-        sub = np.zeros((Q, int(known_c.sum())))
-        for m in np.flatnonzero(w.sum(axis=1) > 0):  # hearings, never cells
-            sub += table[m][:, bins[:, m]].T
+        B = self.n_bins
+        flat = np.arange(Q)[:, None] * B + np.minimum((distance / self.bin).astype(np.intp), B - 1)  # (Q, M)
+        # per point and heard name, its hearings' weights per distance bin: (Q, H', B)
+        hist = np.zeros((Q, w.shape[1], B))
+        for h in range(w.shape[1]):  # heard names, never cells
+            js = np.flatnonzero(w[:, h] > 0)
+            if js.size:
+                hist[:, h] = np.bincount(flat[:, js].ravel(), weights=np.tile(w[js, h], Q),
+                                         minlength=Q * B).reshape(Q, B)
+        sub = np.einsum("qhb,hnb->qn", hist, self._log_ratio[hn[known_h]][:, cand[known_c]], optimize=True)
         out[:, known_c] = sub
         out[:, ~known_c] = sub.min(axis=1, keepdims=True)
         return out
@@ -151,8 +162,9 @@ class ArrangementPrior:
         dvc.lock hold one line per pair."""
         c = self.counts
         whole = bool(np.all(c == np.round(c)))
-        line = (lambda h: " ".join(str(int(v)) for v in h)) if whole else (lambda h: " ".join(repr(float(v)) for v in h))
-        counts = {a: {b: line(c[i, j]) for j, b in enumerate(self.names)} for i, a in enumerate(self.names)}
+        fmt = (lambda v: str(int(v))) if whole else (lambda v: repr(float(v)))
+        counts = {a: {b: " ".join(fmt(v) for v in c[i, j]) for j, b in enumerate(self.names)}
+                  for i, a in enumerate(self.names)}
         return {"source": self.source, "homes": list(self.homes), "bin_m": self.bin, "smoothing": self.smoothing,
                 "names": list(self.names), "counts": counts}
 

@@ -49,6 +49,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from scipy import ndimage
+from scipy.spatial.distance import cdist
 
 from spcomapgan.concepts.alignment import word_index
 from spcomapgan.concepts.anchoring import METRICS as NAME_METRICS
@@ -57,8 +58,8 @@ from spcomapgan.concepts.anchoring import LocalEvidence
 from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.core.geodesic import bfs
 
-__all__ = ["GATE_METRICS", "NAME_METRICS", "NAME_POOLINGS", "arrangement_factor", "cell_name_posterior", "gate_to_nearest_hearing",
-           "home_name_factor", "name_columns", "shared_class_indices"]
+__all__ = ["GATE_METRICS", "NAME_METRICS", "NAME_POOLINGS", "arrangement_factor", "cell_name_posterior",
+           "gate_to_nearest_hearing", "home_name_factor", "name_columns", "shared_class_indices"]
 
 
 def name_columns(vocabulary: Sequence[str], class_place_words) -> tuple[np.ndarray, np.ndarray]:
@@ -156,8 +157,7 @@ def arrangement_factor(arrangement: ArrangementPrior, free: np.ndarray, cells: n
     np.add.at(counts, inv, E[heard])
     rc = np.stack(np.nonzero(free), axis=1).astype(np.float64)
     hrc = np.stack(np.unravel_index(uniq, free.shape), axis=1).astype(np.float64)
-    distance = np.sqrt(((rc[:, None, :] - hrc[None, :, :]) ** 2).sum(axis=2))
-    return arrangement.log_factor(distance, counts, names, names)
+    return arrangement.log_factor(cdist(rc, hrc), counts, names, names)
 
 
 def shared_class_indices(field: str, shared, class_names) -> list[int]:

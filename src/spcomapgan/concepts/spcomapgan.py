@@ -135,27 +135,21 @@ class SpCoMapGAN(ConceptSampler):
             posterior over the place names: the map's class prior times the local evidence of
             the names heard nearby, :func:`~spcomapgan.concepts.naming.cell_name_posterior`,
             docs/method.md#cell-naming).
-        name_rho, name_scale: ``naming="cell"``'s local evidence of a heard name: it names a
-            cell ``d`` steps away with probability ``name_rho * exp(-d / name_scale)``.
-        name_prior: ``naming="cell"``'s power of the map's prior over the names (1: as it is,
-            0: the local evidence alone).
+        name_rho, name_scale, name_prior: ``naming="cell"``'s local evidence of a heard name (it names
+            a cell ``d`` steps away with probability ``name_rho * exp(-d / name_scale)``) and the
+            power of the map's prior over the names (1: as it is, 0: the local evidence alone).
         name_metric, name_pooling: ``naming="cell"``'s distance (``"geodesic"`` through free cells
-            or ``"euclidean"``) and how a name's hearings combine (``"sum"``: all of them;
-            ``"max"``: the nearest one).
-        name_gate: ``naming="cell"``'s gate (cells; 0: none): a cell within this distance of its
-            nearest hearing of a place name takes that hearing's names, the farther cells keep
-            their posterior (docs/method.md#cell-naming).
-        name_gate_metric: the gate's distance, ``"euclidean"`` (straight-line between cell
-            centres; the map's answers at positions are then gated from the position itself) or
-            ``"geodesic"`` (4-connected path length through free cells).
+            or ``"euclidean"``) and how a name's hearings combine (``"sum"``: all; ``"max"``: the nearest).
+        name_gate, name_gate_metric: ``naming="cell"``'s gate (cells; 0: none): a cell within it of its
+            nearest hearing of a place name takes that hearing's names (docs/method.md#cell-naming);
+            its distance ``"euclidean"`` (between cell centres; the map's answers at positions are
+            then gated from the position itself) or ``"geodesic"`` (4-connected, through free cells).
         name_share, name_exclusion, name_shared_classes: ``naming="cell"``'s factors for the rooms
             nobody named: the power of the home's class shares in the names' prior (0: none), the
-            factor of a name heard in the home (1: none) and the classes exempt from it, whose
-            rooms share one name (class names, e.g. ``["bedroom"]``;
-            :func:`~spcomapgan.concepts.naming.home_name_factor`).
-        name_arrangement, name_arrangement_weight: ``naming="cell"``'s arrangement prior (an
-            :class:`~spcomapgan.concepts.arrangement.ArrangementPrior` with its bins in cells, or
-            ``None``) and its weight (0: none; docs/method.md#arrangement-prior).
+            factor of a name heard in the home (1: none) and the classes exempt from it, whose rooms
+            share one name (``["bedroom"]``; :func:`~spcomapgan.concepts.naming.home_name_factor`).
+        name_arrangement, name_arrangement_weight: ``naming="cell"``'s arrangement prior, bins in cells
+            (:class:`~spcomapgan.concepts.arrangement.ArrangementPrior` or ``None``), and its weight.
         alignment: ``"one_to_one"`` (Hungarian) or ``"best"`` (each concept to its best
             class; several concepts may share a class).
 
@@ -267,10 +261,7 @@ class SpCoMapGAN(ConceptSampler):
         self._shared = shared_class_indices("name_shared_classes", name_shared_classes, names)
         self.name_shared_classes = list(name_shared_classes)
         self.name_gate_metric = _choice("name_gate_metric", name_gate_metric, GATE_METRICS)
-        if name_arrangement is not None and not isinstance(name_arrangement, ArrangementPrior):
-            raise ValueError(f"name_arrangement: expected an ArrangementPrior or None, got "
-                             f"{type(name_arrangement).__name__}")
-        self.name_arrangement = name_arrangement
+        self.name_arrangement = ArrangementPrior.check("name_arrangement", name_arrangement)
         self.name_arrangement_weight = float_param("name_arrangement_weight", name_arrangement_weight, strict=False)
         self.alignment = _choice("alignment", alignment, ("one_to_one", "best"))
         check_random_state(random_state)

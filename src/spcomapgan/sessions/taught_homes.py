@@ -37,14 +37,12 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
-from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.core.grid import FREE
 from spcomapgan.observe.session_files import SessionError
-from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.session import Origin, Session
 
-__all__ = ["ARRANGEMENT_RADIUS_M", "PLACE_SIZE", "PROFILES", "TEACH_MODES", "TaughtHome", "answerable",
-           "fit_arrangement", "is_taught_home", "read_taught_home", "session_profile", "taught_session", "taught_settings", "teach_index", "teaching_shares"]
+__all__ = ["PLACE_SIZE", "PROFILES", "TEACH_MODES", "TaughtHome", "answerable", "is_taught_home", "read_taught_home",
+           "session_profile", "taught_session", "taught_settings", "teach_index", "teaching_shares"]
 
 PLACE_SIZE = 15
 """Positions per place in the data set's order (position ``i`` is in place ``i // PLACE_SIZE``)."""
@@ -242,29 +240,6 @@ def answerable(occ_map, xy: np.ndarray, snap_radius_m: float) -> np.ndarray:
     out = np.zeros(len(rows), dtype=bool)
     out[inside] = dist[rows[inside], cols[inside]] <= float(snap_radius_m)
     return out
-
-
-ARRANGEMENT_RADIUS_M = 0.5
-"""Positions of a home farther than this from its map's free space are left out of an arrangement
-fit (:func:`fit_arrangement`): the misregistered places of the source would add wrong distances."""
-
-
-def fit_arrangement(homes, bin_m: float = 0.5, n_bins: int = 24, smoothing_per_home: float = 1.0,
-                    radius_m: float = ARRANGEMENT_RADIUS_M):
-    """The :class:`~spcomapgan.concepts.arrangement.ArrangementPrior` of taught homes (folders or
-    :class:`TaughtHome`): every home's named positions within ``radius_m`` of its map's free
-    space, ``bin_m`` metres per distance bin, ``n_bins`` bins, a pseudo-count of
-    ``smoothing_per_home`` per bin and home fitted (so a fit on more homes is smoothed alike);
-    ``source`` lists the homes (docs/method.md#arrangement-prior)."""
-    rows, used, names = [], [], []
-    for home in homes:
-        home = home if isinstance(home, TaughtHome) else read_taught_home(home)
-        keep = answerable(read_map(home.map_yaml), home.xy, radius_m)
-        rows.append((home.xy[keep], [str(n) for n in np.asarray(home.names, dtype=object)[keep]]))
-        used.append(f"{home.name} ({int(keep.sum())} of {len(home)} positions)")
-        names.append(home.name)
-    return ArrangementPrior.fit(rows, bin_m, n_bins, float(smoothing_per_home) * len(rows),
-                                source="taught homes: " + ", ".join(used), home_names=names)
 
 
 def taught_settings(session_cfg, extra=None) -> dict:
