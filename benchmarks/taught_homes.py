@@ -4,6 +4,7 @@
         [--checkpoint data/models/sngan_path/generator.pt] [--aliases conf/session/aliases/ja.yaml]
         [--teaching random:0.05 random:0.1 random:0.25 first:0.5] [--seeds 0 1 2 3 4]
         [--out reports/taught_homes] [--generator homes_r2v=homes_r2v_sngan_path.pt ...]
+        [--arrangement-homes ../shared/data/spcotmhp_3ldk] [-o session/arrangement=none ...]
 
 For every home, teaching protocol and seed (:mod:`spcomapgan.sessions.taught_eval`): the map of
 each method is built from the taught positions alone and asked the room name at every other
@@ -157,6 +158,8 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     p.add_argument("--out", type=Path, default=ROOT / "reports" / "taught_homes")
     p.add_argument("--conf", type=Path, default=ROOT / "conf")
+    p.add_argument("-o", "--override", action="append", default=[], metavar="KEY=VALUE",
+                   help="Hydra override of conf/, e.g. session/arrangement=none (repeatable)")
     p.add_argument("--generator", nargs="+", default=[], metavar="NAME=CKPT",
                    help="more generators, one main row each with the same settings (e.g. homes_r2v=PATH)")
     p.add_argument("--arrangement-homes", type=Path, default=ROOT.parent / "shared" / "data" / "spcotmhp_3ldk",
@@ -176,7 +179,7 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     torch.set_num_threads(1)
-    cfg = compose(args.conf)
+    cfg = compose(args.conf, args.override)
     infer_cfg, session_cfg = cfg["infer"], dict(cfg["session"])
     session_cfg["aliases"] = yaml.safe_load(args.aliases.read_text(encoding="utf-8"))
     try:
@@ -194,14 +197,16 @@ def main(argv=None) -> int:
     per_run, fitted_on = [], {}
     for name in homes:
         home = read_taught_home(args.data / name)
-        arrangement = arrangement_for(session_cfg["arrangement"], name, args.arrangement_homes)
-        home_cfg = {**session_cfg, "arrangement": arrangement.to_dict()}
-        fitted_on[name] = arrangement.homes
-        no_map = dataclasses.replace(prior, arrangement=ArrangementPrior(
-            arrangement.names, arrangement.counts, arrangement.bin, smoothing * max(len(arrangement.homes), 1),
-            arrangement.source, arrangement.homes), arrangement_weight=weight)
+        home_cfg, baselines = session_cfg, [prior]
+        if session_cfg.get("arrangement"):  # -o session/arrangement=none: no arrangement prior anywhere
+            arrangement = arrangement_for(session_cfg["arrangement"], name, args.arrangement_homes)
+            home_cfg = {**session_cfg, "arrangement": arrangement.to_dict()}
+            fitted_on[name] = arrangement.homes
+            baselines.append(dataclasses.replace(prior, arrangement=ArrangementPrior(
+                arrangement.names, arrangement.counts, arrangement.bin, smoothing * max(len(arrangement.homes), 1),
+                arrangement.source, arrangement.homes), arrangement_weight=weight))
         per_run.append(evaluate_home(home, read_map(home.map_yaml), generators, specs(home_cfg, list(others)),
-                                     infer_cfg, home_cfg, args.teaching, args.seeds, prior=[prior, no_map]))
+                                     infer_cfg, home_cfg, args.teaching, args.seeds, prior=baselines))
     runs = pd.concat(per_run, ignore_index=True)
     summary = summarise_taught(runs)
     per_home = summarise_taught(runs, by=("home", "teaching", "method"))
