@@ -202,9 +202,8 @@ def main(argv=None) -> int:
             arrangement = arrangement_for(session_cfg["arrangement"], name, args.arrangement_homes)
             home_cfg = {**session_cfg, "arrangement": arrangement.to_dict()}
             fitted_on[name] = arrangement.homes
-            baselines.append(dataclasses.replace(prior, arrangement=ArrangementPrior(
-                arrangement.names, arrangement.counts, arrangement.bin, smoothing * max(len(arrangement.homes), 1),
-                arrangement.source, arrangement.homes), arrangement_weight=weight))
+            no_map = dataclasses.replace(arrangement, smoothing=smoothing * max(len(arrangement.homes), 1))
+            baselines.append(dataclasses.replace(prior, arrangement=no_map, arrangement_weight=weight))
         per_run.append(evaluate_home(home, read_map(home.map_yaml), generators, specs(home_cfg, list(others)),
                                      infer_cfg, home_cfg, args.teaching, args.seeds, prior=baselines))
     runs = pd.concat(per_run, ignore_index=True)

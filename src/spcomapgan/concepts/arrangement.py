@@ -18,10 +18,12 @@ evidence for it, so no more likely than the least likely name it knows there.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy.spatial.distance import cdist
 
 __all__ = ["ArrangementPrior"]
 
@@ -103,7 +105,7 @@ class ArrangementPrior:
         counts = np.zeros((len(names), len(names), int(n_bins)))
         for xy, ns in homes:
             ids = np.array([index[n] for n in ns], dtype=np.intp)
-            d = np.linalg.norm(xy[:, None] - xy[None], axis=2)
+            d = cdist(xy, xy)
             b = np.minimum((d / float(bin_m)).astype(np.intp), int(n_bins) - 1)
             off = ~np.eye(len(ids), dtype=bool)
             np.add.at(counts, (np.broadcast_to(ids[:, None], d.shape)[off], np.broadcast_to(ids[None], d.shape)[off],
@@ -112,8 +114,7 @@ class ArrangementPrior:
 
     def in_cells(self, cell_m: float) -> "ArrangementPrior":
         """The same prior with its bins in cells of ``cell_m`` metres."""
-        return ArrangementPrior(self.names, self.counts, self.bin / float(cell_m), self.smoothing, self.source,
-                                self.homes)
+        return dataclasses.replace(self, bin=self.bin / float(cell_m))
 
     @property
     def log_share(self) -> np.ndarray:

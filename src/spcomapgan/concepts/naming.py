@@ -59,7 +59,7 @@ from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.core.geodesic import bfs
 
 __all__ = ["GATE_METRICS", "NAME_METRICS", "NAME_POOLINGS", "arrangement_factor", "cell_name_posterior",
-           "gate_to_nearest_hearing", "home_name_factor", "name_columns", "shared_class_indices"]
+           "gate_to_nearest_hearing", "hearings_per_cell", "home_name_factor", "name_columns", "shared_class_indices"]
 
 
 def name_columns(vocabulary: Sequence[str], class_place_words) -> tuple[np.ndarray, np.ndarray]:
@@ -145,16 +145,23 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     return cols, probs
 
 
+def hearings_per_cell(cells: np.ndarray, E: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(cells (U,), counts (U, N))``: the distinct flat cells among ``cells`` ``(M,)`` where a name
+    was heard and the counts ``E`` ``(M, N)`` heard there, summed per cell."""
+    heard = E.sum(axis=1) > 0
+    uniq, inv = np.unique(np.asarray(cells, dtype=np.intp)[heard], return_inverse=True)
+    counts = np.zeros((uniq.size, E.shape[1]))
+    np.add.at(counts, inv, E[heard])
+    return uniq, counts
+
+
 def arrangement_factor(arrangement: ArrangementPrior, free: np.ndarray, cells: np.ndarray, E: np.ndarray,
                        names: Sequence[str]) -> np.ndarray:
     """``(n_free, N)`` the arrangement prior's log factor of the names ``names`` ``(N,)`` at the free
     cells of ``free`` ``(H, W)``, from the counts ``E`` ``(M, N)`` of those names heard at the
     flat cells ``cells`` ``(M,)`` (summed per cell; distances between cell centres, in cells)."""
     free = np.asarray(free, dtype=bool)
-    heard = E.sum(axis=1) > 0
-    uniq, inv = np.unique(np.asarray(cells, dtype=np.intp)[heard], return_inverse=True)
-    counts = np.zeros((uniq.size, E.shape[1]))
-    np.add.at(counts, inv, E[heard])
+    uniq, counts = hearings_per_cell(cells, E)
     rc = np.stack(np.nonzero(free), axis=1).astype(np.float64)
     hrc = np.stack(np.unravel_index(uniq, free.shape), axis=1).astype(np.float64)
     return arrangement.log_factor(cdist(rc, hrc), counts, names, names)
@@ -210,12 +217,11 @@ def gate_to_nearest_hearing(probs: np.ndarray, free: np.ndarray, cells: np.ndarr
     if metric not in GATE_METRICS:
         raise ValueError(f"gate metric: expected one of {GATE_METRICS}, got {metric!r}")
     free = np.asarray(free, dtype=bool)
-    heard = E.sum(axis=1) > 0
-    if not heard.any() or gate == 0:
+    if gate == 0:
         return probs
-    uniq, inv = np.unique(np.asarray(cells, dtype=np.intp)[heard], return_inverse=True)
-    counts = np.zeros((uniq.size, E.shape[1]))
-    np.add.at(counts, inv, E[heard])
+    uniq, counts = hearings_per_cell(cells, E)
+    if not uniq.size:
+        return probs
     if metric == "geodesic":
         seeds = np.zeros(free.size, dtype=bool)
         seeds[uniq] = True

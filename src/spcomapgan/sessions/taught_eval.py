@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from scipy.spatial import cKDTree
+from scipy.spatial.distance import cdist
 from tqdm import tqdm
 
 from spcomapgan.concepts.arrangement import ArrangementPrior
@@ -94,7 +95,7 @@ class PriorBaseline:
         if self.arrangement is not None:
             heard, inverse = np.unique(names.astype(str), return_inverse=True)
             onehot = np.eye(len(heard))[inverse]  # (M, H)
-            dist = np.linalg.norm(xy[:, None] - taught_xy[None], axis=2)
+            dist = cdist(xy, taught_xy)
             score = self.arrangement.log_share[None] + float(self.arrangement_weight) * self.arrangement.log_factor(
                 dist, onehot, list(heard), self.arrangement.names)
             far = np.asarray(self.arrangement.names, dtype=object)[score.argmax(axis=1)]
