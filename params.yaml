@@ -591,6 +591,7 @@ session:
         name_exclusion: 0.1
         name_shared_classes: [bedroom]
         name_arrangement_weight: 0.5
+        name_gate_same: 0.2
   generator: sngan_path
   validation:
     homes: 10

@@ -17,7 +17,10 @@ nearest taught position (Euclidean and wall-aware). Rows:
   and the room-type dictionary (the ``--aliases`` file's words; names a class nobody named);
 - ``SpCoMapGAN (taught homes)``: the same without the dictionary (it can say only what it heard);
 - ``SpCoMapGAN (taught homes, dictionary, no arrangement prior)``: an ablation,
-  ``name_arrangement_weight`` 0 (docs/method.md#arrangement-prior);
+  ``name_arrangement_weight`` 0 (docs/method.md#arrangement-prior; without the prior, also one gate
+  for every name);
+- ``SpCoMapGAN (taught homes, dictionary, one gate for every name)``: an ablation,
+  ``name_gate_same`` 0 (the prior, but ``session.name_gate_m`` for every name);
 - ``SpCoMapGAN (taught homes, dictionary, no per-cell prior)``: an ablation, ``name_prior`` 0: far
   from every teaching only the home's class shares and the exclusion name a cell, not where the
   completed map puts each class (what the generator's placement adds);
@@ -32,7 +35,8 @@ nearest taught position (Euclidean and wall-aware). Rows:
   position within the taught settings' gate, else the dictionary's word of the class the training
   plans cover most (``--raster-stats``: the rasterise stage's class shares of the train split);
   and the same with the arrangement prior instead of that word beyond the gate (no map; its
-  weight and smoothing chosen on the shared homes by ``benchmarks/taught_naming_sweep.py``).
+  weight, smoothing and gate per name chosen on the shared homes by
+  ``benchmarks/taught_naming_sweep.py``).
 
 The arrangement prior (``session.arrangement``) is fitted on taught homes; a home it was fitted on
 is scored with a prior refitted on its other homes (``--arrangement-homes``, the shared ones), so
@@ -72,9 +76,9 @@ from spcomapgan.sessions.taught_homes import is_taught_home, read_taught_home, t
 
 ROOT = Path(__file__).resolve().parents[1]
 TEACHING = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
-BASELINE_ARRANGEMENT = (0.5, 5.0)
-"""The no-map arrangement baseline's (weight, smoothing per home), its best mean accuracy over
-``taught_naming_sweep.BASELINE_GRID`` on the shared homes (benchmarks/LOG.md)."""
+BASELINE_ARRANGEMENT = (0.5, 5.0, 0.2)
+"""The no-map arrangement baseline's (weight, smoothing per home, gate per name), its best mean
+accuracy over ``taught_naming_sweep.BASELINE_GRID`` on the shared homes (benchmarks/LOG.md)."""
 
 
 def specs(session_cfg: dict, other_generators: Sequence[str] = ()) -> list[TaughtSpec]:
@@ -89,6 +93,8 @@ def specs(session_cfg: dict, other_generators: Sequence[str] = ()) -> list[Taugh
         TaughtSpec("SpCoMapGAN (taught homes, dictionary, no arrangement prior)", "spcomapgan", "gen",
                    taught_settings(session_cfg, {"method_overrides": {"spcomapgan": {"name_arrangement_weight": 0.0}}}),
                    True),
+        TaughtSpec("SpCoMapGAN (taught homes, dictionary, one gate for every name)", "spcomapgan", "gen",
+                   taught_settings(session_cfg, {"method_overrides": {"spcomapgan": {"name_gate_same": 0.0}}}), True),
         TaughtSpec("SpCoMapGAN (taught homes, dictionary, no per-cell prior)", "spcomapgan", "gen",
                    taught_settings(session_cfg, {"method_overrides": {"spcomapgan": {"name_prior": 0.0}}}), True),
         TaughtSpec("SpCoMapGAN (session profile)", "spcomapgan", "gen", None, False),
@@ -192,7 +198,7 @@ def main(argv=None) -> int:
         return 2
     generators = {"gen": named_checkpoints([f"gen={args.checkpoint}"])["gen"][:2], **others}
     prior = prior_baseline(args.raster_stats, generators["gen"][1], session_cfg)
-    weight, smoothing = BASELINE_ARRANGEMENT
+    weight, smoothing, same = BASELINE_ARRANGEMENT
     t0 = time.perf_counter()
     per_run, fitted_on = [], {}
     for name in homes:
@@ -203,7 +209,7 @@ def main(argv=None) -> int:
             home_cfg = {**session_cfg, "arrangement": arrangement.to_dict()}
             fitted_on[name] = arrangement.homes
             no_map = dataclasses.replace(arrangement, smoothing=smoothing * max(len(arrangement.homes), 1))
-            baselines.append(dataclasses.replace(prior, arrangement=no_map, arrangement_weight=weight))
+            baselines.append(dataclasses.replace(prior, arrangement=no_map, arrangement_weight=weight, same=same))
         per_run.append(evaluate_home(home, read_map(home.map_yaml), generators, specs(home_cfg, list(others)),
                                      infer_cfg, home_cfg, args.teaching, args.seeds, prior=baselines))
     runs = pd.concat(per_run, ignore_index=True)

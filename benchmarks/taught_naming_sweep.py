@@ -40,18 +40,20 @@ PROTOCOLS = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
 
 
 def candidate(name_prior, share, exclusion, gate_m, shared=("bedroom",), scale=2.0, metric="euclidean", grid=None,
-              clear_m2=0.0, arrangement=0.0, smoothing=3.0):
+              clear_m2=0.0, arrangement=0.0, smoothing=3.0, same=0.0):
     label = (f"prior {name_prior} share {share} exclusion {exclusion} gate {gate_m} m {metric} scale {scale} "
              f"shared {','.join(shared) or '-'}" + (f" grid {grid}" if grid else "")
              + (f" clear {clear_m2} m2" if clear_m2 else "")
-             + (f" arrangement {arrangement} smoothing {smoothing}" if arrangement else ""))
+             + (f" arrangement {arrangement} smoothing {smoothing}" if arrangement else "")
+             + (f" gate per name at {same}" if same else ""))
     return label, {"session": {"name_gate_m": gate_m, "grid_scale": (grid or 64) / 64, "clear_obstacles_m2": clear_m2,
                                "arrangement": {"fit": {"smoothing_per_home": smoothing}} if arrangement else {}},
                    "method_overrides": {"spcomapgan": {"name_prior": name_prior, "name_share": share,
                                                        "name_exclusion": exclusion, "name_scale": scale,
                                                        "name_gate_metric": metric,
                                                        "name_shared_classes": list(shared),
-                                                       "name_arrangement_weight": arrangement}}}
+                                                       "name_arrangement_weight": arrangement,
+                                                       "name_gate_same": same}}}
 
 
 CANDIDATES = dict([
@@ -93,11 +95,18 @@ CANDIDATES = dict([
       for w, sm in ((0.5, 1.0), (0.5, 3.0), (0.5, 5.0), (0.25, 3.0), (0.75, 3.0), (1.0, 3.0), (1.0, 1.0))],
     candidate(0.25, 0.0, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0, arrangement=0.5, smoothing=3.0),
     candidate(0.5, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0, arrangement=0.5, smoothing=3.0),
+    # each name's gate from the arrangement prior: at most as far as its teaching names the space around
+    # it in the fitted homes (name_gate_same), the gate above as the cap
+    *[candidate(0.25, 0.5, 0.1, gate, scale=6.0, grid=96, clear_m2=1.0, arrangement=0.5, smoothing=3.0, same=same)
+      for gate, same in ((2.0, 0.2), (2.0, 0.3), (2.0, 0.4), (2.0, 0.5), (2.5, 0.3), (3.0, 0.3))],
+    candidate(0.5, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0, arrangement=0.5, smoothing=3.0, same=0.3),
 ])
 
-BASELINE_GRID = [(w, sm) for w in (0.25, 0.5, 1.0, 2.0) for sm in (0.5, 1.0, 3.0, 5.0)]
+BASELINE_GRID = ([(w, sm, 0.0) for w in (0.25, 0.5, 1.0, 2.0) for sm in (0.5, 1.0, 3.0, 5.0)]
+                 + [(0.5, 5.0, same) for same in (0.2, 0.3, 0.4, 0.5)] + [(0.25, 3.0, 0.2), (0.25, 3.0, 0.3),
+                                                                          (1.0, 3.0, 0.3)])
 """The no-map arrangement baseline's grid (``PriorBaseline`` with an arrangement: weight, smoothing
-per home), as large as the method's arrangement candidates."""
+per home, gate per name), as large as the method's arrangement and gate-per-name candidates."""
 
 
 def fitted(settings: dict, others: list[Path]) -> dict:
@@ -109,15 +118,17 @@ def fitted(settings: dict, others: list[Path]) -> dict:
 
 
 def run_home(job):
-    data, name, checkpoint, aliases, seeds, others = job
+    data, name, checkpoint, aliases, seeds, others, only = job
+    items = list(CANDIDATES.items())
     torch.set_num_threads(1)
     cfg = compose(ROOT / "conf")
     infer_cfg, scfg = cfg["infer"], dict(cfg["session"])
     scfg["aliases"] = yaml.safe_load(Path(aliases).read_text(encoding="utf-8"))
     others = [Path(data) / h for h in others]  # never the scored home
     specs = [TaughtSpec(label, "spcomapgan", "gen", fitted(taught_settings(scfg, extra), others))
-             for label, extra in CANDIDATES.items()]
-    priors = [PriorBaseline(2.0, "", fit_arrangement(others, smoothing_per_home=sm), w) for w, sm in BASELINE_GRID]
+             for label, extra in (items if only is None else [items[i] for i in only])]
+    priors = [PriorBaseline(2.0, "", fit_arrangement(others, smoothing_per_home=sm), w, same)
+              for w, sm, same in BASELINE_GRID]
     generators = {"gen": named_checkpoints([f"gen={checkpoint}"])["gen"][:2]}
     home = read_taught_home(Path(data) / name)
     return evaluate_home(home, read_map(home.map_yaml), generators, specs, infer_cfg, scfg, PROTOCOLS, seeds,
@@ -132,13 +143,17 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--out", type=Path, default=Path("/tmp/taught_naming_sweep"))
+    p.add_argument("--only", nargs="+", type=int, metavar="I",
+                   help="run only these candidates (0-based positions in CANDIDATES; default all)")
     args = p.parse_args(argv)
     if not args.data.is_dir():
         print(f"skipped: taught homes not found at {args.data}")
         return 0
     homes = sorted(d.name for d in args.data.iterdir() if is_taught_home(d))
-    jobs = [(str(args.data), h, str(args.checkpoint), str(args.aliases), args.seeds, [o for o in homes if o != h])
-            for h in homes]
+    if args.only and not all(0 <= i < len(CANDIDATES) for i in args.only):
+        p.error(f"--only: positions 0..{len(CANDIDATES) - 1}")
+    jobs = [(str(args.data), h, str(args.checkpoint), str(args.aliases), args.seeds, [o for o in homes if o != h],
+             args.only) for h in homes]
     with ProcessPoolExecutor(args.jobs) as pool:
         runs = pd.concat(list(pool.map(run_home, jobs)), ignore_index=True)
     args.out.mkdir(parents=True, exist_ok=True)

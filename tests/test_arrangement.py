@@ -9,14 +9,16 @@ import numpy as np
 import pytest
 import yaml
 from conftest import shared_dataset
+from test_cli_session import SMOKE, checkpoint  # noqa: F401  (fixture)
 from test_session_mapping import smoke_checkpoint, smoke_generator  # noqa: F401  (fixtures)
-from test_taught_homes import write_taught_home
+from test_taught_homes import ALIASES, write_taught_home
 
 from spcomapgan.cli import main
 from spcomapgan.concepts.arrangement import ArrangementPrior
-from spcomapgan.concepts.naming import cell_name_posterior
+from spcomapgan.concepts.naming import cell_name_posterior, gate_radii, gate_to_nearest_hearing
 from spcomapgan.sessions.mapping import arrangement_in_cells
 from spcomapgan.sessions.params import SessionParams
+from spcomapgan.sessions.semantic_map import SemanticMap
 from spcomapgan.sessions.taught_eval import PriorBaseline
 from spcomapgan.commands.fit_arrangement import fit_arrangement
 
@@ -200,3 +202,75 @@ def test_the_factor_is_the_sum_over_hearings_of_each_names_share_of_the_log_rati
             bins = np.minimum((dist[:, j] / 0.5).astype(int), 15)
             want += share[j] * ratio[index[a]][[index[b] for b in candidates[:3]]][:, bins].T
     assert np.allclose(got[:, :3], want) and np.allclose(got[:, 3], want.min(axis=1))
+
+
+def test_each_names_gate_reaches_as_far_as_its_rooms_do_in_the_fitted_homes():
+    """On the line homes a 寝室 lies within 1 m of another 寝室 and 4 m or more from anything else:
+    a third of the smoothed pairs at 1-4 m are 寝室 (the smoothing alone), none beyond."""
+    prior = ArrangementPrior.fit(_line_homes(), bin_m=0.5, n_bins=16)
+    radius = dict(zip(prior.names, prior.same_name_radius(0.5)))
+    assert radius["寝室"] == 1.0  # at 1-1.5 m a third of the (pseudo-)pairs: below a half
+    assert dict(zip(prior.names, prior.same_name_radius(0.2)))["寝室"] >= 4.0  # a third is not below a fifth
+    assert radius["玄関"] <= 1.0 and radius["風呂"] <= 1.0  # the entrance and the bath adjoin
+    lone = ArrangementPrior(("寝室",), np.ones((1, 1, 4)), 0.5)
+    assert lone.same_name_radius(0.5)[0] == np.inf  # every pair the same name: never below
+    for bad in (0.0, 1.5):
+        with pytest.raises(ValueError, match="share"):
+            prior.same_name_radius(bad)
+    vocab, words = ["寝室", "物置き", "玄関"], [["寝室", "物置き"], ["玄関"]]
+    gates = gate_radii(2.0, vocab, words, prior, 0.5)  # the columns in vocabulary order
+    assert list(gates) == [1.0, 2.0, min(2.0, radius["玄関"])]  # 物置き: a name the prior lacks keeps the gate
+    assert list(gate_radii(2.0, vocab, words, prior, 0.0)) == [2.0] * 3
+    assert list(gate_radii(2.0, vocab, words, None, 0.5)) == [2.0] * 3
+
+
+def test_the_gate_of_a_hearing_is_its_most_heard_names():
+    """A corridor of 20 cells: name 0 heard at cell 0 with a gate of 2 cells, name 1 at cell 19 with 6."""
+    free = np.ones((1, 20), bool)
+    E = np.array([[1.0, 0.0], [0.0, 1.0]])
+    probs = gate_to_nearest_hearing(np.full((20, 2), -1.0), free, np.array([0, 19]), E, np.array([2.0, 6.0]))
+    gated = probs[:, 0] >= 0
+    assert list(np.flatnonzero(gated)) == [0, 1, 2, *range(13, 20)]
+    assert (probs[:3, 0] == 1).all() and (probs[13:, 1] == 1).all()
+    same = gate_to_nearest_hearing(np.full((20, 2), -1.0), free, np.array([0, 19]), E, 6.0)
+    assert np.array_equal(same, gate_to_nearest_hearing(np.full((20, 2), -1.0), free, np.array([0, 19]), E,
+                                                        np.array([6.0, 6.0])))
+    geo = gate_to_nearest_hearing(np.full((20, 2), -1.0), free, np.array([0, 19]), E, np.array([2.0, 6.0]),
+                                  "geodesic")
+    assert np.array_equal(geo >= 0, probs >= 0)
+    with pytest.raises(ValueError, match="gate"):
+        gate_to_nearest_hearing(np.zeros((20, 2)), free, np.array([0]), E[:1], np.array([-1.0, 1.0]))
+
+
+def test_map_session_gates_each_name_at_positions_as_its_cells(tmp_path, checkpoint):  # noqa: F811
+    home = write_taught_home(tmp_path / "3LDK_09", seed=3)
+    aliases = tmp_path / "ja.yaml"
+    aliases.write_text(yaml.safe_dump(ALIASES, allow_unicode=True), encoding="utf-8")
+    common = ["map-session", str(home), "--teach", "random:0.2", "--checkpoint", str(checkpoint), "--aliases",
+              str(aliases), *SMOKE]
+    assert main([*common, "--out", str(tmp_path / "per_name")]) == 0
+    assert main([*common, "--out", str(tmp_path / "one"), "-o",
+                 "session.taught_homes.method_overrides.spcomapgan.name_gate_same=0"]) == 0
+    per_name, one = SemanticMap.load(tmp_path / "per_name"), SemanticMap.load(tmp_path / "one")
+    assert per_name.meta["hyperparameters"]["name_gate_same"] == 0.2
+    names = np.asarray(per_name.vocabulary, dtype=object)[per_name.name_columns]
+    from conftest import ROOT
+
+    from spcomapgan.pipeline.compose import compose
+
+    prior = ArrangementPrior.from_dict(compose(ROOT / "conf")["session"]["arrangement"])
+    radius = dict(zip(prior.names, prior.same_name_radius(0.2)))
+    expected = [min(2.0, radius.get(n, 2.0)) for n in names]
+    assert np.allclose(per_name.name_gates_m, expected, atol=1e-9)
+    assert per_name.name_gates_m.min() < 2.0 and np.allclose(one.name_gates_m, 2.0)
+    # a position is gated as far as its nearest hearing's most heard name reaches
+    import dataclasses
+
+    two = np.zeros((2, len(names)), np.float32)
+    two[0, 0], two[1, 1] = 1.0, 1.0
+    gates = np.full(len(names), 2.0)
+    gates[0] = 0.5
+    probe = dataclasses.replace(per_name, hearing_xy=np.array([[0.0, 0.0], [10.0, 0.0]]), hearing_names=two,
+                                name_gates_m=gates)
+    inside, nearest = probe.gated_hearings(np.array([[0.4, 0.0], [0.8, 0.0], [11.5, 0.0], [12.5, 0.0]]))
+    assert list(inside) == [True, False, True, False] and list(nearest) == [0, 0, 1, 1]

@@ -46,7 +46,8 @@ method_overrides:
 # docs/method.md#taught-homes): cell naming (a name per cell from the map's tempered prior, the
 # home's class shares, names taught elsewhere excluded but the bedrooms' and the nearest teaching
 # of each name; within name_gate_m metres of a teaching, the nearest teaching's name, at the cells
-# and at the positions asked), the arrangement prior (session.arrangement) at half weight, the
+# and at the positions asked, less for a name whose rooms the arrangement prior finds small:
+# name_gate_same), the arrangement prior (session.arrangement) at half weight, the
 # room-type dictionary, observations placed where questions read,
 # and the generator's grid without the map's occupied blobs under 1 m² (furniture, specks and the
 # short pieces these maps break their interior walls into).
@@ -62,7 +63,7 @@ taught_homes:
   method_overrides:
     spcomapgan: {naming: cell, name_rho: 0.99, name_scale: 6.0, name_prior: 0.25, name_metric: euclidean,
                  name_pooling: max, name_share: 0.5, name_exclusion: 0.1, name_shared_classes: [bedroom],
-                 name_arrangement_weight: 0.5}
+                 name_arrangement_weight: 0.5, name_gate_same: 0.2}
 # the trained model whose checkpoint map-session uses (data/models/<generator>/generator.pt), chosen
 # on the same validation homes (its SpCoMapGAN scores best); also the generator of the
 # `spcomapgan_words` row of the semantic-mapping table

@@ -122,6 +122,20 @@ class ArrangementPrior:
         share = self.counts.sum(axis=(0, 2)) + self.smoothing
         return np.log(share / share.sum())
 
+    def same_name_radius(self, share: float) -> np.ndarray:
+        """``(K,)`` per name ``a``, how far a teaching of ``a`` names the space around it: the lower
+        edge of the first distance bin in which, among the fitted positions at that distance from a
+        position named ``a``, fewer than ``share`` (smoothed counts) are named ``a`` too; ``inf`` where
+        no bin falls below. In the prior's units (docs/method.md#arrangement-prior)."""
+        if not 0 < float(share) <= 1:
+            raise ValueError(f"share: expected a number in (0, 1], got {share!r}")
+        c = self.counts + self.smoothing  # (a, b, bin)
+        K = len(self.names)
+        same = c[np.arange(K), np.arange(K)] / c.sum(axis=1)  # (K, B)
+        below = same < float(share)
+        first = np.argmax(below, axis=1).astype(np.float64)
+        return np.where(below.any(axis=1), first * self.bin, np.inf)
+
     def log_factor(self, distance: np.ndarray, heard: np.ndarray, heard_names: Sequence[str],
                    candidates: Sequence[str]) -> np.ndarray:
         """``(Q, N)`` the log factor of each candidate name at ``Q`` points (module docstring).

@@ -58,7 +58,7 @@ from spcomapgan.concepts.anchoring import LocalEvidence
 from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.core.geodesic import bfs
 
-__all__ = ["GATE_METRICS", "NAME_METRICS", "NAME_POOLINGS", "arrangement_factor", "cell_name_posterior",
+__all__ = ["GATE_METRICS", "NAME_METRICS", "NAME_POOLINGS", "arrangement_factor", "cell_name_posterior", "gate_radii",
            "gate_to_nearest_hearing", "hearings_per_cell", "home_name_factor", "name_columns", "shared_class_indices"]
 
 
@@ -101,9 +101,9 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     ``prior_weight`` >= 0 the power of the prior (a tempered prior: 1 trusts the completed map as
     it is, 0 leaves only the local evidence, the nearest teachings' vote); ``gate`` >= 0 (cells;
     0: none) the distance within which a cell takes the names heard at its nearest hearing
-    (:func:`gate_to_nearest_hearing`); ``share`` >= 0 the power of the home's class shares,
-    ``exclusion`` in ``(0, 1]`` the factor of a name heard in the home, but for the names of the
-    classes ``shared`` (indices; module docstring); ``arrangement`` (bins in cells) and
+    (:func:`gate_to_nearest_hearing`; ``(N,)``: one per name, :func:`gate_radii`); ``share`` >= 0 the
+    power of the home's class shares, ``exclusion`` in ``(0, 1]`` the factor of a name heard in the
+    home, but for the names of the classes ``shared`` (indices; module docstring); ``arrangement`` (bins in cells) and
     ``arrangement_weight`` >= 0 the arrangement prior (0 or ``None``: none).
     ``columns`` are the names' vocabulary columns; rows of non-free cells are zero. The prior is
     mixed with :data:`PRIOR_FLOOR` of the uniform distribution (a cell whose classes have no name
@@ -140,7 +140,7 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     logp -= logp.max(axis=1, keepdims=True)
     p = np.exp(logp)
     probs[fr] = p / p.sum(axis=1, keepdims=True)
-    if gate > 0:
+    if np.max(gate) > 0:
         gate_to_nearest_hearing(probs, free, cells[on_free], E[on_free], gate, gate_metric)
     return cols, probs
 
@@ -204,39 +204,65 @@ def home_name_factor(class_probs_free: np.ndarray, member: np.ndarray, heard: np
 GATE_METRICS = ("euclidean", "geodesic")
 
 
+def gate_radii(gate: float, vocabulary: Sequence[str], class_place_words, arrangement: ArrangementPrior | None = None,
+               same: float = 0.0) -> np.ndarray:
+    """``(N,)`` the naming gate of each place name (the columns of :func:`name_columns`; the units of
+    ``gate`` and of the ``arrangement``'s bins): ``gate`` for every name, or with ``same`` > 0 and an ``arrangement``,
+    for the names it holds, the smaller of ``gate`` and how far a teaching of the name names the
+    space around it in the arrangement's homes (``same_name_radius(same)`` of
+    :class:`~spcomapgan.concepts.arrangement.ArrangementPrior`): a bath is small, so a teaching
+    of 風呂 gates less of its neighbourhood, where the washroom nobody named may lie, than a
+    teaching of 寝室 does."""
+    names = np.asarray(vocabulary, dtype=object)[name_columns(vocabulary, class_place_words)[0]]
+    out = np.full(len(names), float(gate))
+    if arrangement is None or not float(same) > 0 or not float(gate) > 0:
+        return out
+    radius = dict(zip(arrangement.names, arrangement.same_name_radius(same)))
+    known = np.array([n in radius for n in names], dtype=bool)
+    out[known] = np.minimum(out[known], [radius[n] for n in names[known]])
+    return out
+
+
 def gate_to_nearest_hearing(probs: np.ndarray, free: np.ndarray, cells: np.ndarray, E: np.ndarray,
-                            gate: float, metric: str = "euclidean") -> np.ndarray:
+                            gate, metric: str = "euclidean") -> np.ndarray:
     """Overwrite, in place, the rows of ``probs`` ``(H*W, N)`` of the free cells within ``gate``
     cells of their nearest hearing with that hearing's names: the counts ``E`` ``(M, N)`` heard at
-    ``cells`` ``(M,)`` (summed per cell), normalised. ``metric``: ``"euclidean"`` (straight-line,
-    between cell centres) or ``"geodesic"`` (4-connected path length through free cells: a teaching
-    does not name the room behind a wall). Cells where no name was heard are no hearing; with none
-    at all nothing changes. Returns ``probs``."""
-    if not float(gate) >= 0:
-        raise ValueError(f"gate: expected a number >= 0, got {gate}")
+    ``cells`` ``(M,)`` (summed per cell), normalised. ``gate``: a number, or ``(N,)`` one per name
+    (a hearing gates as far as its most heard name's, :func:`gate_radii`). ``metric``:
+    ``"euclidean"`` (straight-line, between cell centres) or ``"geodesic"`` (4-connected path length
+    through free cells: a teaching does not name the room behind a wall). Cells where no name was
+    heard are no hearing; with none at all nothing changes. Returns ``probs``."""
+    radii = np.broadcast_to(np.asarray(gate, dtype=np.float64), (E.shape[1],))
+    if not np.all(radii >= 0):
+        raise ValueError(f"gate: expected numbers >= 0, got {gate}")
     if metric not in GATE_METRICS:
         raise ValueError(f"gate metric: expected one of {GATE_METRICS}, got {metric!r}")
     free = np.asarray(free, dtype=bool)
-    if gate == 0:
-        return probs
     uniq, counts = hearings_per_cell(cells, E)
-    if not uniq.size:
+    if not uniq.size or radii.max() == 0:
         return probs
+    reach = radii[np.argmax(counts, axis=1)]  # (U,) each hearing's gate
     if metric == "geodesic":
         seeds = np.zeros(free.size, dtype=bool)
         seeds[uniq] = True
         labels = np.zeros(free.size, dtype=np.int32)
         labels[uniq] = np.arange(uniq.size)
-        dist, lab = bfs(free, seeds.reshape(free.shape), labels.reshape(free.shape), max_steps=int(np.floor(gate)))
-        inside = free.reshape(-1) & (dist.reshape(-1) >= 0)
-        near = lab.reshape(-1)[inside].astype(np.intp)
+        dist, lab = bfs(free, seeds.reshape(free.shape), labels.reshape(free.shape),
+                        max_steps=int(np.floor(reach.max())))
+        dist, near = dist.reshape(-1), lab.reshape(-1).astype(np.intp)
+        inside = free.reshape(-1) & (dist >= 0)
     else:
         not_heard = np.ones(free.size, dtype=bool)
         not_heard[uniq] = False
         dist, (ir, ic) = ndimage.distance_transform_edt(not_heard.reshape(free.shape), return_indices=True)
-        inside = free.reshape(-1) & (dist.reshape(-1) <= float(gate))
+        dist = dist.reshape(-1)
         row = np.full(free.size, -1, dtype=np.intp)
         row[uniq] = np.arange(uniq.size)
-        near = row[(ir * free.shape[1] + ic).reshape(-1)[inside]]
+        near = row[(ir * free.shape[1] + ic).reshape(-1)]
+        inside = free.reshape(-1).copy()
+    near = near[inside]
+    within = dist[inside] <= reach[near]
+    inside[np.flatnonzero(inside)[~within]] = False
+    near = near[within]
     probs[inside] = counts[near] / counts[near].sum(axis=1, keepdims=True)
     return probs

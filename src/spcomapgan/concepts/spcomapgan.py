@@ -24,22 +24,10 @@ from scipy.special import logsumexp
 from spcomapgan.completion.conditions import encode_condition, encode_soft_condition
 from spcomapgan.concepts.alignment import align_concepts, concept_place_names
 from spcomapgan.concepts.anchoring import LocalEvidence, class_word_evidence, region_place_names, word_anchored_seeds
-from spcomapgan.concepts.base import (
-    MAX_LABELS,
-    ConceptSampler,
-    Generator,
-    HomeData,
-    check_init,
-    concept_log_likelihood,
-    entropy,
-    log_dirichlet,
-    sample_parameters,
-    sample_rows,
-    set_modality_weights,
-    word_means,
-)
+from spcomapgan.concepts.base import MAX_LABELS, ConceptSampler, Generator, HomeData, check_init, \
+    concept_log_likelihood, entropy, log_dirichlet, sample_parameters, sample_rows, set_modality_weights, word_means
 from spcomapgan.concepts.arrangement import ArrangementPrior
-from spcomapgan.concepts.naming import GATE_METRICS, NAME_METRICS, NAME_POOLINGS, cell_name_posterior, \
+from spcomapgan.concepts.naming import GATE_METRICS, NAME_METRICS, NAME_POOLINGS, cell_name_posterior, gate_radii, \
     shared_class_indices
 from spcomapgan.concepts.potts import PottsSampler
 from spcomapgan.concepts.simple import SimpleConceptModel
@@ -150,20 +138,21 @@ class SpCoMapGAN(ConceptSampler):
             share one name (``["bedroom"]``; :func:`~spcomapgan.concepts.naming.home_name_factor`).
         name_arrangement, name_arrangement_weight: ``naming="cell"``'s arrangement prior, bins in cells
             (:class:`~spcomapgan.concepts.arrangement.ArrangementPrior` or ``None``), and its weight.
+        name_gate_same: with an arrangement prior, each name's gate is at most how far its teaching
+            names the space around it there (0: ``name_gate`` for all; ``naming.gate_radii``).
         alignment: ``"one_to_one"`` (Hungarian) or ``"best"`` (each concept to its best
             class; several concepts may share a class).
 
-    Fitted: ``labels_`` ``(G, G)`` int8 (class per free cell, ``-1`` elsewhere),
-    ``class_probs_`` ``(L, G, G)`` float32 (mean over cycles; 0 on non-free cells),
-    ``entropy_`` ``(G, G)`` (nats; 0 on non-free cells), ``condition_`` (the last
-    ``C_tmp``), ``cycle_labels_`` ``(n_cycles, G, G)``, ``theta_``, ``w_`` (+ ``log_*``),
-    ``feature_counts_``, ``word_counts_``, ``concept_of_class_`` ``(L,)``,
-    ``class_of_concept_`` ``(n_concepts,)``, ``members_`` ``(n_concepts, L)`` bool (the
-    concepts serving each class), ``place_word_of_class_`` (list of ``L`` words),
-    ``local_evidence_`` (the :class:`~spcomapgan.concepts.anchoring.LocalEvidence` or ``None``),
-    ``burn_in_model_``, ``class_names_``, ``class_place_words_``, ``vocabulary_``,
-    ``occupancy_``. :meth:`cell_posterior` is ``class_probs_`` (the sampler interface:
-    :mod:`spcomapgan.concepts.base`).
+    Fitted: ``labels_`` ``(G, G)`` int8 (class per free cell, ``-1`` elsewhere), ``class_probs_``
+    ``(L, G, G)`` float32 (mean over cycles; 0 on non-free cells), ``entropy_`` ``(G, G)`` (nats; 0
+    on non-free cells), ``condition_`` (the last ``C_tmp``), ``cycle_labels_`` ``(n_cycles, G, G)``,
+    ``theta_``, ``w_`` (+ ``log_*``), ``feature_counts_``, ``word_counts_``, ``concept_of_class_``
+    ``(L,)``, ``class_of_concept_`` ``(n_concepts,)``, ``members_`` ``(n_concepts, L)`` bool (the
+    concepts serving each class), ``place_word_of_class_`` (list of ``L`` words), ``local_evidence_``
+    (the :class:`~spcomapgan.concepts.anchoring.LocalEvidence` or ``None``), ``burn_in_model_``,
+    ``class_names_``, ``class_place_words_``, ``vocabulary_``, ``occupancy_``; with cell naming
+    ``name_columns_``, ``name_probs_`` and ``name_gates_`` (cells, per name). :meth:`cell_posterior`
+    is ``class_probs_`` (the sampler interface: :mod:`spcomapgan.concepts.base`).
     """
 
     needs_generator = True
@@ -207,6 +196,7 @@ class SpCoMapGAN(ConceptSampler):
         name_gate_metric: str = "euclidean",
         name_arrangement: ArrangementPrior | None = None,
         name_arrangement_weight: float = 0.0,
+        name_gate_same: float = 0.0,
         random_state=None,
     ) -> None:
         if not callable(generator):
@@ -263,6 +253,7 @@ class SpCoMapGAN(ConceptSampler):
         self.name_gate_metric = _choice("name_gate_metric", name_gate_metric, GATE_METRICS)
         self.name_arrangement = ArrangementPrior.check("name_arrangement", name_arrangement)
         self.name_arrangement_weight = float_param("name_arrangement_weight", name_arrangement_weight, strict=False)
+        self.name_gate_same = float_param("name_gate_same", name_gate_same, strict=False, maximum=1.0)
         self.alignment = _choice("alignment", alignment, ("one_to_one", "best"))
         check_random_state(random_state)
         self.random_state = random_state
@@ -355,21 +346,22 @@ class SpCoMapGAN(ConceptSampler):
             raise ValueError(f"occupancy: the generator needs a square (G, G) grid, got {occ.shape}")
         gs = getattr(self.generator, "grid_size", None)
         if isinstance(gs, (int, np.integer)) and int(gs) != occ.shape[0]:
-            raise ValueError(
-                f"the generator was built for {gs}x{gs} grids but occupancy is {occ.shape[0]}x{occ.shape[1]}"
-            )
+            raise ValueError(f"the generator was built for {gs}x{gs} grids but occupancy is "
+                             f"{occ.shape[0]}x{occ.shape[1]}")
         rng = as_rng(self.random_state if random_state is None else random_state)
         with single_thread_blas():
             self._run(data, rng)
             if self.naming in ("region", "cell"):
                 self.place_word_of_class_ = region_place_names(self.labels_, data.cells, data.S, data.vocabulary,
                                                                self._words, self.n_classes)
-            self.name_columns_, self.name_probs_ = None, None
+            self.name_columns_, self.name_probs_, self.name_gates_ = None, None, None
             if self.naming == "cell":
+                self.name_gates_ = gate_radii(self.name_gate, data.vocabulary, self._words, self.name_arrangement,
+                                              self.name_gate_same)
                 self.name_columns_, self.name_probs_ = cell_name_posterior(
                     self.class_probs_, self.labels_, occ == FREE, data.cells, data.S, data.vocabulary, self._words,
                     self.name_rho, self.name_scale, self.beta, self.name_prior, self.name_metric, self.name_pooling,
-                    self.name_gate, self.name_share, self.name_exclusion,
+                    self.name_gates_, self.name_share, self.name_exclusion,
                     self._shared, self.name_gate_metric, self.name_arrangement, self.name_arrangement_weight)
         return self
 

@@ -243,12 +243,13 @@ def hearings_of(model, session, word_cells: np.ndarray, vocabulary: Sequence[str
     """The :class:`~spcomapgan.sessions.semantic_map.SemanticMap` fields of the naming gate at
     positions: where a ``naming="cell"`` model with a gate heard its place names (the utterances
     placed on the map, at their recorded positions), their names' shares and the gate in metres
-    (``gate_m``, else the model's ``name_gate`` cells times ``cell_m``); ``{}`` for any other model
-    and for a geodesic gate."""
+    (``gate_m``, else the model's ``name_gate`` cells times ``cell_m``) and per name (the model's
+    ``name_gates_`` in metres, at most that); ``{}`` for any other model and for a geodesic gate."""
     cols = getattr(model, "name_columns_", None)
     gate = float(gate_m) if gate_m is not None else float(getattr(model, "name_gate", 0.0)) * float(cell_m)
     if cols is None or cols.size == 0 or gate <= 0 or getattr(model, "name_gate_metric", "euclidean") != "euclidean":
         return {}  # a geodesic gate is the cells' own (a position reads its cell)
+    per_name = getattr(model, "name_gates_", None)
     placed = np.flatnonzero(np.asarray(word_cells) >= 0)
     counts, _ = count_words([session.utterances[i] for i in placed], vocabulary=list(vocabulary),
                             stop_words=stop_words)
@@ -256,7 +257,8 @@ def hearings_of(model, session, word_cells: np.ndarray, vocabulary: Sequence[str
     heard = E.sum(axis=1) > 0
     return {"hearing_xy": np.asarray(session.word_xy, dtype=np.float64)[placed][heard],
             "hearing_names": (E[heard] / E[heard].sum(axis=1, keepdims=True)).astype(np.float32),
-            "name_columns": np.asarray(cols, dtype=np.int64), "name_gate_m": gate}
+            "name_columns": np.asarray(cols, dtype=np.int64), "name_gate_m": gate,
+            "name_gates_m": np.full(cols.size, gate) if per_name is None else np.minimum(per_name * float(cell_m), gate)}
 
 
 def scaled_grid_size(generator, grid_scale: float) -> int:

@@ -302,7 +302,10 @@ class SemanticMap:
     answered with that hearing's names, as the cells within the gate are, but measured from the
     position itself rather than from its grid cell (a cell is 0.2-0.3 m wide on a home's 64 x 64
     grid, and the snapping would hand a position near a room's edge the neighbour's teaching).
-    Empty (``name_gate_m`` 0) for every other naming.
+    ``name_gates_m`` ``(N,)`` the gate of each name (``session.name_gate_m`` or less, with
+    ``name_gate_same``): a position is gated by its nearest hearing as far as that hearing's most
+    heard name reaches (empty: ``name_gate_m`` for all). Empty (``name_gate_m`` 0) for every other
+    naming.
     """
 
     occupancy: np.ndarray
@@ -323,6 +326,7 @@ class SemanticMap:
     hearing_names: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), np.float32))
     name_columns: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     name_gate_m: float = 0.0
+    name_gates_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     # ------------------------------------------------------------- per pixel
     @property
@@ -386,7 +390,9 @@ class SemanticMap:
             return np.zeros(len(xy), dtype=bool), np.zeros(len(xy), dtype=np.intp)
         d2 = ((xy[:, None, :] - np.asarray(self.hearing_xy)[None, :, :]) ** 2).sum(axis=2)
         nearest = np.argmin(d2, axis=1)
-        return np.sqrt(d2[np.arange(len(xy)), nearest]) <= self.name_gate_m, nearest
+        reach = (np.asarray(self.name_gates_m)[np.argmax(self.hearing_names[nearest], axis=1)]
+                 if len(self.name_gates_m) else self.name_gate_m)
+        return np.sqrt(d2[np.arange(len(xy)), nearest]) <= reach, nearest
 
     def word_probs_at(self, xy, where=lambda i: f"position {i + 1}") -> np.ndarray:
         """``(N, V)`` ``p(word | position)``: the cell's words, its place names those of the nearest
@@ -511,6 +517,7 @@ class SemanticMap:
             "hearing_names": np.asarray(self.hearing_names, dtype=np.float32),
             "name_columns": np.asarray(self.name_columns, dtype=np.int64),
             "name_gate_m": np.float64(self.name_gate_m),
+            "name_gates_m": np.asarray(self.name_gates_m, dtype=np.float64),
             # timings vary run to run: they go to session.json only, so the npz is byte-deterministic
             "meta": np.asarray(json.dumps({k: v for k, v in self.meta.items() if k not in TIMING_KEYS},
                                           sort_keys=True)),
@@ -548,6 +555,7 @@ class SemanticMap:
             meta=json.loads(str(a["meta"])),
             **({"hearing_xy": a["hearing_xy"], "hearing_names": a["hearing_names"], "name_columns": a["name_columns"],
                 "name_gate_m": float(a["name_gate_m"])} if "name_gate_m" in a else {}),  # maps of older versions: none
+            **({"name_gates_m": a["name_gates_m"]} if "name_gates_m" in a else {}),
         )
 
 

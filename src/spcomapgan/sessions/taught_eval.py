@@ -35,6 +35,7 @@ from scipy.spatial.distance import cdist
 from tqdm import tqdm
 
 from spcomapgan.concepts.arrangement import ArrangementPrior
+from spcomapgan.concepts.naming import gate_radii
 from spcomapgan.sessions.mapping import build_semantic_map
 from spcomapgan.sessions.realspace import BASELINE_EUCLIDEAN, BASELINE_GEODESIC, nearest_utterance, \
     nearest_utterance_geodesic
@@ -71,18 +72,21 @@ class PriorBaseline:
     With an ``arrangement`` (:class:`~spcomapgan.concepts.arrangement.ArrangementPrior`, metres)
     the answer beyond the gate is instead the name of the arrangement's homes most probable there,
     its share times ``arrangement_weight`` times the arrangement's factor of the taught names: the
-    arrangement prior without a map."""
+    arrangement prior without a map; with ``same`` > 0 too, each name's gate is at most its
+    ``same_name_radius(same)``, as cell naming's ``name_gate_same``."""
 
     gate_m: float
     word: str
     arrangement: ArrangementPrior | None = None
     arrangement_weight: float = 1.0
+    same: float = 0.0
 
     @property
     def label(self) -> str:
         if self.arrangement is not None:
+            per_name = f", gate per name at {self.same:g}" if self.same else ""
             return (f"nearest taught position within {self.gate_m:g} m, else the arrangement prior "
-                    f"(weight {self.arrangement_weight:g}, smoothing {self.arrangement.smoothing:g}, no map)")
+                    f"(weight {self.arrangement_weight:g}, smoothing {self.arrangement.smoothing:g}{per_name}, no map)")
         return f"nearest taught position within {self.gate_m:g} m, else {self.word} (largest training class)"
 
     def answer(self, taught_xy: np.ndarray, taught_names: np.ndarray, xy: np.ndarray) -> np.ndarray:
@@ -92,6 +96,7 @@ class PriorBaseline:
         names = np.asarray(taught_names, dtype=object)
         d, i = cKDTree(taught_xy).query(xy)
         far = np.full(len(xy), self.word, dtype=object)
+        gate = np.full(len(xy), float(self.gate_m))
         if self.arrangement is not None:
             heard, inverse = np.unique(names.astype(str), return_inverse=True)
             onehot = np.eye(len(heard))[inverse]  # (M, H)
@@ -99,7 +104,9 @@ class PriorBaseline:
             score = self.arrangement.log_share[None] + float(self.arrangement_weight) * self.arrangement.log_factor(
                 dist, onehot, list(heard), self.arrangement.names)
             far = np.asarray(self.arrangement.names, dtype=object)[score.argmax(axis=1)]
-        return np.where(d <= float(self.gate_m), names[i], far).astype(object)
+            per_name = gate_radii(self.gate_m, list(heard), [list(heard)], self.arrangement, self.same)
+            gate = per_name[inverse[i]]
+        return np.where(d <= gate, names[i], far).astype(object)
 
 
 def score_answers(pred: np.ndarray, truth: np.ndarray, questions: np.ndarray, taught_place: np.ndarray,
