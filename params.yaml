@@ -565,6 +565,7 @@ session:
   stop_words: english
   min_region_m2: 0.25
   top_words: 5
+  name_gate_m: 0.6
   dictionary: false
   place_as_read: false
   eval_place_names: [kitchen, living, bedroom, entrance, toilet, washroom, shower]

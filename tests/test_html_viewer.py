@@ -55,6 +55,12 @@ LEFT, RIGHT = "restroom sink towel", "lounge sofa tv"
 VIEWPORT = (1280, 900)
 
 
+def cell_words(smap, xy, top):
+    """The words the page shows at ``xy``: its cell's (the gate at positions, ``session.name_gate_m``,
+    is ``query``'s, not the map's cells')."""
+    return smap.top_words(smap.word_probs[smap.cells_at(xy)[0]].astype(np.float64), top)
+
+
 def two_room_semantic_map(tmp_path_factory) -> SemanticMap:
     """The two-room home (words: LEFT in the left room, RIGHT in the right one) mapped with SpCoMapGAN."""
     from spcomapgan.completion.checkpoint import load_generator
@@ -151,7 +157,7 @@ def test_page_embeds_the_map(which, request):
     pick = np.random.default_rng(0).choice(r.size, size=min(50, r.size), replace=False)
     geo = smap.map_geometry()
     xy = geo.pixel_to_world(r[pick] + w["row0"], c[pick] + w["col0"])
-    expected = smap.words_at(xy, top=k)
+    expected = cell_words(smap, xy, k)
     got = top[np.searchsorted(cells, src[r[pick], c[pick]])]
     assert [[smap.vocabulary[j] for j in row] for row in got] == [[wd for wd, _ in e] for e in expected]
     # classes in semantic_map.png's colours
@@ -205,8 +211,8 @@ def test_page_of_a_map_without_regions(tmp_path, tmp_path_factory, request):
         page.open(tmp_path / HTML_NAME)
         page.wait_for(READY)
         rr, cc = np.nonzero(plain.source >= 0)
-        assert hover(page, int(rr[0]), int(cc[0]))["words"][0] == plain.words_at(
-            plain.map_geometry().pixel_to_world(rr[:1], cc[:1]), top=1)[0][0][0]
+        assert hover(page, int(rr[0]), int(cc[0]))["words"][0] == cell_words(
+            plain, plain.map_geometry().pixel_to_world(rr[:1], cc[:1]), 1)[0][0][0]
         click_word(page, plain.vocabulary[0])
         assert page.evaluate("window.spcoViewer.word()") == plain.vocabulary[0]
 
@@ -267,9 +273,9 @@ def test_page_in_chromium(which, request, browser):
         r, c = int(rr[i]), int(cc[i])
         shown = hover(page, r, c)
         xy = geo.pixel_to_world([r], [c])
-        words = [w for w, _ in smap.words_at(xy, top=len(shown["words"]))[0]]
+        words = [w for w, _ in cell_words(smap, xy, len(shown["words"]))[0]]
         assert not shown["hidden"] and (shown["row"], shown["col"]) == (str(r), str(c))
-        assert shown["words"] == words and shown["words"][0] == smap.words_at(xy, top=1)[0][0][0]
+        assert shown["words"] == words and shown["words"][0] == cell_words(smap, xy, 1)[0][0][0]
         pos = re.fullmatch(r"x (-?\d+\.\d\d) m, y (-?\d+\.\d\d) m", shown["pos"])  # 2 decimals (ties differ)
         assert pos and np.abs(np.array(pos.groups(), float) - xy[0]).max() <= 0.005 + 1e-9, (shown["pos"], xy)
         assert shown["entropy"] == f"entropy {float(smap.entropy[r, c]):.3f} nats"

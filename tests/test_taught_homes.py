@@ -350,10 +350,17 @@ def test_the_naming_gate_at_positions_answers_from_the_position_not_its_cell(hom
     back = SemanticMap.load(tmp_path / "out")
     np.testing.assert_array_equal(back.place_names_at(near), names)
     np.testing.assert_allclose(back.word_probs_at(near), p, rtol=1e-6)
-    # another naming has no gate at positions
+    # another naming, and another method, gate at the positions too (session.name_gate_m), not at the cells
     scfg["method_overrides"]["spcomapgan"]["naming"] = "region"
-    plain = build_semantic_map(taught_session(home, idx), occ, gen, classes, "spcomapgan", infer, scfg, 0)
-    assert plain.name_gate_m == 0 and len(plain.hearing_xy) == 0
+    for method in ("spcomapgan", "spcoa"):
+        plain = build_semantic_map(taught_session(home, idx), occ, gen, classes, method, infer, scfg, 0)
+        assert plain.name_gate_m == 0.5 and len(plain.hearing_xy) == len(idx)
+        assert np.allclose(plain.name_gates_m, 0.5)
+        np.testing.assert_array_equal(plain.place_names_at(near), truth[idx][plain.gated_hearings(near)[1]])
+        np.testing.assert_array_equal(plain.place_names_at(far), plain.cell_names[plain.cells_at(far)[0]])
+    off = build_semantic_map(taught_session(home, idx), occ, gen, classes, "spcomapgan", infer,
+                             dict(scfg, name_gate_m=None), 0)
+    assert off.name_gate_m == 0 and len(off.hearing_xy) == 0
 
 
 def test_map_session_taught_home_flag_maps_a_csv_session_as_a_taught_home_folder(home_dir, checkpoint, tmp_path,  # noqa: F811

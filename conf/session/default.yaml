@@ -21,6 +21,13 @@ stop_words: english
 min_region_m2: 0.25
 # words listed per region in regions.md/csv
 top_words: 5
+# a position asked within this distance (metres, straight line) of a place name said in the session
+# is answered with that name (the name of its nearest hearing; query --positions, place_names_at),
+# whatever the map's cell says: what someone said right there is the most direct evidence there is.
+# Every method; the map's cells and figures are the method's own (with cell naming, the taught
+# profile's gate, its cells too: docs/method.md#cell-naming). Chosen with benchmarks/session_gate_sweep.py
+# on the procedural validation tours and the shared SIGVerse recordings (docs/robots.md).
+name_gate_m: 0.6
 # the room-type dictionary: every word of the aliases file is a word the map can name a room with,
 # heard or not (docs/method.md#room-type-dictionary); off: a map names rooms only with words it heard
 dictionary: false

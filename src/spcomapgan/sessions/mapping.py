@@ -67,6 +67,7 @@ from scipy import sparse
 
 from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.concepts.base import ConceptSampler
+from spcomapgan.concepts.naming import name_columns
 from spcomapgan.concepts.registry import SAMPLERS, build_sampler
 from spcomapgan.core.checks import single_thread_blas
 from spcomapgan.core.grid import FREE, NO_LABEL
@@ -218,8 +219,11 @@ def gate_in_cells(infer_cfg: Mapping[str, Any], method: str, gate_m: float | Non
     """``infer_cfg`` with ``infer.<method>.name_gate`` set to ``gate_m`` metres in cells of ``cell_m``
     metres, for a method that has a naming gate (``session.name_gate_m``: the homes' grids differ,
     the distance a teaching names around it does not); unchanged for ``gate_m`` ``None`` or a
-    method without one."""
+    method without one or without cell naming (the gate at positions is the map's, for every method:
+    :func:`hearings_of`)."""
     if gate_m is None or "name_gate" not in inspect.signature(SAMPLERS[method]).parameters:
+        return infer_cfg
+    if dict(infer_cfg[method]).get("naming") != "cell":
         return infer_cfg
     return {**dict(infer_cfg), method: {**dict(infer_cfg[method]), "name_gate": float(gate_m) / float(cell_m)}}
 
@@ -238,16 +242,20 @@ def arrangement_in_cells(infer_cfg: Mapping[str, Any], method: str, arrangement:
     return {**dict(infer_cfg), method: {**dict(infer_cfg[method]), "name_arrangement": prior}}
 
 
-def hearings_of(model, session, word_cells: np.ndarray, vocabulary: Sequence[str], stop_words, gate_m: float | None,
-                cell_m: float) -> dict[str, Any]:
+def hearings_of(model, session, word_cells: np.ndarray, vocabulary: Sequence[str], place_words, stop_words,
+                gate_m: float | None, cell_m: float) -> dict[str, Any]:
     """The :class:`~spcomapgan.sessions.semantic_map.SemanticMap` fields of the naming gate at
-    positions: where a ``naming="cell"`` model with a gate heard its place names (the utterances
-    placed on the map, at their recorded positions), their names' shares and the gate in metres
-    (``gate_m``, else the model's ``name_gate`` cells times ``cell_m``) and per name (the model's
-    ``name_gates_`` in metres, at most that); ``{}`` for any other model and for a geodesic gate."""
+    positions: where the session's place names were heard (the utterances placed on the map, at
+    their recorded positions; a ``naming="cell"`` model's name columns, else the vocabulary's words
+    of ``place_words``), their names' shares and the gate in metres (``gate_m``,
+    ``session.name_gate_m``, else the model's ``name_gate`` cells times ``cell_m``) and per name (a
+    cell-naming model's ``name_gates_`` in metres, at most that); ``{}`` without a gate and for a
+    geodesic one (the cells' own)."""
     cols = getattr(model, "name_columns_", None)
+    if cols is None:  # the gate at positions only: the map's cells are the method's own
+        cols = name_columns(vocabulary, place_words)[0]
     gate = float(gate_m) if gate_m is not None else float(getattr(model, "name_gate", 0.0)) * float(cell_m)
-    if cols is None or cols.size == 0 or gate <= 0 or getattr(model, "name_gate_metric", "euclidean") != "euclidean":
+    if cols.size == 0 or gate <= 0 or getattr(model, "name_gate_metric", "euclidean") != "euclidean":
         return {}  # a geodesic gate is the cells' own (a position reads its cell)
     per_name = getattr(model, "name_gates_", None)
     placed = np.flatnonzero(np.asarray(word_cells) >= 0)
@@ -373,7 +381,8 @@ def build_semantic_map(session, occ_map, generator, class_names: Sequence[str], 
         "session_config": {k: v for k, v in cfg.items()
                            if k not in ("aliases", "method_overrides", "validation", "arrangement")},
     }
-    hearings = hearings_of(model, session, wrd.cells, vocab, cfg["stop_words"], cfg["name_gate_m"], frame.cell_m)
+    hearings = hearings_of(model, session, wrd.cells, vocab, place_words, cfg["stop_words"], cfg["name_gate_m"],
+                           frame.cell_m)
     return SemanticMap(
         occupancy=np.asarray(occ_map.occupancy, dtype=np.int8), source=source, resolution=float(occ_map.resolution),
         origin=tuple(float(v) for v in occ_map.origin), class_names=class_names, place_words=place_words,
