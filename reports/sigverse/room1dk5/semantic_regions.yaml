@@ -26,32 +26,32 @@ classes:
   class: living_room
   zone_value: 1
   place_words: [living, living_room, lounge, sofa_room]
-  area_m2: 11.41
+  area_m2: 11.7175
 - index: 1
   class: kitchen
   zone_value: 2
   place_words: [kitchen, dining, dining_room]
-  area_m2: 10.015
+  area_m2: 9.4525
 - index: 2
   class: bedroom
   zone_value: 3
   place_words: [bedroom, bed_room]
-  area_m2: 11.7475
+  area_m2: 12.58
 - index: 3
   class: bathroom
   zone_value: 4
   place_words: [shower, bath, bathroom, shower_room]
-  area_m2: 0.1875
+  area_m2: 0.09
 - index: 4
   class: toilet
   zone_value: 5
   place_words: [toilet, restroom, lavatory, wc]
-  area_m2: 5.555
+  area_m2: 5.24
 - index: 5
   class: washroom
   zone_value: 6
   place_words: [washroom, washing_room, dressing_room]
-  area_m2: 2.59
+  area_m2: 2.395
 - index: 6
   class: closet
   zone_value: 7
@@ -71,114 +71,127 @@ classes:
   class: entrance
   zone_value: 10
   place_words: [entrance, genkan, entryway]
-  area_m2: 4.95
+  area_m2: 4.98
 regions:
 - id: 1
   class: living_room
   class_index: 0
   zone_value: 1
   place_name: living
-  area_m2: 11.245
-  cells: 4498
-  centroid: [-2.7249, -2.5805]
-  words: [{word: living, p: 0.495631}, {word: chair, p: 0.203153}, {word: table, p: 0.107437}, {word: entrance, p: 0.025808}, {word: kitchen, p: 0.023709}]
-  polygon_area_m2: 11.245
+  area_m2: 11.2975
+  cells: 4519
+  centroid: [-2.7324, -2.5579]
+  words: [{word: living, p: 0.488641}, {word: chair, p: 0.168159}, {word: kitchen, p: 0.102755}, {word: table, p: 0.08901}, {word: entrance, p: 0.022885}]
+  polygon_area_m2: 11.2975
   polygons:
-  - outer: [[-3.55, -0.65], [-3.55, -1.25], [-3.7, -1.25], [-3.7, -1.55], [-3.85, -1.55], [-3.85, -1.7], [-4.0, -1.7], [-4.0, -1.85], [-4.15, -1.85], [-4.15, -2.0], [-4.45, -2.0], [-4.45, -2.45], [-4.75, -2.45], [-4.75, -3.35], [-5.05, -3.35], [-5.05, -4.05], [-0.9, -4.05], [-0.9, -1.55], [-1.15, -1.55], [-1.15, -1.4], [-0.9, -1.4], [-0.9, -1.25], [-1.45, -1.25], [-1.45, -1.1], [-1.3, -1.1], [-1.3, -0.95], [-1.45, -0.95], [-1.45, -0.8], [-1.3, -0.8], [-1.3, -0.65], [-2.05, -0.65], [-2.05, -0.8], [-2.5, -0.8], [-2.5, -0.95], [-2.95, -0.95], [-2.95, -0.8], [-3.1, -0.8], [-3.1, -0.65]]
+  - outer: [[-3.85, -0.35], [-3.85, -0.65], [-3.7, -0.65], [-3.7, -0.8], [-3.55, -0.8], [-3.55, -1.25], [-3.85, -1.25], [-3.85, -1.55], [-4.0, -1.55], [-4.0, -1.85], [-4.15, -1.85], [-4.15, -2.0], [-4.3, -2.0], [-4.3, -2.15], [-4.45, -2.15], [-4.45, -2.45], [-4.75, -2.45], [-4.75, -3.65], [-5.05, -3.65], [-5.05, -3.95], [-5.35, -3.95], [-5.35, -4.05], [-0.9, -4.05], [-0.9, -1.55], [-1.15, -1.55], [-1.15, -1.4], [-0.9, -1.4], [-0.9, -1.25], [-1.45, -1.25], [-1.45, -0.65], [-2.05, -0.65], [-2.05, -0.8], [-2.5, -0.8], [-2.5, -0.95], [-2.95, -0.95], [-2.95, -0.8], [-3.1, -0.8], [-3.1, -0.65], [-3.55, -0.65], [-3.55, -0.35]]
     holes: []
 - id: 2
   class: bedroom
   class_index: 2
   zone_value: 3
   place_name: bedroom
-  area_m2: 10.405
-  cells: 4162
-  centroid: [0.0837, -0.9338]
-  words: [{word: bedroom, p: 0.36652}, {word: shelf, p: 0.27769}, {word: wall, p: 0.101907}, {word: bed, p: 0.100029}, {word: living, p: 0.022568}]
-  polygon_area_m2: 10.4575
+  area_m2: 10.585
+  cells: 4234
+  centroid: [0.0595, -0.921]
+  words: [{word: bedroom, p: 0.359774}, {word: shelf, p: 0.272972}, {word: wall, p: 0.100872}, {word: bed, p: 0.099368}, {word: living, p: 0.024679}]
+  polygon_area_m2: 10.6375
   polygons:
-  - outer: [[-1.15, 1.15], [-1.15, 1.0], [-1.3, 1.0], [-1.3, 0.85], [-1.45, 0.85], [-1.45, -0.05], [-1.3, -0.05], [-1.3, -0.2], [-1.15, -0.2], [-1.15, -0.65], [-1.3, -0.65], [-1.3, -0.8], [-1.45, -0.8], [-1.45, -0.95], [-1.3, -0.95], [-1.3, -1.1], [-1.45, -1.1], [-1.45, -1.25], [-0.9, -1.25], [-0.9, -0.45], [-0.75, -0.45], [-0.75, -3.35], [1.25, -3.35], [1.25, 1.2], [-0.95, 1.25], [-1.0, 1.15]]
+  - outer: [[-1.45, 1.0], [-1.45, 0.85], [-1.6, 0.85], [-1.6, 0.7], [-1.45, 0.7], [-1.45, -0.2], [-1.3, -0.2], [-1.3, -0.65], [-1.45, -0.65], [-1.45, -1.25], [-0.9, -1.25], [-0.9, -0.45], [-0.75, -0.45], [-0.75, -3.35], [1.25, -3.35], [1.25, 1.2], [-0.95, 1.25], [-1.0, 1.15], [-1.15, 1.15], [-1.15, 1.0]]
     holes: []
 - id: 3
   class: kitchen
   class_index: 1
   zone_value: 2
   place_name: kitchen
-  area_m2: 9.0925
-  cells: 3637
-  centroid: [-3.3042, 0.6179]
-  words: [{word: kitchen, p: 0.464969}, {word: living, p: 0.188883}, {word: refrigerator, p: 0.159563}, {word: wall, p: 0.060242}, {word: chair, p: 0.018333}]
-  polygon_area_m2: 9.1162
+  area_m2: 9.0025
+  cells: 3601
+  centroid: [-3.3253, 0.629]
+  words: [{word: kitchen, p: 0.47304}, {word: refrigerator, p: 0.180554}, {word: living, p: 0.149903}, {word: wall, p: 0.067822}, {word: chair, p: 0.016597}]
+  polygon_area_m2: 9.0262
   polygons:
-  - outer: [[-1.15, -0.65], [-1.15, -0.2], [-1.3, -0.2], [-1.3, -0.05], [-1.45, -0.05], [-1.45, 0.85], [-1.6, 0.85], [-1.6, 1.0], [-1.75, 1.0], [-1.75, 1.3], [-1.9, 1.3], [-1.9, 1.6], [-2.05, 1.6], [-2.05, 2.2], [-2.2, 2.2], [-2.2, 2.5], [-2.35, 2.5], [-2.35, 2.65], [-2.75, 2.65], [-2.8, 1.6], [-5.6, 1.6], [-5.6, -0.05], [-4.3, -0.05], [-4.3, -0.2], [-4.15, -0.2], [-4.15, -0.35], [-3.55, -0.35], [-3.55, -0.65], [-3.1, -0.65], [-3.1, -0.8], [-2.95, -0.8], [-2.95, -0.95], [-2.5, -0.95], [-2.5, -0.8], [-2.05, -0.8], [-2.05, -0.65]]
+  - outer: [[-1.3, -0.65], [-1.3, -0.2], [-1.45, -0.2], [-1.45, 0.7], [-1.6, 0.7], [-1.6, 1.0], [-1.75, 1.0], [-1.75, 1.45], [-1.9, 1.45], [-1.9, 1.6], [-2.05, 1.6], [-2.05, 2.2], [-2.2, 2.2], [-2.2, 2.5], [-2.35, 2.5], [-2.35, 2.65], [-2.75, 2.65], [-2.8, 1.6], [-5.6, 1.6], [-5.6, -0.05], [-4.3, -0.05], [-4.3, -0.2], [-4.15, -0.2], [-4.15, -0.35], [-3.55, -0.35], [-3.55, -0.65], [-3.1, -0.65], [-3.1, -0.8], [-2.95, -0.8], [-2.95, -0.95], [-2.5, -0.95], [-2.5, -0.8], [-2.05, -0.8], [-2.05, -0.65]]
     holes: []
 - id: 4
   class: toilet
   class_index: 4
   zone_value: 5
   place_name: toilet
-  area_m2: 5.555
-  cells: 2222
-  centroid: [-1.1685, 3.9613]
-  words: [{word: toilet, p: 0.293239}, {word: shower, p: 0.186199}, {word: living, p: 0.147666}, {word: wall, p: 0.137779}, {word: washroom, p: 0.037923}]
-  polygon_area_m2: 5.555
+  area_m2: 5.24
+  cells: 2096
+  centroid: [-1.2269, 3.9996]
+  words: [{word: toilet, p: 0.309741}, {word: shower, p: 0.244495}, {word: living, p: 0.103321}, {word: wall, p: 0.095316}, {word: washroom, p: 0.033355}]
+  polygon_area_m2: 5.24
   polygons:
-  - outer: [[-2.75, 4.8], [-2.75, 2.65], [-2.35, 2.65], [-2.35, 2.8], [-2.2, 2.8], [-2.2, 2.95], [-2.05, 2.95], [-2.05, 3.1], [-1.9, 3.1], [-1.9, 3.25], [0.5, 3.25], [0.5, 3.55], [0.65, 3.55], [0.65, 3.7], [0.5, 3.7], [0.5, 3.85], [0.65, 3.85], [0.65, 4.0], [0.5, 4.0], [0.5, 4.15], [0.65, 4.15], [0.65, 4.8]]
+  - outer: [[-2.75, 4.8], [-2.75, 2.65], [-2.35, 2.65], [-2.35, 2.8], [-2.2, 2.8], [-2.2, 2.95], [-2.05, 2.95], [-2.05, 3.1], [-1.9, 3.1], [-1.9, 3.25], [-0.7, 3.25], [-0.7, 3.55], [0.65, 3.55], [0.65, 4.8]]
     holes: []
 - id: 5
   class: entrance
   class_index: 9
   zone_value: 10
   place_name: entrance
-  area_m2: 4.95
-  cells: 1980
-  centroid: [-4.8273, -1.5849]
-  words: [{word: entrance, p: 0.579633}, {word: tv, p: 0.173472}, {word: living, p: 0.06327}, {word: chair, p: 0.030739}, {word: table, p: 0.020874}]
-  polygon_area_m2: 4.95
+  area_m2: 4.98
+  cells: 1992
+  centroid: [-4.8468, -1.6295]
+  words: [{word: entrance, p: 0.583994}, {word: tv, p: 0.17492}, {word: living, p: 0.059282}, {word: chair, p: 0.026587}, {word: kitchen, p: 0.02534}]
+  polygon_area_m2: 4.98
   polygons:
-  - outer: [[-4.3, -0.05], [-5.35, -0.05], [-5.35, -0.2], [-5.6, -0.2], [-5.6, -3.65], [-5.2, -3.65], [-5.2, -3.8], [-5.35, -3.8], [-5.35, -3.95], [-5.2, -3.95], [-5.2, -4.05], [-5.05, -4.05], [-5.05, -3.35], [-4.75, -3.35], [-4.75, -2.45], [-4.45, -2.45], [-4.45, -2.0], [-4.15, -2.0], [-4.15, -1.85], [-4.0, -1.85], [-4.0, -1.7], [-3.85, -1.7], [-3.85, -1.55], [-3.7, -1.55], [-3.7, -1.25], [-3.55, -1.25], [-3.55, -0.65], [-3.85, -0.65], [-3.85, -0.35], [-4.15, -0.35], [-4.15, -0.2], [-4.3, -0.2]]
+  - outer: [[-4.3, -0.05], [-5.35, -0.05], [-5.35, -0.2], [-5.6, -0.2], [-5.6, -3.65], [-5.35, -3.65], [-5.35, -3.95], [-5.05, -3.95], [-5.05, -3.65], [-4.75, -3.65], [-4.75, -2.45], [-4.45, -2.45], [-4.45, -2.15], [-4.3, -2.15], [-4.3, -2.0], [-4.15, -2.0], [-4.15, -1.85], [-4.0, -1.85], [-4.0, -1.55], [-3.85, -1.55], [-3.85, -1.25], [-3.55, -1.25], [-3.55, -0.8], [-3.7, -0.8], [-3.7, -0.65], [-3.85, -0.65], [-3.85, -0.35], [-4.15, -0.35], [-4.15, -0.2], [-4.3, -0.2]]
     holes: []
 - id: 6
   class: washroom
   class_index: 5
   zone_value: 6
   place_name: washroom
-  area_m2: 2.5675
-  cells: 1027
-  centroid: [-1.4933, 2.168]
-  words: [{word: washroom, p: 0.42161}, {word: shower, p: 0.254401}, {word: toilet, p: 0.056245}, {word: living, p: 0.041807}, {word: kitchen, p: 0.033973}]
-  polygon_area_m2: 2.5725
+  area_m2: 2.395
+  cells: 958
+  centroid: [-1.5157, 2.1772]
+  words: [{word: washroom, p: 0.41988}, {word: shower, p: 0.228409}, {word: kitchen, p: 0.043232}, {word: living, p: 0.041743}, {word: bedroom, p: 0.037066}]
+  polygon_area_m2: 2.3963
   polygons:
-  - outer: [[-1.9, 3.25], [-1.9, 3.1], [-2.05, 3.1], [-2.05, 2.95], [-2.2, 2.95], [-2.2, 2.8], [-2.35, 2.8], [-2.35, 2.5], [-2.2, 2.5], [-2.2, 2.2], [-2.05, 2.2], [-2.05, 1.6], [-1.9, 1.6], [-1.9, 1.3], [-1.75, 1.3], [-1.75, 1.0], [-1.6, 1.0], [-1.6, 0.85], [-1.3, 0.85], [-1.3, 1.0], [-1.15, 1.0], [-1.15, 1.3], [-0.9, 1.3], [-0.85, 1.9], [-0.55, 1.9], [-0.55, 2.05], [-0.85, 2.05], [-0.85, 2.65], [-1.0, 2.65], [-1.0, 3.1], [-1.15, 3.1], [-1.15, 3.25]]
+  - outer: [[-1.9, 3.25], [-1.9, 3.1], [-2.05, 3.1], [-2.05, 2.95], [-2.2, 2.95], [-2.2, 2.8], [-2.35, 2.8], [-2.35, 2.5], [-2.2, 2.5], [-2.2, 2.2], [-2.05, 2.2], [-2.05, 1.6], [-1.9, 1.6], [-1.9, 1.45], [-1.75, 1.45], [-1.75, 1.0], [-1.6, 1.0], [-1.6, 0.85], [-1.45, 0.85], [-1.45, 1.0], [-1.15, 1.0], [-1.15, 1.45], [-0.9, 1.45], [-0.85, 1.9], [-0.55, 1.9], [-0.55, 2.05], [-0.85, 2.05], [-0.85, 2.35], [-1.0, 2.35], [-1.0, 2.5], [-0.85, 2.5], [-0.85, 2.65], [-1.15, 2.65], [-1.15, 3.25]]
     holes: []
 - id: 7
   class: bedroom
   class_index: 2
   zone_value: 3
   place_name: bedroom
-  area_m2: 1.2825
-  cells: 513
-  centroid: [-0.2855, 2.7803]
-  words: [{word: bedroom, p: 0.191163}, {word: shelf, p: 0.146504}, {word: shower, p: 0.098348}, {word: living, p: 0.088913}, {word: washroom, p: 0.086835}]
-  polygon_area_m2: 1.2825
+  area_m2: 1.935
+  cells: 774
+  centroid: [-0.25, 2.9029]
+  words: [{word: bedroom, p: 0.215988}, {word: shelf, p: 0.166774}, {word: living, p: 0.085678}, {word: wall, p: 0.077743}, {word: bed, p: 0.068347}]
+  polygon_area_m2: 1.935
   polygons:
-  - outer: [[-1.0, 3.1], [-1.0, 2.65], [-0.85, 2.65], [-0.85, 2.05], [-0.55, 2.05], [-0.55, 2.2], [-0.4, 2.2], [-0.4, 2.35], [0.05, 2.35], [0.05, 2.65], [0.65, 2.65], [0.65, 3.1], [0.35, 3.1], [0.35, 3.25], [-0.85, 3.25], [-0.85, 3.1]]
-    holes:
-    - [[0.35, 2.95], [0.5, 2.95], [0.5, 2.8], [0.35, 2.8]]
+  - outer: [[-1.15, 3.1], [-1.15, 2.65], [-0.85, 2.65], [-0.85, 2.5], [-1.0, 2.5], [-1.0, 2.35], [-0.85, 2.35], [-0.85, 2.05], [-0.25, 2.05], [-0.25, 2.35], [0.05, 2.35], [0.05, 2.65], [0.65, 2.65], [0.65, 3.55], [-0.7, 3.55], [-0.7, 3.25], [-1.0, 3.25], [-1.0, 3.1]]
+    holes: []
 - id: 8
   class: kitchen
   class_index: 1
   zone_value: 2
   place_name: kitchen
-  area_m2: 0.9225
-  cells: 369
-  centroid: [0.0848, 2.1213]
-  words: [{word: kitchen, p: 0.204355}, {word: living, p: 0.187043}, {word: shower, p: 0.102715}, {word: washroom, p: 0.078015}, {word: refrigerator, p: 0.075854}]
-  polygon_area_m2: 0.9225
+  area_m2: 0.45
+  cells: 180
+  centroid: [-0.04, 1.9525]
+  words: [{word: kitchen, p: 0.215027}, {word: living, p: 0.210477}, {word: washroom, p: 0.087678}, {word: refrigerator, p: 0.082871}, {word: chair, p: 0.067778}]
+  polygon_area_m2: 0.45
   polygons:
-  - outer: [[0.65, 2.65], [0.05, 2.65], [0.05, 2.35], [-0.4, 2.35], [-0.4, 2.2], [-0.55, 2.2], [-0.55, 1.9], [-0.85, 1.9], [-0.85, 1.75], [0.65, 1.75]]
-    holes: []
+  - outer: [[-0.85, 1.75], [0.5, 1.75], [0.5, 1.9], [0.35, 1.9], [0.35, 2.05], [0.65, 2.05], [0.65, 2.2], [-0.25, 2.2], [-0.25, 2.05], [-0.55, 2.05], [-0.55, 1.9], [-0.85, 1.9]]
+    holes:
+    - [[-0.25, 2.05], [-0.1, 2.05], [-0.1, 1.9], [-0.25, 1.9]]
 - id: 9
+  class: living_room
+  class_index: 0
+  zone_value: 1
+  place_name: living
+  area_m2: 0.2925
+  cells: 117
+  centroid: [0.2635, 2.4019]
+  words: [{word: living, p: 0.203428}, {word: kitchen, p: 0.169168}, {word: bedroom, p: 0.08104}, {word: washroom, p: 0.07937}, {word: chair, p: 0.071274}]
+  polygon_area_m2: 0.2925
+  polygons:
+  - outer: [[-0.25, 2.35], [-0.25, 2.2], [0.65, 2.2], [0.65, 2.35], [0.5, 2.35], [0.5, 2.5], [0.65, 2.5], [0.65, 2.65], [0.05, 2.65], [0.05, 2.35]]
+    holes: []
+- id: 10
   class: balcony
   class_index: 7
   zone_value: 8
@@ -186,38 +199,38 @@ regions:
   area_m2: 0.1
   cells: 40
   centroid: [-5.475, -3.85]
-  words: [{word: living, p: 0.134598}, {word: entrance, p: 0.127364}, {word: shower, p: 0.103074}, {word: toilet, p: 0.102705}, {word: chair, p: 0.068928}]
+  words: [{word: entrance, p: 0.127267}, {word: living, p: 0.12593}, {word: shower, p: 0.07493}, {word: toilet, p: 0.06928}, {word: kitchen, p: 0.069125}]
   polygon_area_m2: 0.1
   polygons:
   - outer: [[-5.6, -3.65], [-5.6, -4.05], [-5.35, -4.05], [-5.35, -3.65]]
     holes: []
-- id: 10
+- id: 11
   class: living_room
   class_index: 0
   zone_value: 1
   place_name: living
-  area_m2: 0.09
-  cells: 36
-  centroid: [-3.7, -0.5]
-  words: [{word: living, p: 0.289921}, {word: entrance, p: 0.186731}, {word: kitchen, p: 0.147031}, {word: chair, p: 0.103114}, {word: tv, p: 0.060043}]
-  polygon_area_m2: 0.09
+  area_m2: 0.0675
+  cells: 27
+  centroid: [0.525, 1.925]
+  words: [{word: living, p: 0.215236}, {word: kitchen, p: 0.18229}, {word: chair, p: 0.076566}, {word: washroom, p: 0.076471}, {word: refrigerator, p: 0.074316}]
+  polygon_area_m2: 0.0675
   polygons:
-  - outer: [[-3.85, -0.35], [-3.85, -0.65], [-3.55, -0.65], [-3.55, -0.35]]
+  - outer: [[0.35, 2.05], [0.35, 1.9], [0.5, 1.9], [0.5, 1.75], [0.65, 1.75], [0.65, 2.05]]
     holes: []
-- id: 11
+- id: 12
   class: bathroom
   class_index: 3
   zone_value: 4
   place_name: ''
-  area_m2: 0.045
-  cells: 18
-  centroid: [0.5, 3.175]
-  words: [{word: shower, p: 0.144361}, {word: toilet, p: 0.127225}, {word: bedroom, p: 0.096206}, {word: living, p: 0.094218}, {word: entrance, p: 0.086975}]
-  polygon_area_m2: 0.045
+  area_m2: 0.0675
+  cells: 27
+  centroid: [-1.0343, 1.312]
+  words: [{word: washroom, p: 0.179358}, {word: shower, p: 0.113178}, {word: bedroom, p: 0.08281}, {word: living, p: 0.078477}, {word: shelf, p: 0.07263}]
+  polygon_area_m2: 0.07
   polygons:
-  - outer: [[0.35, 3.25], [0.35, 3.1], [0.65, 3.1], [0.65, 3.25]]
+  - outer: [[-1.15, 1.45], [-1.15, 1.15], [-1.0, 1.15], [-0.9, 1.25], [-0.9, 1.45]]
     holes: []
-- id: 12
+- id: 13
   class: living_room
   class_index: 0
   zone_value: 1
@@ -225,12 +238,12 @@ regions:
   area_m2: 0.0375
   cells: 15
   centroid: [-5.475, -0.125]
-  words: [{word: living, p: 0.215221}, {word: entrance, p: 0.211287}, {word: chair, p: 0.086014}, {word: kitchen, p: 0.070893}, {word: tv, p: 0.070729}]
+  words: [{word: entrance, p: 0.223684}, {word: living, p: 0.199774}, {word: kitchen, p: 0.106552}, {word: tv, p: 0.078031}, {word: chair, p: 0.0739}]
   polygon_area_m2: 0.0375
   polygons:
   - outer: [[-5.6, -0.05], [-5.6, -0.2], [-5.35, -0.2], [-5.35, -0.05]]
     holes: []
-- id: 13
+- id: 14
   class: bedroom
   class_index: 2
   zone_value: 3
@@ -238,23 +251,10 @@ regions:
   area_m2: 0.0375
   cells: 15
   centroid: [-1.025, -1.475]
-  words: [{word: living, p: 0.207027}, {word: bedroom, p: 0.14813}, {word: shelf, p: 0.115887}, {word: chair, p: 0.085094}, {word: wall, p: 0.067588}]
+  words: [{word: living, p: 0.186384}, {word: bedroom, p: 0.149688}, {word: shelf, p: 0.117792}, {word: kitchen, p: 0.087727}, {word: chair, p: 0.070863}]
   polygon_area_m2: 0.0375
   polygons:
   - outer: [[-1.15, -1.4], [-1.15, -1.55], [-0.9, -1.55], [-0.9, -1.4]]
-    holes: []
-- id: 14
-  class: bathroom
-  class_index: 3
-  zone_value: 4
-  place_name: ''
-  area_m2: 0.03
-  cells: 12
-  centroid: [-1.0458, 1.2333]
-  words: [{word: shower, p: 0.241711}, {word: washroom, p: 0.200449}, {word: toilet, p: 0.150704}, {word: bedroom, p: 0.068997}, {word: shelf, p: 0.055497}]
-  polygon_area_m2: 0.03
-  polygons:
-  - outer: [[-1.15, 1.15], [-1.0, 1.15], [-0.9, 1.3], [-1.15, 1.3]]
     holes: []
 - id: 15
   class: living_room
@@ -263,11 +263,11 @@ regions:
   place_name: living
   area_m2: 0.0225
   cells: 9
-  centroid: [-5.275, -3.725]
-  words: [{word: entrance, p: 0.240359}, {word: living, p: 0.221885}, {word: chair, p: 0.096867}, {word: tv, p: 0.082098}, {word: table, p: 0.05783}]
+  centroid: [-0.175, 1.975]
+  words: [{word: living, p: 0.237704}, {word: kitchen, p: 0.217394}, {word: washroom, p: 0.086933}, {word: refrigerator, p: 0.08242}, {word: chair, p: 0.077624}]
   polygon_area_m2: 0.0225
   polygons:
-  - outer: [[-5.35, -3.65], [-5.35, -3.8], [-5.2, -3.8], [-5.2, -3.65]]
+  - outer: [[-0.25, 2.05], [-0.25, 1.9], [-0.1, 1.9], [-0.1, 2.05]]
     holes: []
 - id: 16
   class: bedroom
@@ -276,11 +276,11 @@ regions:
   place_name: bedroom
   area_m2: 0.0225
   cells: 9
-  centroid: [0.575, 3.325]
-  words: [{word: toilet, p: 0.138089}, {word: shower, p: 0.12914}, {word: bedroom, p: 0.101485}, {word: entrance, p: 0.095899}, {word: living, p: 0.085913}]
+  centroid: [0.575, 2.425]
+  words: [{word: living, p: 0.167876}, {word: kitchen, p: 0.146502}, {word: bedroom, p: 0.112919}, {word: shelf, p: 0.090278}, {word: washroom, p: 0.071639}]
   polygon_area_m2: 0.0225
   polygons:
-  - outer: [[0.5, 3.4], [0.5, 3.25], [0.65, 3.25], [0.65, 3.4]]
+  - outer: [[0.5, 2.5], [0.5, 2.35], [0.65, 2.35], [0.65, 2.5]]
     holes: []
 - id: 17
   class: bathroom
@@ -289,87 +289,9 @@ regions:
   place_name: ''
   area_m2: 0.0225
   cells: 9
-  centroid: [0.575, 4.075]
-  words: [{word: toilet, p: 0.257246}, {word: shower, p: 0.227527}, {word: living, p: 0.095426}, {word: wall, p: 0.077712}, {word: washroom, p: 0.06323}]
-  polygon_area_m2: 0.0225
-  polygons:
-  - outer: [[0.5, 4.15], [0.5, 4.0], [0.65, 4.0], [0.65, 4.15]]
-    holes: []
-- id: 18
-  class: bathroom
-  class_index: 3
-  zone_value: 4
-  place_name: ''
-  area_m2: 0.0225
-  cells: 9
-  centroid: [0.575, 3.775]
-  words: [{word: toilet, p: 0.200937}, {word: shower, p: 0.186232}, {word: living, p: 0.086967}, {word: wall, p: 0.074411}, {word: entrance, p: 0.072698}]
-  polygon_area_m2: 0.0225
-  polygons:
-  - outer: [[0.5, 3.85], [0.5, 3.7], [0.65, 3.7], [0.65, 3.85]]
-    holes: []
-- id: 19
-  class: bathroom
-  class_index: 3
-  zone_value: 4
-  place_name: ''
-  area_m2: 0.0225
-  cells: 9
-  centroid: [0.575, 3.475]
-  words: [{word: shower, p: 0.153155}, {word: toilet, p: 0.151554}, {word: bedroom, p: 0.097482}, {word: entrance, p: 0.091367}, {word: shelf, p: 0.078195}]
-  polygon_area_m2: 0.0225
-  polygons:
-  - outer: [[0.5, 3.55], [0.5, 3.4], [0.65, 3.4], [0.65, 3.55]]
-    holes: []
-- id: 20
-  class: bathroom
-  class_index: 3
-  zone_value: 4
-  place_name: ''
-  area_m2: 0.0225
-  cells: 9
   centroid: [-1.075, 3.175]
-  words: [{word: shower, p: 0.209792}, {word: toilet, p: 0.196791}, {word: washroom, p: 0.12025}, {word: living, p: 0.094238}, {word: wall, p: 0.068578}]
+  words: [{word: bedroom, p: 0.125607}, {word: shower, p: 0.121077}, {word: washroom, p: 0.111772}, {word: shelf, p: 0.101436}, {word: toilet, p: 0.096563}]
   polygon_area_m2: 0.0225
   polygons:
   - outer: [[-1.15, 3.25], [-1.15, 3.1], [-1.0, 3.1], [-1.0, 3.25]]
-    holes: []
-- id: 21
-  class: bathroom
-  class_index: 3
-  zone_value: 4
-  place_name: ''
-  area_m2: 0.0225
-  cells: 9
-  centroid: [0.425, 2.875]
-  words: [{word: living, p: 0.12821}, {word: shower, p: 0.12817}, {word: toilet, p: 0.10835}, {word: bedroom, p: 0.102893}, {word: kitchen, p: 0.083862}]
-  polygon_area_m2: 0.0225
-  polygons:
-  - outer: [[0.35, 2.95], [0.35, 2.8], [0.5, 2.8], [0.5, 2.95]]
-    holes: []
-- id: 22
-  class: washroom
-  class_index: 5
-  zone_value: 6
-  place_name: washroom
-  area_m2: 0.0225
-  cells: 9
-  centroid: [-0.925, 3.175]
-  words: [{word: shower, p: 0.190732}, {word: toilet, p: 0.154091}, {word: washroom, p: 0.151717}, {word: bedroom, p: 0.095745}, {word: living, p: 0.076778}]
-  polygon_area_m2: 0.0225
-  polygons:
-  - outer: [[-1.0, 3.25], [-1.0, 3.1], [-0.85, 3.1], [-0.85, 3.25]]
-    holes: []
-- id: 23
-  class: living_room
-  class_index: 0
-  zone_value: 1
-  place_name: living
-  area_m2: 0.015
-  cells: 6
-  centroid: [-5.275, -4.0]
-  words: [{word: entrance, p: 0.176991}, {word: living, p: 0.164823}, {word: toilet, p: 0.080155}, {word: shower, p: 0.07988}, {word: chair, p: 0.076054}]
-  polygon_area_m2: 0.015
-  polygons:
-  - outer: [[-5.35, -3.95], [-5.35, -4.05], [-5.2, -4.05], [-5.2, -3.95]]
     holes: []
