@@ -133,7 +133,8 @@ def main(argv=None) -> int:
                           float(vcfg["far_m"]), args.gates)
         real = recordings(args.sessions, method, generator, classes, cfg["infer"], scfg, args.seeds, args.gates)
         for gate in args.gates:
-            print(f"| {method} | {gate:g} | {proc[gate]:.3f} | {real[gate]:.3f} | {(proc[gate] + real[gate]) / 2:.3f} |")
+            mean = (proc[gate] + real[gate]) / 2
+            print(f"| {method} | {gate:g} | {proc[gate]:.3f} | {real[gate]:.3f} | {mean:.3f} |")
     return 0
 
 

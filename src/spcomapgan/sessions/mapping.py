@@ -266,7 +266,8 @@ def hearings_of(model, session, word_cells: np.ndarray, vocabulary: Sequence[str
     return {"hearing_xy": np.asarray(session.word_xy, dtype=np.float64)[placed][heard],
             "hearing_names": (E[heard] / E[heard].sum(axis=1, keepdims=True)).astype(np.float32),
             "name_columns": np.asarray(cols, dtype=np.int64), "name_gate_m": gate,
-            "name_gates_m": np.full(cols.size, gate) if per_name is None else np.minimum(per_name * float(cell_m), gate)}
+            "name_gates_m": (np.full(cols.size, gate) if per_name is None
+                             else np.minimum(per_name * float(cell_m), gate))}
 
 
 def scaled_grid_size(generator, grid_scale: float) -> int:
