@@ -136,6 +136,8 @@ def test_the_sampler_and_the_config_check_the_prior(smoke_generator):  # noqa: F
         SpCoMapGAN(gen, None, class_names=classes, name_arrangement={"names": []})
     with pytest.raises(ValueError, match="name_arrangement_weight"):
         SpCoMapGAN(gen, None, class_names=classes, name_arrangement_weight=-1.0)
+    with pytest.raises(ValueError, match="name_gate_same"):
+        SpCoMapGAN(gen, None, class_names=classes, name_gate_same=1.5)
     problems = list(SessionParams.model_validate({"arrangement": {"names": ["a"], "bin_m": 0.5,
                                                                   "counts": [[[1, 2]]], "smoothing": -1}}).checks())
     assert problems and problems[0][0] == ("arrangement",) and "smoothing" in problems[0][1]
