@@ -38,15 +38,7 @@ from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.mapping import build_semantic_map, class_place_words, session_infer_config
 from spcomapgan.sessions.realspace import _norm, named_checkpoints, place_utterances
 from spcomapgan.sessions.session import read_session
-from spcomapgan.sessions.validation import (
-    _concat,
-    _said,
-    _xy,
-    aggregate_observations,
-    far_from,
-    sampler_runner,
-    synthesise_homes,
-)
+from spcomapgan.sessions.validation import _said, _xy, sampler_runner, synthesise_homes, trial_folds
 
 ROOT = Path(__file__).resolve().parents[1]
 METHODS = ("spcomapgan", "spcomapgan_mrf")
@@ -54,35 +46,25 @@ METHODS = ("spcomapgan", "spcomapgan_mrf")
 
 def procedural(homes, method, section, generator, classes, place_words, scfg, far_m, gates):
     """``{gate: score}`` on the procedural tours (module docstring)."""
-    names = {p.lower() for p in scfg["eval_place_names"]}
     words = {w.lower() for ws in place_words for w in ws}
     run = sampler_runner(method, section, generator, classes, place_words)
     truth, pred, near, dist, far = [], [], [], [], []
-    for h, home in enumerate(homes):
-        G, m = home.occupancy.shape[0], home.metres_per_cell
-        for held, test in enumerate(home.trials):
-            train = _concat([t for i, t in enumerate(home.trials) if i != held])
-            cells, said = _said(test, names)
-            if cells.size == 0:
-                continue
-            heard_cells, _ = _said(train)
-            counts = aggregate_observations(train, scale=float(scfg["count_scale"]), stop_words="english")
-            seed = int(np.random.SeedSequence([h, held, 11]).generate_state(1)[0])  # as session_validation
-            grid = np.asarray(run(home, counts, seed)).reshape(-1)
-            pc, pw = _said(train, words)
-            d, i = (cKDTree(_xy(pc, G) * m).query(_xy(cells, G) * m) if pc.size
-                    else (np.full(cells.size, np.inf), np.zeros(cells.size, int)))
-            truth += list(said)
-            pred += [str(x).lower() for x in grid[cells]]
-            near += list(pw[i]) if pc.size else [""] * cells.size
-            dist += list(d)
-            far += list(far_from(_xy(heard_cells, G) * m, _xy(cells, G) * m, far_m))
-    truth, pred, near, dist, far = (np.asarray(a, dtype=object if k < 3 else None)
-                                    for k, a in enumerate((truth, pred, near, dist, far)))
+    for fold in trial_folds(homes, scfg["eval_place_names"], far_m):
+        G, m = fold.home.occupancy.shape[0], fold.home.metres_per_cell
+        pc, pw = _said(fold.train, words)  # the training utterances of a place word
+        d, i = (cKDTree(_xy(pc, G) * m).query(_xy(fold.cells, G) * m) if pc.size
+                else (np.full(fold.cells.size, np.inf), np.zeros(fold.cells.size, int)))
+        truth += list(fold.truth)
+        pred += list(fold.predicted(run, float(scfg["count_scale"])))
+        near += list(pw[i]) if pc.size else [""] * fold.cells.size
+        dist += list(d)
+        far += list(fold.far)
+    truth, pred, near = (np.asarray(a, dtype=object) for a in (truth, pred, near))
+    dist, far = np.asarray(dist, dtype=np.float64), np.asarray(far, dtype=bool)
     out = {}
     for gate in gates:
-        ok = np.where(dist.astype(float) <= gate, near, pred) == truth
-        out[gate] = (ok.mean() + ok[far.astype(bool)].mean()) / 2
+        ok = np.where(dist <= gate, near, pred) == truth
+        out[gate] = (ok.mean() + ok[far].mean()) / 2
     return out
 
 

@@ -19,7 +19,7 @@ earlier value), so every tried point is also a row of the sensitivity table.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -36,8 +36,8 @@ from spcomapgan.raster.shards import load_split
 from spcomapgan.sessions.mapping import fit_method
 from spcomapgan.sessions.realspace import far_from, nearest_utterance
 
-__all__ = ["ValidationHome", "coordinate_search", "evaluate_point", "nearest_utterance_cells", "sampler_runner",
-           "summary", "synthesise_homes"]
+__all__ = ["TrialFold", "ValidationHome", "coordinate_search", "evaluate_point", "nearest_utterance_cells",
+           "sampler_runner", "summary", "synthesise_homes", "trial_folds"]
 
 
 @dataclass
@@ -115,33 +115,61 @@ MethodRunner = Callable[[ValidationHome, tuple, int], np.ndarray]
 """``(home, counts, seed) -> (G, G)`` predicted place-name grid."""
 
 
-def evaluate_point(homes: Sequence[ValidationHome], predict: MethodRunner | None, place_names: Sequence[str],
-                   count_scale: float, far_m: float, label: str = "", progress: bool = False) -> pd.DataFrame:
-    """Leave-one-trial-out rows (home, held_out, n, correct, n_far, correct_far) of one method;
-    ``predict=None`` is the nearest-utterance baseline."""
+@dataclass(frozen=True)
+class TrialFold:
+    """One leave-one-trial-out fold of a validation home: the ``index``-th of the homes with tour
+    ``held_out`` held out, the other tours ``train``, and the flat ``cells`` ``(n,)`` where the
+    held-out tour said a scored place name, those names ``truth`` ``(n,)`` (lower case) and which are
+    ``far`` ``(n,)`` bool from every training utterance."""
+
+    index: int
+    held_out: int
+    home: ValidationHome
+    train: Observations
+    cells: np.ndarray
+    truth: np.ndarray
+    far: np.ndarray
+
+    def predicted(self, predict: MethodRunner, count_scale: float) -> np.ndarray:
+        """``(n,)`` the place names (lower case) of ``predict``'s grid at :attr:`cells`, fitted on the
+        training tours' counts with this fold's seed."""
+        counts = aggregate_observations(self.train, scale=count_scale, stop_words="english")
+        seed = int(np.random.SeedSequence([self.index, self.held_out, 11]).generate_state(1)[0])
+        grid = predict(self.home, counts, seed)
+        return np.asarray([str(x).lower() for x in np.asarray(grid).reshape(-1)[self.cells]], dtype=object)
+
+
+def trial_folds(homes: Sequence[ValidationHome], place_names: Sequence[str], far_m: float, label: str = "",
+                progress: bool = False) -> Iterator[TrialFold]:
+    """Every :class:`TrialFold` of ``homes`` whose held-out tour said one of ``place_names``."""
     names = {str(p).lower() for p in place_names}
-    rows = []
     for h, home in enumerate(tqdm(homes, desc=label or "validation", unit="home", disable=not progress)):
-        G = home.occupancy.shape[0]
+        G, m = home.occupancy.shape[0], home.metres_per_cell
         for held, test in enumerate(home.trials):
             train = _concat([t for i, t in enumerate(home.trials) if i != held])
             cells, truth = _said(test, names)
             if cells.size == 0:
                 continue
             any_cells, _ = _said(train)
-            m = home.metres_per_cell
             far = far_from(_xy(any_cells, G) * m, _xy(cells, G) * m, far_m)
-            if predict is None:
-                tc, tw = _said(train, names)
-                pred = nearest_utterance_cells(tc, tw, cells, G)
-            else:
-                counts = aggregate_observations(train, scale=count_scale, stop_words="english")
-                seed = int(np.random.SeedSequence([h, held, 11]).generate_state(1)[0])
-                grid = predict(home, counts, seed)
-                pred = np.asarray([str(x).lower() for x in np.asarray(grid).reshape(-1)[cells]], dtype=object)
-            ok = pred == truth
-            rows.append({"home": h, "held_out": held, "n": int(cells.size), "correct": int(ok.sum()),
-                         "n_far": int(far.sum()), "correct_far": int(ok[far].sum())})
+            yield TrialFold(h, held, home, train, cells, truth, far)
+
+
+def evaluate_point(homes: Sequence[ValidationHome], predict: MethodRunner | None, place_names: Sequence[str],
+                   count_scale: float, far_m: float, label: str = "", progress: bool = False) -> pd.DataFrame:
+    """Leave-one-trial-out rows (home, held_out, n, correct, n_far, correct_far) of one method;
+    ``predict=None`` is the nearest-utterance baseline."""
+    names = {str(p).lower() for p in place_names}
+    rows = []
+    for fold in trial_folds(homes, place_names, far_m, label, progress):
+        if predict is None:
+            tc, tw = _said(fold.train, names)
+            pred = nearest_utterance_cells(tc, tw, fold.cells, fold.home.occupancy.shape[0])
+        else:
+            pred = fold.predicted(predict, count_scale)
+        ok = pred == fold.truth
+        rows.append({"home": fold.index, "held_out": fold.held_out, "n": int(fold.cells.size),
+                     "correct": int(ok.sum()), "n_far": int(fold.far.sum()), "correct_far": int(ok[fold.far].sum())})
     return pd.DataFrame(rows)
 
 
