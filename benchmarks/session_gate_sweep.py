@@ -5,7 +5,7 @@
         [--gates 0 0.3 0.45 0.6 0.75 1.0] [--seeds 0 1 2 3 4]
 
 A position asked within ``name_gate_m`` metres of a place name said in the session is answered
-with that name (:meth:`~spcomapgan.sessions.semantic_map.SemanticMap.gated_hearings`). For every
+with that name (:meth:`~spcomapgan.sessions.semantic_map.SemanticMap.gated_shares`). For every
 gate and SpCoMapGAN / SpCoMapGAN + MRF with the session settings (``session.method_overrides``),
 this prints
 
@@ -15,7 +15,7 @@ this prints
   utterances of a place word;
 - the leave-one-trial-out accuracy on the shared SIGVerse recordings
   (:mod:`spcomapgan.sessions.realspace`; every seed of ``--seeds``), through map-session's mapping
-  and its gate at positions.
+  and its gate at positions, each answer one of ``session.eval_place_names`` as there.
 
 Both are validation data (the held-back recordings score the choice); the gate chosen has the best
 mean of the two SpCoMapGAN figures. Skips with a message when the recordings are absent.
@@ -86,7 +86,7 @@ def recordings(data, method, generator, classes, infer_cfg, scfg, seeds, gates):
                 for gate in gates:
                     gated = dataclasses.replace(smap, name_gate_m=float(gate),
                                                 name_gates_m=np.full(len(smap.name_gates_m), float(gate)))
-                    correct[gate] += int((_norm(gated.place_names_at(xy)) == truth).sum())
+                    correct[gate] += int((_norm(gated.place_names_at(xy, among=names)) == truth).sum())
     return {g: correct[g] / n for g in gates}
 
 

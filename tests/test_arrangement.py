@@ -274,5 +274,5 @@ def test_map_session_gates_each_name_at_positions_as_its_cells(tmp_path, checkpo
     gates[0] = 0.5
     probe = dataclasses.replace(per_name, hearing_xy=np.array([[0.0, 0.0], [10.0, 0.0]]), hearing_names=two,
                                 name_gates_m=gates)
-    inside, nearest = probe.gated_hearings(np.array([[0.4, 0.0], [0.8, 0.0], [11.5, 0.0], [12.5, 0.0]]))
-    assert list(inside) == [True, False, True, False] and list(nearest) == [0, 0, 1, 1]
+    inside, shares = probe.gated_shares(np.array([[0.4, 0.0], [0.8, 0.0], [11.5, 0.0], [12.5, 0.0]]))
+    assert list(inside) == [True, False, True, False] and list(shares.argmax(axis=1)) == [0, 0, 1, 1]

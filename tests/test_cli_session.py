@@ -129,7 +129,7 @@ def test_map_session_outputs(outputs, sigverse, checkpoint, method):
     assert again.words_at(xy, top) == smap.words_at(xy, top)
     # the pixel's words, but within session.name_gate_m of a place name said there (that name's share)
     pixel = a["word_probs"][a["source"][rr[pick], cc[pick]]]
-    gated, _ = smap.gated_hearings(xy)
+    gated, _ = smap.gated_shares(xy)
     assert smap.name_gate_m == 0.6 and gated.sum() < len(xy)
     assert np.array_equal(smap.word_probs_at(xy)[~gated], pixel[~gated])
     np.testing.assert_allclose(smap.word_probs_at(xy).sum(axis=1), pixel.sum(axis=1), rtol=1e-5)

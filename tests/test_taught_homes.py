@@ -335,7 +335,8 @@ def test_the_naming_gate_at_positions_answers_from_the_position_not_its_cell(hom
     assert smap.meta["hyperparameters"]["name_gate"] == pytest.approx(0.5 / smap.frame.cell_m)  # metres -> cells
     truth = np.asarray(home.names, dtype=object)
     near = home.xy[idx] + np.array([0.3, 0.0])  # 0.3 m from a teaching: its name, whatever the cell says
-    inside, nearest = smap.gated_hearings(near)
+    inside, _ = smap.gated_shares(near)
+    nearest = np.argmin(((near[:, None] - smap.hearing_xy[None]) ** 2).sum(axis=2), axis=1)
     assert inside.all()
     names = smap.place_names_at(near)
     assert (names == truth[idx][nearest]).all()
@@ -356,7 +357,7 @@ def test_the_naming_gate_at_positions_answers_from_the_position_not_its_cell(hom
         plain = build_semantic_map(taught_session(home, idx), occ, gen, classes, method, infer, scfg, 0)
         assert plain.name_gate_m == 0.5 and len(plain.hearing_xy) == len(idx)
         assert np.allclose(plain.name_gates_m, 0.5)
-        np.testing.assert_array_equal(plain.place_names_at(near), truth[idx][plain.gated_hearings(near)[1]])
+        np.testing.assert_array_equal(plain.place_names_at(near), truth[idx][nearest])
         np.testing.assert_array_equal(plain.place_names_at(far), plain.cell_names[plain.cells_at(far)[0]])
     off = build_semantic_map(taught_session(home, idx), occ, gen, classes, "spcomapgan", infer,
                              dict(scfg, name_gate_m=None), 0)

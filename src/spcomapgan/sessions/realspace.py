@@ -15,9 +15,11 @@ Baselines a semantic map must beat (they need no model):
   distance through the map's free pixels (4-connected; unreachable targets fall back to
   Euclidean).
 
-A method's answer at a position is the place name of its map at that position
-(:meth:`~spcomapgan.sessions.semantic_map.SemanticMap.place_names_at`: the position's pixel, or
-the nearest labelled one).
+A method's answer at a position is which of ``session.eval_place_names`` its map gives there,
+the names the baselines choose among too
+(:meth:`~spcomapgan.sessions.semantic_map.SemanticMap.place_names_at` with ``among``: the
+position's pixel, or the nearest labelled one; within the naming gate, the nearest hearing of
+those names, ties broken by the cell, then by the map's seed).
 """
 
 from __future__ import annotations
@@ -182,7 +184,7 @@ def leave_one_trial_out(session, occ_map, generators: Mapping[str, tuple[Any, li
                         warnings.simplefilter("ignore")  # dropped-observation counts are in the meta
                         smap = build_semantic_map(train, occ_map, gen, classes, spec.method, infer_cfg,
                                                   session_cfg, int(seed))
-                    add(spec.label, seed, smap.place_names_at(xy))
+                    add(spec.label, seed, smap.place_names_at(xy, among=place_names))
                     bar.update(1)
     return pd.DataFrame(rows)
 

@@ -25,6 +25,9 @@ from scipy import ndimage
 from spcomapgan.core.grid import FREE, NO_LABEL, OCCUPIED, UNKNOWN
 from spcomapgan.sessions.occupancy import OccupancyMap
 
+# hearings this close to a position's nearest one are pooled with it (metres): the same pose
+POOL_M = 1e-6
+
 __all__ = [
     "NPZ_NAME",
     "TIMING_KEYS",
@@ -299,7 +302,8 @@ class SemanticMap:
     ``hearing_xy`` ``(K, 2)`` metres where place names were heard, ``hearing_names`` ``(K, N)``
     their names' shares over the vocabulary columns ``name_columns`` ``(N,)``, and
     ``name_gate_m``: a position within ``name_gate_m`` (straight line) of its nearest hearing is
-    answered with that hearing's names, as the cells within the gate are, but measured from the
+    answered with that hearing's names (pooled with the hearings equally near: one pose, two
+    trials), as the cells within the gate are, but measured from the
     position itself rather than from its grid cell (a cell is 0.2-0.3 m wide on a home's 64 x 64
     grid, and the snapping would hand a position near a room's edge the neighbour's teaching).
     ``name_gates_m`` ``(N,)`` the gate of each name (``session.name_gate_m`` or less, with
@@ -382,27 +386,40 @@ class SemanticMap:
             raise ValueError("the semantic map has no labelled pixel")
         return cells, int(nearest.sum())
 
-    def gated_hearings(self, xy) -> tuple[np.ndarray, np.ndarray]:
-        """``(inside (N,) bool, nearest (N,) intp)``: the positions ``xy`` ``(N, 2)`` (metres) within
-        :attr:`name_gate_m` of their nearest hearing, and that hearing's row (class docstring)."""
+    def gated_shares(self, xy, names: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``(inside (N,) bool, shares (N, n))``: the names' shares heard at the nearest hearing of
+        each position ``xy`` ``(N, 2)`` (metres), pooled over the hearings equally near (two trials
+        recorded at one pose that heard two names there count both), for the positions within the
+        gate of the pooled hearing's most heard name. ``names``: indices into :attr:`name_columns`
+        (default all), and only hearings of those names count (a question among some names)."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        cols = np.arange(len(self.name_columns)) if names is None else np.asarray(names, dtype=np.intp)
+        none = np.zeros(len(xy), dtype=bool), np.zeros((len(xy), cols.size))
         if self.name_gate_m <= 0 or len(self.hearing_xy) == 0:
-            return np.zeros(len(xy), dtype=bool), np.zeros(len(xy), dtype=np.intp)
-        d2 = ((xy[:, None, :] - np.asarray(self.hearing_xy)[None, :, :]) ** 2).sum(axis=2)
-        nearest = np.argmin(d2, axis=1)
-        reach = (np.asarray(self.name_gates_m)[np.argmax(self.hearing_names[nearest], axis=1)]
-                 if len(self.name_gates_m) else self.name_gate_m)
-        return np.sqrt(d2[np.arange(len(xy)), nearest]) <= reach, nearest
+            return none
+        H = np.asarray(self.hearing_names, dtype=np.float64)[:, cols]
+        heard = H.sum(axis=1) > 0
+        if not heard.any():
+            return none
+        H, hxy = H[heard] / H[heard].sum(axis=1, keepdims=True), np.asarray(self.hearing_xy)[heard]
+        d = np.sqrt(((xy[:, None, :] - hxy[None, :, :]) ** 2).sum(axis=2))
+        dmin = d.min(axis=1)
+        shares = (d <= dmin[:, None] + POOL_M).astype(np.float64) @ H
+        shares /= shares.sum(axis=1, keepdims=True)
+        gates = (np.asarray(self.name_gates_m, dtype=np.float64)[cols] if len(self.name_gates_m)
+                 else np.full(cols.size, self.name_gate_m))
+        reach = np.where(shares >= shares.max(axis=1, keepdims=True) - 1e-9, gates[None, :], 0.0).max(axis=1)
+        return dmin <= reach, shares
 
     def word_probs_at(self, xy, where=lambda i: f"position {i + 1}") -> np.ndarray:
         """``(N, V)`` ``p(word | position)``: the cell's words, its place names those of the nearest
         hearing where the position lies within the naming gate (class docstring)."""
         p = self.word_probs[self.cells_at(xy, where)[0]].astype(np.float64)
-        inside, nearest = self.gated_hearings(xy)
+        inside, shares = self.gated_shares(xy)
         if inside.any():
             cols = np.asarray(self.name_columns, dtype=np.intp)
             rows = p[inside]
-            rows[:, cols] = rows[:, cols].sum(axis=1, keepdims=True) * self.hearing_names[nearest[inside]]
+            rows[:, cols] = rows[:, cols].sum(axis=1, keepdims=True) * shares[inside]
             p[inside] = rows
         return p
 
@@ -418,14 +435,38 @@ class SemanticMap:
         order = np.argsort(-p, axis=1, kind="stable")[:, : int(top)]
         return [[(self.vocabulary[j], float(p[i, j])) for j in order[i]] for i in range(p.shape[0])]
 
-    def place_names_at(self, xy) -> np.ndarray:
+    def place_names_at(self, xy, among: Sequence[str] | None = None) -> np.ndarray:
         """``(N,)`` the predicted place name at each position (the map's answer): its cell's, or
-        within the naming gate the nearest hearing's most heard name (class docstring)."""
-        names = np.asarray(self.cell_names, dtype=object).reshape(-1)[self.cells_at(xy)[0]]
-        inside, nearest = self.gated_hearings(xy)
+        within the naming gate the nearest hearing's most heard name (class docstring). Where the
+        nearest hearings heard two names equally (:meth:`gated_shares`), the cell's ``p(word)``
+        decides between them, and where that ties too (one cell heard both), a coin flip seeded by
+        the map's seed (``meta["seed"]``): the same map always gives the same answer.
+
+        ``among``: answer which of these names (case-insensitive; those the vocabulary lacks
+        cannot be answered): the cell's name where it is one of them, else its most probable one
+        of them, and the gate counts only hearings of them. ``""`` everywhere when the
+        vocabulary holds none of them."""
+        cells = self.cells_at(xy)[0]
+        names = np.asarray(self.cell_names, dtype=object).reshape(-1)[cells]
+        vocab = np.asarray(self.vocabulary, dtype=object)
+        ncols = np.asarray(self.name_columns, dtype=np.intp)
+        if among is None:
+            asked = np.arange(ncols.size)
+        else:
+            low = np.asarray([str(v).strip().lower() for v in self.vocabulary], dtype=object)
+            want = np.flatnonzero(np.isin(low, [str(a).strip().lower() for a in among]))
+            if want.size == 0:
+                return np.full(len(cells), "", dtype=object)
+            post = self.word_probs[cells][:, want]
+            names = np.where(np.isin(names, vocab[want]), names, vocab[want][np.argmax(post, axis=1)])
+            asked = np.flatnonzero(np.isin(ncols, want))
+        inside, shares = self.gated_shares(xy, asked)
         if inside.any():
-            words = np.asarray(self.vocabulary, dtype=object)[np.asarray(self.name_columns, dtype=np.intp)]
-            names[inside] = words[np.argmax(self.hearing_names[nearest[inside]], axis=1)]
+            top = shares[inside] >= shares[inside].max(axis=1, keepdims=True) - 1e-9
+            # among the names heard equally: the cell's most probable, then a coin flip of the map's seed
+            prob = np.round(self.word_probs[cells[inside]][:, ncols[asked]].astype(np.float64), 6)
+            coin = np.random.default_rng(int(self.meta.get("seed", 0))).random(len(vocab))[ncols[asked]]
+            names[inside] = vocab[ncols[asked]][np.argmax(np.where(top, 1.0 + prob + 1e-8 * coin, 0.0), axis=1)]
         return names
 
     def word_index(self, word: str) -> int:
