@@ -205,20 +205,23 @@ def _cmd_query(args: argparse.Namespace) -> int:
         return 0
     smap = SemanticMap.load(args.out_dir)
     xy, lines = _read_positions(args.positions)
-    top = min(5, len(smap.vocabulary)) if args.top is None else args.top
+    among = None if args.among is None else [w for item in args.among for w in item.split(",") if w.strip()]
+    n_words = len(smap.vocabulary) if among is None else max(1, smap.asked_columns(among)[0].size)
+    top = min(5, n_words) if args.top is None else args.top
     where = lambda i: f"{args.positions} row {lines[i]}"  # noqa: E731
     _, n_snapped = smap.cells_at(xy, where=where)
-    answers = smap.top_words(smap.word_probs_at(xy, where=where), top)
+    answers = smap.words_at(xy, top, where=where, among=among)
+    names = smap.place_names_at(xy, among, where=where)
     if n_snapped:
         print(f"note: {n_snapped} position(s) lie on no labelled pixel (wall, unknown or outside the home) "
               "and were answered from the nearest labelled pixel", file=sys.stderr)
     w = csv.writer(sys.stdout, lineterminator="\n")
-    header = ["x", "y"]
+    header = ["x", "y", "place_name"]
     for i in range(1, top + 1):
         header += [f"word_{i}", f"p_{i}"]
     w.writerow(header)
-    for (x, y), ans in zip(xy, answers):
-        row = [f"{x:.6g}", f"{y:.6g}"]
+    for (x, y), name, ans in zip(xy, names, answers):
+        row = [f"{x:.6g}", f"{y:.6g}", name]
         for word, p in ans:
             row += [word, f"{p:.6f}"]
         w.writerow(row)
@@ -384,6 +387,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("out_dir", type=Path, help="an OUT_DIR written by map-session")
     p.add_argument("--positions", type=Path, default=None, help="CSV with columns x,y (metres, map frame)")
     p.add_argument("--top", type=int, default=None, help="words per position (default 5, at most the vocabulary)")
+    p.add_argument("--among", nargs="+", default=None, metavar="NAME",
+                   help="answer which of these place names (space- or comma-separated): place_name is one of "
+                        "them and the words listed are only these, their probabilities normalised over them")
     p.add_argument("--where", default=None, metavar="WORD", help="write OUT_DIR/where_<WORD>.png and print its regions")
     p.set_defaults(func=_cmd_query)
 

@@ -411,31 +411,66 @@ class SemanticMap:
         reach = np.where(shares >= shares.max(axis=1, keepdims=True) - 1e-9, gates[None, :], 0.0).max(axis=1)
         return dmin <= reach, shares
 
-    def word_probs_at(self, xy, where=lambda i: f"position {i + 1}") -> np.ndarray:
+    def asked_columns(self, among: Sequence[str] | None) -> tuple[np.ndarray, np.ndarray]:
+        """``(words, names)``: the vocabulary columns of the names ``among`` (case-insensitive; those
+        the vocabulary lacks cannot be answered; ``None``: every word) and the indices into
+        :attr:`name_columns` of those that are place names (``None``: all)."""
+        ncols = np.asarray(self.name_columns, dtype=np.intp)
+        if among is None:
+            return np.arange(len(self.vocabulary)), np.arange(ncols.size)
+        low = np.asarray([str(v).strip().lower() for v in self.vocabulary], dtype=object)
+        want = np.flatnonzero(np.isin(low, [str(a).strip().lower() for a in among]))
+        return want, np.flatnonzero(np.isin(ncols, want))
+
+    def word_probs_at(self, xy, where=lambda i: f"position {i + 1}", among: Sequence[str] | None = None) -> np.ndarray:
         """``(N, V)`` ``p(word | position)``: the cell's words, its place names those of the nearest
-        hearing where the position lies within the naming gate (class docstring)."""
+        hearing where the position lies within the naming gate (class docstring); with ``among``
+        (:meth:`place_names_at`), only hearings of those names gate, and they share the cell's mass
+        of those names."""
         p = self.word_probs[self.cells_at(xy, where)[0]].astype(np.float64)
-        inside, shares = self.gated_shares(xy)
+        asked = self.asked_columns(among)[1]
+        inside, shares = self.gated_shares(xy, asked)
         if inside.any():
-            cols = np.asarray(self.name_columns, dtype=np.intp)
+            cols = np.asarray(self.name_columns, dtype=np.intp)[asked]
             rows = p[inside]
             rows[:, cols] = rows[:, cols].sum(axis=1, keepdims=True) * shares[inside]
             p[inside] = rows
         return p
 
-    def words_at(self, xy, top: int = 5, where=lambda i: f"position {i + 1}") -> list[list[tuple[str, float]]]:
-        """The ``top`` most probable words (and probabilities) at each position, most probable first."""
-        return self.top_words(self.word_probs_at(xy, where), top)
+    def words_at(self, xy, top: int = 5, where=lambda i: f"position {i + 1}",
+                 among: Sequence[str] | None = None) -> list[list[tuple[str, float]]]:
+        """The ``top`` most probable words (and probabilities) at each position, most probable first;
+        among equally probable words, the map's answer (:meth:`place_names_at`) first, so the first
+        place name listed is the answer. ``among``: only those names, their probabilities
+        normalised over them (``ValueError`` when the vocabulary holds none of them)."""
+        words, _ = self.asked_columns(among)
+        if words.size == 0:
+            raise ValueError(f"among: none of {', '.join(map(str, among))} is in the session vocabulary: "
+                             f"{', '.join(self.vocabulary)}")
+        p = self.word_probs_at(xy, where, among)[:, words]
+        if among is not None:
+            p = p / np.maximum(p.sum(axis=1, keepdims=True), 1e-300)
+        answer = self.place_names_at(xy, among, where)
+        return self.top_words(p, top, first=answer, columns=words)
 
-    def top_words(self, p: np.ndarray, top: int) -> list[list[tuple[str, float]]]:
-        """The ``top`` most probable words of each row of ``p`` ``(N, V)``, most probable first."""
-        V = len(self.vocabulary)
+    def top_words(self, p: np.ndarray, top: int, first: np.ndarray | None = None,
+                  columns: np.ndarray | None = None) -> list[list[tuple[str, float]]]:
+        """The ``top`` most probable words of each row of ``p`` ``(N, V')``, most probable first: the
+        vocabulary's columns ``columns`` (default all); ``first`` ``(N,)`` a word per row that goes
+        first among equally probable ones."""
+        vocab = np.asarray(self.vocabulary, dtype=object)[np.arange(len(self.vocabulary)) if columns is None
+                                                          else np.asarray(columns, dtype=np.intp)]
+        V = len(vocab)
         if not 1 <= int(top) <= V:
             raise ValueError(f"top: expected 1..{V} (the session vocabulary has {V} words), got {top}")
-        order = np.argsort(-p, axis=1, kind="stable")[:, : int(top)]
-        return [[(self.vocabulary[j], float(p[i, j])) for j in order[i]] for i in range(p.shape[0])]
+        rank = -np.round(np.asarray(p, dtype=np.float64), 9)
+        later = (np.zeros(rank.shape, dtype=bool) if first is None
+                 else vocab[None, :] != np.asarray(first, dtype=object)[:, None])
+        order = np.lexsort((later, rank), axis=-1)[:, : int(top)]
+        return [[(str(vocab[j]), float(p[i, j])) for j in order[i]] for i in range(p.shape[0])]
 
-    def place_names_at(self, xy, among: Sequence[str] | None = None) -> np.ndarray:
+    def place_names_at(self, xy, among: Sequence[str] | None = None,
+                       where=lambda i: f"position {i + 1}") -> np.ndarray:
         """``(N,)`` the predicted place name at each position (the map's answer): its cell's, or
         within the naming gate the nearest hearing's most heard name (class docstring). Where the
         nearest hearings heard two names equally (:meth:`gated_shares`), the cell's ``p(word)``
@@ -446,20 +481,16 @@ class SemanticMap:
         cannot be answered): the cell's name where it is one of them, else its most probable one
         of them, and the gate counts only hearings of them. ``""`` everywhere when the
         vocabulary holds none of them."""
-        cells = self.cells_at(xy)[0]
+        cells = self.cells_at(xy, where)[0]
         names = np.asarray(self.cell_names, dtype=object).reshape(-1)[cells]
         vocab = np.asarray(self.vocabulary, dtype=object)
         ncols = np.asarray(self.name_columns, dtype=np.intp)
-        if among is None:
-            asked = np.arange(ncols.size)
-        else:
-            low = np.asarray([str(v).strip().lower() for v in self.vocabulary], dtype=object)
-            want = np.flatnonzero(np.isin(low, [str(a).strip().lower() for a in among]))
+        want, asked = self.asked_columns(among)
+        if among is not None:
             if want.size == 0:
                 return np.full(len(cells), "", dtype=object)
             post = self.word_probs[cells][:, want]
             names = np.where(np.isin(names, vocab[want]), names, vocab[want][np.argmax(post, axis=1)])
-            asked = np.flatnonzero(np.isin(ncols, want))
         inside, shares = self.gated_shares(xy, asked)
         if inside.any():
             top = shares[inside] >= shares[inside].max(axis=1, keepdims=True) - 1e-9
