@@ -642,3 +642,32 @@ def test_map_session_refuses_a_folder_that_is_not_its_output(sigverse, checkpoin
     (tmp_path / "a_file").write_text("x")
     assert map_session(session_dir, map_yaml, checkpoint, tmp_path / "a_file" / "sub") == 2
     assert "a_file exists and is not a folder" in capsys.readouterr().err
+
+
+def test_query_among_gives_the_leave_one_trial_out_answers(sigverse, checkpoint, tmp_path, capsys):
+    """map-session on two trials, then query --among the scored names at the third trial's place
+    names: the place_name column is what the real-space benchmark scores for that fold."""
+    from spcomapgan.pipeline.compose import compose
+    from spcomapgan.completion.checkpoint import load_generator
+    from spcomapgan.completion.networks import ArrayGenerator
+    from spcomapgan.sessions.realspace import MethodSpec, leave_one_trial_out, place_utterances
+
+    session_dir, map_yaml = sigverse
+    names = ["kitchen", "living", "bedroom", "entrance", "toilet", "washroom", "shower"]
+    session = read_session(session_dir)
+    xy, truth = place_utterances(session, names, [0])
+    pos = _positions(tmp_path, "x,y\n" + "".join(f"{float(x)!r},{float(y)!r}\n" for x, y in xy))
+    out = tmp_path / "m"
+    assert map_session(session_dir, map_yaml, checkpoint, out, "--trials", 1, 2, "--seed", 0) == 0
+    capsys.readouterr()
+    assert _query(out, "--positions", pos, "--among", *names) == 0
+    _, rows = _parse_answer(capsys.readouterr().out)
+    answers = np.asarray([r[2] for r in rows], dtype=object)
+    assert set(answers) <= set(names) and len(answers) == len(truth)
+    cfg = compose(ROOT / "conf", ["experiment=smoke"])
+    gen, meta = load_generator(checkpoint)
+    df = leave_one_trial_out(session, read_map(map_yaml), {"smoke": (ArrayGenerator(gen), list(meta["class_names"]))},
+                             [MethodSpec("m", "spcomapgan", "smoke")], cfg["infer"], cfg["session"], [0],
+                             progress=False)
+    row = df[(df["method"] == "m") & (df["held_out"] == 0)].iloc[0]
+    assert int(row["correct"]) == int((answers == truth).sum()) > 0
