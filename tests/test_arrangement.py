@@ -115,6 +115,29 @@ def test_cell_naming_with_the_prior_names_the_room_arranged_there():
     assert plain[13, name["風呂"]] > plain[13, name["寝室"]]  # without it, the class's first word
 
 
+def test_the_maps_prior_grows_with_the_distance_from_the_teachings():
+    """prior_reach: at a hearing the names' prior has no weight (the posterior is the local
+    evidence's, as with prior_weight 0), from ``prior_reach`` cells on its full weight, between the two."""
+    free = np.ones((1, 20), bool)
+    probs = np.stack([np.full((1, 20), 0.9), np.full((1, 20), 0.1)])  # the map calls every cell class 0
+    labels = np.zeros((1, 20), int)
+    vocab, words = ["a", "b"], [["a"], ["b"]]
+    S = np.array([[0.0, 1.0]])  # "b" heard at cell 0
+    args = (probs, labels, free, np.array([0]), S, vocab, words, 0.5, 3.0, 0.1)
+    cols, full = cell_name_posterior(*args, prior_weight=1.0)
+    _, none = cell_name_posterior(*args, prior_weight=0.0)
+    _, reach = cell_name_posterior(*args, prior_weight=1.0, prior_reach=8.0)
+    b = list(cols).index(1)
+    np.testing.assert_allclose(reach[0], none[0])
+    np.testing.assert_allclose(reach[8:], full[8:])
+    assert none[4, b] > reach[4, b] > full[4, b]
+    np.testing.assert_allclose(cell_name_posterior(*args, prior_weight=1.0, prior_reach=0.0)[1], full)
+    # nothing heard: no distance to grow over, the prior as it is
+    quiet = (probs, labels, free, np.array([0]), np.zeros((1, 2)), vocab, words, 0.5, 3.0, 0.1)
+    np.testing.assert_allclose(cell_name_posterior(*quiet, prior_weight=1.0, prior_reach=8.0)[1],
+                               cell_name_posterior(*quiet, prior_weight=1.0)[1])
+
+
 def test_map_session_takes_the_prior_in_cells_only_with_a_weight():
     prior = ArrangementPrior.fit(_line_homes(), bin_m=0.5, n_bins=8)
     infer = {"spcomapgan": {"sampler": "spcomapgan", "name_arrangement_weight": 0.5}, "spcoa": {"sampler": "spcoa"}}
@@ -138,6 +161,8 @@ def test_the_sampler_and_the_config_check_the_prior(smoke_generator):  # noqa: F
         SpCoMapGAN(gen, None, class_names=classes, name_arrangement_weight=-1.0)
     with pytest.raises(ValueError, match="name_gate_same"):
         SpCoMapGAN(gen, None, class_names=classes, name_gate_same=1.5)
+    with pytest.raises(ValueError, match="name_prior_reach"):
+        SpCoMapGAN(gen, None, class_names=classes, name_prior_reach=-1.0)
     problems = list(SessionParams.model_validate({"arrangement": {"names": ["a"], "bin_m": 0.5,
                                                                   "counts": [[[1, 2]]], "smoothing": -1}}).checks())
     assert problems and problems[0][0] == ("arrangement",) and "smoothing" in problems[0][1]

@@ -90,7 +90,7 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
                         pooling: str = "sum", gate: float = 0.0, share: float = 0.0, exclusion: float = 1.0,
                         shared: Sequence[int] = (), gate_metric: str = "euclidean",
                         arrangement: ArrangementPrior | None = None,
-                        arrangement_weight: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+                        arrangement_weight: float = 0.0, prior_reach: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """``(columns (N,), probs (H*W, N))``: per cell the posterior over the place names (module docstring).
 
     ``class_probs`` ``(L, H, W)`` the map's class probabilities; ``labels`` ``(H, W)`` its class per
@@ -104,7 +104,10 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     (:func:`gate_to_nearest_hearing`; ``(N,)``: one per name, :func:`gate_radii`); ``share`` >= 0 the
     power of the home's class shares, ``exclusion`` in ``(0, 1]`` the factor of a name heard in the
     home, but for the names of the classes ``shared`` (indices; module docstring); ``arrangement`` (bins in cells) and
-    ``arrangement_weight`` >= 0 the arrangement prior (0 or ``None``: none).
+    ``arrangement_weight`` >= 0 the arrangement prior (0 or ``None``: none); ``prior_reach`` >= 0
+    (cells; 0: none): the prior's power grows from 0 at a hearing to ``prior_weight`` at this
+    distance from the nearest one (near the teachings, the teachings and the arrangement name a
+    cell; far from them, where only the map knows, its prior does).
     ``columns`` are the names' vocabulary columns; rows of non-free cells are zero. The prior is
     mixed with :data:`PRIOR_FLOOR` of the uniform distribution (a cell whose classes have no name
     at all gets the uniform prior).
@@ -132,7 +135,13 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     prior = (1.0 - PRIOR_FLOOR) * prior + PRIOR_FLOOR / N
     on_free = fr[cells]
     log_factor = LocalEvidence(free, cells[on_free], E[on_free], rho0, scale, metric, pooling).log_factor[:, fr].T
-    logp = float(prior_weight) * np.log(prior) + log_factor + home_name_factor(
+    weight = float(prior_weight)
+    if float(prior_reach) > 0 and (E[on_free].sum(axis=1) > 0).any():
+        uniq, _ = hearings_per_cell(cells[on_free], E[on_free])
+        rc = np.stack(np.nonzero(free), axis=1).astype(np.float64)
+        hrc = np.stack(np.unravel_index(uniq, free.shape), axis=1).astype(np.float64)
+        weight = weight * np.clip(cdist(rc, hrc).min(axis=1) / float(prior_reach), 0.0, 1.0)[:, None]
+    logp = weight * np.log(prior) + log_factor + home_name_factor(
         class_probs.reshape(L, -1)[:, fr], member, E.sum(axis=0) > 0, share, exclusion, shared)
     if arrangement is not None and float(arrangement_weight) > 0:
         names = [str(vocabulary[c]) for c in cols]

@@ -104,6 +104,7 @@ class SpCoMapGANSection(SamplerSection):
     name_gate_metric: Literal[GATE_METRICS]
     name_arrangement_weight: NonNegFloat
     name_gate_same: Annotated[Float, Field(ge=0, le=1)]
+    name_prior_reach: NonNegFloat
 
     def checks(self):
         if self.condition == "words" and self.soft_condition:

@@ -123,9 +123,10 @@ class SpCoMapGAN(ConceptSampler):
             posterior over the place names: the map's class prior times the local evidence of
             the names heard nearby, :func:`~spcomapgan.concepts.naming.cell_name_posterior`,
             docs/method.md#cell-naming).
-        name_rho, name_scale, name_prior: ``naming="cell"``'s local evidence of a heard name (it names
-            a cell ``d`` steps away with probability ``name_rho * exp(-d / name_scale)``) and the
-            power of the map's prior over the names (1: as it is, 0: the local evidence alone).
+        name_rho, name_scale, name_prior, name_prior_reach: ``naming="cell"``'s local evidence of a heard
+            name (it names a cell ``d`` steps away with probability ``name_rho * exp(-d / name_scale)``),
+            the power of the map's prior over the names (1: as it is, 0: the local evidence alone) and
+            the distance (cells; 0: none) over which that power grows from 0 at a hearing.
         name_metric, name_pooling: ``naming="cell"``'s distance (``"geodesic"`` through free cells
             or ``"euclidean"``) and how a name's hearings combine (``"sum"``: all; ``"max"``: the nearest).
         name_gate, name_gate_metric: ``naming="cell"``'s gate (cells; 0: none): a cell within it of its
@@ -197,6 +198,7 @@ class SpCoMapGAN(ConceptSampler):
         name_arrangement: ArrangementPrior | None = None,
         name_arrangement_weight: float = 0.0,
         name_gate_same: float = 0.0,
+        name_prior_reach: float = 0.0,
         random_state=None,
     ) -> None:
         if not callable(generator):
@@ -254,6 +256,7 @@ class SpCoMapGAN(ConceptSampler):
         self.name_arrangement = ArrangementPrior.check("name_arrangement", name_arrangement)
         self.name_arrangement_weight = float_param("name_arrangement_weight", name_arrangement_weight, strict=False)
         self.name_gate_same = float_param("name_gate_same", name_gate_same, strict=False, maximum=1.0)
+        self.name_prior_reach = float_param("name_prior_reach", name_prior_reach, strict=False)
         self.alignment = _choice("alignment", alignment, ("one_to_one", "best"))
         check_random_state(random_state)
         self.random_state = random_state
@@ -362,7 +365,8 @@ class SpCoMapGAN(ConceptSampler):
                     self.class_probs_, self.labels_, occ == FREE, data.cells, data.S, data.vocabulary, self._words,
                     self.name_rho, self.name_scale, self.beta, self.name_prior, self.name_metric, self.name_pooling,
                     self.name_gates_, self.name_share, self.name_exclusion,
-                    self._shared, self.name_gate_metric, self.name_arrangement, self.name_arrangement_weight)
+                    self._shared, self.name_gate_metric, self.name_arrangement, self.name_arrangement_weight,
+                    self.name_prior_reach)
         return self
 
     def _run(self, data: HomeData, rng: np.random.Generator) -> None:
