@@ -76,7 +76,7 @@ from spcomapgan.sessions.taught_homes import is_taught_home, read_taught_home, t
 
 ROOT = Path(__file__).resolve().parents[1]
 TEACHING = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
-BASELINE_ARRANGEMENT = (0.5, 5.0, 0.2)
+BASELINE_ARRANGEMENT = (0.5, 5.0, 0.1)
 """The no-map arrangement baseline's (weight, smoothing per home, gate per name), its best mean
 accuracy over ``taught_naming_sweep.BASELINE_GRID`` on the shared homes (benchmarks/LOG.md)."""
 

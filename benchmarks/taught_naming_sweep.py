@@ -9,7 +9,8 @@ factors of cell naming, docs/method.md#cell-naming: the names' prior tempered by
 the home's class shares ``name_share``, the ``name_exclusion`` of names taught elsewhere but for
 ``name_shared_classes``, the gate ``name_gate_m``, the grid, ``session.grid_scale`` times the
 checkpoint's 64 cells, ``session.clear_obstacles_m2``, and the arrangement prior's weight
-``name_arrangement_weight`` and smoothing per home, docs/method.md#arrangement-prior, the prior
+``name_arrangement_weight`` and smoothing per home, docs/method.md#arrangement-prior, the map
+prior's growth with the distance from the teachings ``name_prior_reach``, the prior
 fitted on the other shared homes, never on the scored one) runs through map-session's mapping on
 every shared home, teaching protocol and seed of ``benchmarks/taught_homes.py``; so does the
 no-map arrangement baseline over :data:`BASELINE_GRID`. Prints the pooled accuracy per protocol,
@@ -40,12 +41,13 @@ PROTOCOLS = ["random:0.05", "random:0.1", "random:0.25", "first:0.5"]
 
 
 def candidate(name_prior, share, exclusion, gate_m, shared=("bedroom",), scale=2.0, metric="euclidean", grid=None,
-              clear_m2=0.0, arrangement=0.0, smoothing=3.0, same=0.0):
+              clear_m2=0.0, arrangement=0.0, smoothing=3.0, same=0.0, reach=0.0):
     label = (f"prior {name_prior} share {share} exclusion {exclusion} gate {gate_m} m {metric} scale {scale} "
              f"shared {','.join(shared) or '-'}" + (f" grid {grid}" if grid else "")
              + (f" clear {clear_m2} m2" if clear_m2 else "")
              + (f" arrangement {arrangement} smoothing {smoothing}" if arrangement else "")
-             + (f" gate per name at {same}" if same else ""))
+             + (f" gate per name at {same}" if same else "")
+             + (f" prior reach {reach} cells" if reach else ""))
     return label, {"session": {"name_gate_m": gate_m, "grid_scale": (grid or 64) / 64, "clear_obstacles_m2": clear_m2,
                                "arrangement": {"fit": {"smoothing_per_home": smoothing}} if arrangement else {}},
                    "method_overrides": {"spcomapgan": {"name_prior": name_prior, "name_share": share,
@@ -53,7 +55,7 @@ def candidate(name_prior, share, exclusion, gate_m, shared=("bedroom",), scale=2
                                                        "name_gate_metric": metric,
                                                        "name_shared_classes": list(shared),
                                                        "name_arrangement_weight": arrangement,
-                                                       "name_gate_same": same}}}
+                                                       "name_gate_same": same, "name_prior_reach": reach}}}
 
 
 CANDIDATES = dict([
@@ -100,11 +102,20 @@ CANDIDATES = dict([
     *[candidate(0.25, 0.5, 0.1, gate, scale=6.0, grid=96, clear_m2=1.0, arrangement=0.5, smoothing=3.0, same=same)
       for gate, same in ((2.0, 0.2), (2.0, 0.3), (2.0, 0.4), (2.0, 0.5), (2.5, 0.3), (3.0, 0.3))],
     candidate(0.5, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0, arrangement=0.5, smoothing=3.0, same=0.3),
+    # the map's prior only where the teachings are far: its power grows from 0 at a teaching over `reach` cells
+    *[candidate(prior, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0, arrangement=0.5, smoothing=3.0, same=0.2,
+                reach=reach)
+      for prior, reach in ((0.25, 5.0), (0.25, 10.0), (0.25, 20.0), (0.5, 10.0), (0.5, 20.0), (1.0, 20.0),
+                           (0.25, 30.0), (0.25, 40.0), (0.25, 60.0), (0.5, 40.0))],
 ])
 
 BASELINE_GRID = ([(w, sm, 0.0) for w in (0.25, 0.5, 1.0, 2.0) for sm in (0.5, 1.0, 3.0, 5.0)]
                  + [(0.5, 5.0, same) for same in (0.2, 0.3, 0.4, 0.5)] + [(0.25, 3.0, 0.2), (0.25, 3.0, 0.3),
-                                                                          (1.0, 3.0, 0.3)])
+                                                                          (1.0, 3.0, 0.3)]
+                 # as many again as the method's prior-reach candidates
+                 + [(w, sm, 0.2) for w, sm in ((0.5, 1.0), (0.5, 3.0), (0.25, 1.0), (0.25, 5.0), (1.0, 5.0), (0.75, 3.0),
+                                                (2.0, 3.0))]
+                 + [(0.5, 5.0, 0.1), (0.25, 3.0, 0.1), (0.5, 3.0, 0.3)])
 """The no-map arrangement baseline's grid (``PriorBaseline`` with an arrangement: weight, smoothing
 per home, gate per name), as large as the method's arrangement and gate-per-name candidates."""
 
