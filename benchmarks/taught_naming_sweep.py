@@ -107,6 +107,9 @@ CANDIDATES = dict([
                 reach=reach)
       for prior, reach in ((0.25, 5.0), (0.25, 10.0), (0.25, 20.0), (0.5, 10.0), (0.5, 20.0), (1.0, 20.0),
                            (0.25, 30.0), (0.25, 40.0), (0.25, 60.0), (0.5, 40.0))],
+    # the gate per name at the no-map baseline's best share
+    *[candidate(0.25, 0.5, 0.1, 2.0, scale=6.0, grid=96, clear_m2=1.0, arrangement=0.5, smoothing=3.0, same=same)
+      for same in (0.1, 0.15)],  # the baseline's best gate per name
 ])
 
 BASELINE_GRID = ([(w, sm, 0.0) for w in (0.25, 0.5, 1.0, 2.0) for sm in (0.5, 1.0, 3.0, 5.0)]
