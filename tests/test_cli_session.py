@@ -308,6 +308,8 @@ def test_query_positions(outputs, probe_points, tmp_path, capsys):
         assert float(r[4]) + float(r[6]) == pytest.approx(1.0, abs=1e-5)
     assert _query(out, "--positions", path, "--among", "no_such_word") == 2
     assert "among: none of no_such_word" in one_error_line(capsys.readouterr().err)
+    assert _query(out, "--where", asked[0], "--among", *asked) == 2
+    assert "--among goes with --positions" in one_error_line(capsys.readouterr().err)
     # the wall and the unknown position were answered from the nearest labelled pixel, and said so
     assert "2 position(s) lie on no labelled pixel" in captured.err
 

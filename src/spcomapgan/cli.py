@@ -195,6 +195,8 @@ def _cmd_query(args: argparse.Namespace) -> int:
 
     if (args.positions is None) == (args.where is None):
         raise ValueError("query: give exactly one of --positions POSITIONS_CSV or --where WORD")
+    if args.among is not None and args.where is not None:
+        raise ValueError("query: --among goes with --positions (it chooses the answer at each position)")
     if args.where is not None:
         path, rows = where_word(args.out_dir, args.where)
         for r in rows:
