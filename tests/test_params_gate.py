@@ -56,11 +56,11 @@ def project(request):
     return background_build(request, "test_params_gate.py")
 
 
+# a value out of range and one of the wrong type through `dvc exp run` (about 9 s each); every
+# field's own messages are tested without DVC (test_params_schema.py)
 @pytest.mark.parametrize("override, key", [
     ("rasterise.grid_size=48", "rasterise.grid_size"),
     ("rasterise.grid_size=abc", "rasterise.grid_size"),
-    ("conditions.rates=[1.5]", "conditions.rates"),
-    ("train.sngan.lr=-0.1", "train.sngan.lr"),
 ])
 def test_bad_parameter_stops_before_any_stage(project, override, key):
     raster = {p.relative_to(project): p.read_bytes() for p in sorted((project / "data" / "raster").rglob("*"))
