@@ -7,21 +7,16 @@ import dataclasses
 
 import numpy as np
 import pytest
-from test_session_mapping import smoke_cfg, smoke_checkpoint, smoke_generator, two_room_map, two_room_session  # noqa: F401
+from test_session_mapping import smoke_cfg, smoke_checkpoint, smoke_generator, two_room_smap  # noqa: F401
 
 from spcomapgan.sessions.mapping import build_semantic_map
 
 
 @pytest.fixture(scope="module")
-def rooms(smoke_generator):
-    """A two-room map (restroom left, lounge right) with a third word, ``hall``, that no cell holds,
-    and the gate's fields left for each test to set."""
-    gen, classes = smoke_generator
-    infer, scfg = smoke_cfg()
-    m = two_room_map()
-    s, wa, wb = two_room_session(m)
-    smap = build_semantic_map(s, m, gen, classes, "spcomapping", infer,
-                              dict(scfg, aliases={"toilet": ["restroom"], "living_room": ["lounge"]}), 0)
+def rooms(two_room_smap):  # noqa: F811
+    """test_session_mapping's two-room map (restroom left, lounge right) with a third word, ``hall``,
+    that no cell holds, and the gate's fields left for each test to set."""
+    smap, _, wa, wb = two_room_smap
     assert sorted(smap.vocabulary) == ["lounge", "restroom"]
     vocab = list(smap.vocabulary) + ["hall"]
     probs = np.hstack([smap.word_probs, np.zeros((len(smap.word_probs), 1), np.float32)])

@@ -137,10 +137,8 @@ def cell_name_posterior(class_probs: np.ndarray, labels: np.ndarray, free: np.nd
     log_factor = LocalEvidence(free, cells[on_free], E[on_free], rho0, scale, metric, pooling).log_factor[:, fr].T
     weight = float(prior_weight)
     if float(prior_reach) > 0 and (E[on_free].sum(axis=1) > 0).any():
-        uniq, _ = hearings_per_cell(cells[on_free], E[on_free])
-        rc = np.stack(np.nonzero(free), axis=1).astype(np.float64)
-        hrc = np.stack(np.unravel_index(uniq, free.shape), axis=1).astype(np.float64)
-        weight = weight * np.clip(cdist(rc, hrc).min(axis=1) / float(prior_reach), 0.0, 1.0)[:, None]
+        dist, _ = hearing_distances(free, cells[on_free], E[on_free])
+        weight = weight * np.clip(dist.min(axis=1) / float(prior_reach), 0.0, 1.0)[:, None]
     logp = weight * np.log(prior) + log_factor + home_name_factor(
         class_probs.reshape(L, -1)[:, fr], member, E.sum(axis=0) > 0, share, exclusion, shared)
     if arrangement is not None and float(arrangement_weight) > 0:
@@ -164,16 +162,24 @@ def hearings_per_cell(cells: np.ndarray, E: np.ndarray) -> tuple[np.ndarray, np.
     return uniq, counts
 
 
+def hearing_distances(free: np.ndarray, cells: np.ndarray, E: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(distances (n_free, U), counts (U, N))``: from every free cell of ``free`` ``(H, W)`` to each
+    distinct flat cell among ``cells`` ``(M,)`` where a name was heard (:func:`hearings_per_cell`),
+    between cell centres, in cells; and the counts ``E`` ``(M, N)`` heard there."""
+    free = np.asarray(free, dtype=bool)
+    uniq, counts = hearings_per_cell(cells, E)
+    rc = np.stack(np.nonzero(free), axis=1).astype(np.float64)
+    hrc = np.stack(np.unravel_index(uniq, free.shape), axis=1).astype(np.float64)
+    return cdist(rc, hrc), counts
+
+
 def arrangement_factor(arrangement: ArrangementPrior, free: np.ndarray, cells: np.ndarray, E: np.ndarray,
                        names: Sequence[str]) -> np.ndarray:
     """``(n_free, N)`` the arrangement prior's log factor of the names ``names`` ``(N,)`` at the free
     cells of ``free`` ``(H, W)``, from the counts ``E`` ``(M, N)`` of those names heard at the
     flat cells ``cells`` ``(M,)`` (summed per cell; distances between cell centres, in cells)."""
-    free = np.asarray(free, dtype=bool)
-    uniq, counts = hearings_per_cell(cells, E)
-    rc = np.stack(np.nonzero(free), axis=1).astype(np.float64)
-    hrc = np.stack(np.unravel_index(uniq, free.shape), axis=1).astype(np.float64)
-    return arrangement.log_factor(cdist(rc, hrc), counts, names, names)
+    dist, counts = hearing_distances(free, cells, E)
+    return arrangement.log_factor(dist, counts, names, names)
 
 
 def shared_class_indices(field: str, shared, class_names) -> list[int]:
