@@ -422,15 +422,14 @@ class SemanticMap:
         want = np.flatnonzero(np.isin(low, [str(a).strip().lower() for a in among]))
         return want, np.flatnonzero(np.isin(ncols, want))
 
-    def _gated(self, xy, among, where):
-        """What :meth:`word_probs_at` and :meth:`place_names_at` both read, once: the positions'
-        cells, :meth:`asked_columns` of ``among`` and :meth:`gated_shares` of the asked names."""
-        cells = self.cells_at(xy, where)[0]
-        want, asked = self.asked_columns(among)
-        return (cells, want, asked, *self.gated_shares(xy, asked))
-
-    def _probs(self, cells, asked, inside, shares) -> np.ndarray:
-        p = self.word_probs[cells].astype(np.float64)
+    def word_probs_at(self, xy, where=lambda i: f"position {i + 1}", among: Sequence[str] | None = None) -> np.ndarray:
+        """``(N, V)`` ``p(word | position)``: the cell's words, its place names those of the nearest
+        hearing where the position lies within the naming gate (class docstring); with ``among``
+        (:meth:`place_names_at`), only hearings of those names gate, and they share the cell's mass
+        of those names."""
+        p = self.word_probs[self.cells_at(xy, where)[0]].astype(np.float64)
+        asked = self.asked_columns(among)[1]
+        inside, shares = self.gated_shares(xy, asked)
         if inside.any():
             cols = np.asarray(self.name_columns, dtype=np.intp)[asked]
             rows = p[inside]
@@ -438,52 +437,21 @@ class SemanticMap:
             p[inside] = rows
         return p
 
-    def _names(self, cells, want, asked, inside, shares, among) -> np.ndarray:
-        names = np.asarray(self.cell_names, dtype=object).reshape(-1)[cells]
-        vocab = np.asarray(self.vocabulary, dtype=object)
-        ncols = np.asarray(self.name_columns, dtype=np.intp)
-        if among is not None:
-            if want.size == 0:
-                return np.full(len(cells), "", dtype=object)
-            post = self.word_probs[cells][:, want]
-            names = np.where(np.isin(names, vocab[want]), names, vocab[want][np.argmax(post, axis=1)])
-        if inside.any():
-            top = shares[inside] >= shares[inside].max(axis=1, keepdims=True) - 1e-9
-            # among the names heard equally: the cell's most probable, then a coin flip of the map's seed
-            prob = np.round(self.word_probs[cells[inside]][:, ncols[asked]].astype(np.float64), 6)
-            coin = np.random.default_rng(int(self.meta.get("seed", 0))).random(len(vocab))[ncols[asked]]
-            names[inside] = vocab[ncols[asked]][np.argmax(np.where(top, 1.0 + prob + 1e-8 * coin, 0.0), axis=1)]
-        return names
-
-    def word_probs_at(self, xy, where=lambda i: f"position {i + 1}", among: Sequence[str] | None = None) -> np.ndarray:
-        """``(N, V)`` ``p(word | position)``: the cell's words, its place names those of the nearest
-        hearing where the position lies within the naming gate (class docstring); with ``among``
-        (:meth:`place_names_at`), only hearings of those names gate, and they share the cell's mass
-        of those names."""
-        cells, _, asked, inside, shares = self._gated(xy, among, where)
-        return self._probs(cells, asked, inside, shares)
-
-    def answers_at(self, xy, top: int = 5, where=lambda i: f"position {i + 1}",
-                   among: Sequence[str] | None = None) -> tuple[np.ndarray, list[list[tuple[str, float]]]]:
-        """``(place names (N,), words)``: :meth:`place_names_at` and :meth:`words_at` of the same
-        positions, from one reading of their cells and the gate (what ``query --positions`` prints)."""
-        cells, want, asked, inside, shares = self._gated(xy, among, where)
-        if want.size == 0:
-            raise ValueError(f"among: none of {', '.join(map(str, among))} is in the session vocabulary: "
-                             f"{', '.join(self.vocabulary)}")
-        p = self._probs(cells, asked, inside, shares)[:, want]
-        if among is not None:
-            p = p / np.maximum(p.sum(axis=1, keepdims=True), 1e-300)
-        names = self._names(cells, want, asked, inside, shares, among)
-        return names, self.top_words(p, top, first=names, columns=want)
-
     def words_at(self, xy, top: int = 5, where=lambda i: f"position {i + 1}",
                  among: Sequence[str] | None = None) -> list[list[tuple[str, float]]]:
         """The ``top`` most probable words (and probabilities) at each position, most probable first;
         among equally probable words, the map's answer (:meth:`place_names_at`) first, so the first
         place name listed is the answer. ``among``: only those names, their probabilities
         normalised over them (``ValueError`` when the vocabulary holds none of them)."""
-        return self.answers_at(xy, top, where, among)[1]
+        words, _ = self.asked_columns(among)
+        if words.size == 0:
+            raise ValueError(f"among: none of {', '.join(map(str, among))} is in the session vocabulary: "
+                             f"{', '.join(self.vocabulary)}")
+        p = self.word_probs_at(xy, where, among)[:, words]
+        if among is not None:
+            p = p / np.maximum(p.sum(axis=1, keepdims=True), 1e-300)
+        answer = self.place_names_at(xy, among, where)
+        return self.top_words(p, top, first=answer, columns=words)
 
     def top_words(self, p: np.ndarray, top: int, first: np.ndarray | None = None,
                   columns: np.ndarray | None = None) -> list[list[tuple[str, float]]]:
@@ -513,7 +481,24 @@ class SemanticMap:
         cannot be answered): the cell's name where it is one of them, else its most probable one
         of them, and the gate counts only hearings of them. ``""`` everywhere when the
         vocabulary holds none of them."""
-        return self._names(*self._gated(xy, among, where), among)
+        cells = self.cells_at(xy, where)[0]
+        names = np.asarray(self.cell_names, dtype=object).reshape(-1)[cells]
+        vocab = np.asarray(self.vocabulary, dtype=object)
+        ncols = np.asarray(self.name_columns, dtype=np.intp)
+        want, asked = self.asked_columns(among)
+        if among is not None:
+            if want.size == 0:
+                return np.full(len(cells), "", dtype=object)
+            post = self.word_probs[cells][:, want]
+            names = np.where(np.isin(names, vocab[want]), names, vocab[want][np.argmax(post, axis=1)])
+        inside, shares = self.gated_shares(xy, asked)
+        if inside.any():
+            top = shares[inside] >= shares[inside].max(axis=1, keepdims=True) - 1e-9
+            # among the names heard equally: the cell's most probable, then a coin flip of the map's seed
+            prob = np.round(self.word_probs[cells[inside]][:, ncols[asked]].astype(np.float64), 6)
+            coin = np.random.default_rng(int(self.meta.get("seed", 0))).random(len(vocab))[ncols[asked]]
+            names[inside] = vocab[ncols[asked]][np.argmax(np.where(top, 1.0 + prob + 1e-8 * coin, 0.0), axis=1)]
+        return names
 
     def word_index(self, word: str) -> int:
         low = [v.lower() for v in self.vocabulary]
