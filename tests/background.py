@@ -6,7 +6,9 @@ function that builds its folder. When the session starts, every collected module
 queued in one child process (``python tests/background.py``), in the session's order, so the
 builds run on a second core while the tests before those modules run, and the module's fixture
 only waits (:meth:`Builds.wait`) for what is left. The builds are the fixtures' own code, called
-with the folder the fixture used to make: what the tests see is the same. A failed build is that
+with the folder the fixture used to make: what the tests see is the same. A build may start from
+another module's built folder (a copy of the smoke pipeline, rerun with other parameters): it
+is called with that folder too, and queued after it. A failed build is that
 fixture's error (its traceback, with the failing command's output); the session's end stops a
 build still running, and so does the session's process ending without that (killed).
 """
@@ -30,13 +32,15 @@ TESTS = Path(__file__).resolve().parent
 class Builds:
     """The queue's child process and, for each module, its folder and its done-file."""
 
-    def __init__(self, jobs: dict[str, tuple[str, Path]], folder: Path | None):
-        """Start the builds ``{module: ("module:function", its folder)}``; ``folder``: the log and done-files."""
+    def __init__(self, jobs: dict[str, tuple[Path | str, ...]], folder: Path | None):
+        """Start the builds ``{module: ("module:function", its folder[, the folder it starts from])}``,
+        in this order (a folder started from is built before); ``folder``: the log and done-files."""
         self.proc: subprocess.Popen | None = None
-        self.jobs = {module: (target, dest, folder / f"{module}.done") for module, (target, dest) in jobs.items()}
+        self.jobs = {module: (target, dest, folder / f"{module}.done", *after)
+                     for module, (target, dest, *after) in jobs.items()}
         if self.jobs:
             self.log = folder / "background.log"
-            spec = [[target, str(dest), str(done)] for target, dest, done in self.jobs.values()]
+            spec = [[target, str(dest), str(done), *map(str, after)] for target, dest, done, *after in self.jobs.values()]
             with open(self.log, "w") as log:
                 # a session of its own: stop() ends the whole tree (dvc and the stages it runs)
                 self.proc = subprocess.Popen([sys.executable, str(Path(__file__)), json.dumps(spec)], cwd=TESTS,
@@ -45,7 +49,7 @@ class Builds:
 
     def wait(self, module: str) -> Path:
         """``module``'s built folder, once its build is done; its error (an AssertionError) if it failed."""
-        target, dest, done = self.jobs[module]
+        target, dest, done, *_ = self.jobs[module]
         while not done.exists():
             if self.proc.poll() is not None and not done.exists():
                 raise AssertionError(f"the background build {target} ended without a result "
@@ -78,10 +82,10 @@ def _run(spec: list[list[str]]) -> None:
     if hasattr(os, "killpg"):
         threading.Thread(target=_end_with, args=(os.getppid(),), daemon=True).start()
     sys.path.insert(0, str(TESTS))
-    for target, dest, done in spec:
+    for target, dest, done, *after in spec:
         module, func = target.split(":")
         try:
-            getattr(importlib.import_module(module), func)(Path(dest))
+            getattr(importlib.import_module(module), func)(Path(dest), *map(Path, after))
         except Exception:  # reported to the fixture that waits for it
             status = "failed\n" + traceback.format_exc()
         else:

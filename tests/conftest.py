@@ -52,10 +52,12 @@ def _compose_cache(tmp_path_factory):
 
 
 # the modules whose module fixture is minutes of subprocesses: the function that builds its folder,
-# started when the session starts (tests/background.py) so that it runs beside the tests before it
+# started when the session starts (tests/background.py) so that it runs beside the tests before it;
+# a build that starts from another module's folder names that module (its build is queued too, first)
 BACKGROUND_BUILDS = {
     "test_e2e.py": "test_e2e:build_smoke_repo",
     "test_params_gate.py": "test_params_gate:build_project",
+    "test_repro_reruns.py": ("test_repro_reruns:rerun_a_copy", "test_e2e.py"),
     "test_schema_rerun.py": "test_schema_rerun:build_recorded",
 }
 _BUILDS = pytest.StashKey()
@@ -65,9 +67,16 @@ _BUILDS = pytest.StashKey()
 def _background_builds(request, tmp_path_factory, _compose_cache):
     """Queue the builds of the collected modules of BACKGROUND_BUILDS, in the session's order
     (after the composition cache is set: the builds' subprocesses inherit it)."""
-    modules = list(dict.fromkeys(item.path.name for item in request.session.items))
-    jobs = {m: (BACKGROUND_BUILDS[m], tmp_path_factory.mktemp(m.removesuffix(".py")))
-            for m in modules if m in BACKGROUND_BUILDS}
+    modules = []
+    for module in dict.fromkeys(item.path.name for item in request.session.items):
+        build = BACKGROUND_BUILDS.get(module)
+        if isinstance(build, tuple):
+            modules.append(build[1])
+        modules.append(module)
+    jobs = {}
+    for m in dict.fromkeys(m for m in modules if m in BACKGROUND_BUILDS):
+        target, *after = BACKGROUND_BUILDS[m] if isinstance(BACKGROUND_BUILDS[m], tuple) else (BACKGROUND_BUILDS[m],)
+        jobs[m] = (target, tmp_path_factory.mktemp(m.removesuffix(".py")), *(jobs[a][1] for a in after))
     builds = Builds(jobs, tmp_path_factory.mktemp("background") if jobs else None)
     request.config.stash[_BUILDS] = builds
     yield

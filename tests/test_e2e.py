@@ -1,4 +1,5 @@
-"""End to end: `dvc repro` with the smoke configuration in a temporary copy of the repository."""
+"""End to end: `dvc repro` with the smoke configuration in a temporary copy of the repository (what
+reruns when a parameter changes: tests/test_repro_reruns.py, on a copy of this build)."""
 
 from __future__ import annotations
 
@@ -112,23 +113,6 @@ def test_no_method_sees_the_ground_truth(smoke_repo, tmp_path):
         assert (tmp_path / "maps" / name).read_bytes() == (smoke_repo / "data/semantic_maps" / name).read_bytes(), name
 
 
-def test_second_repro_does_nothing_and_a_param_reruns_only_its_stages(smoke_repo):
-    out = run(["dvc", "status"], smoke_repo)
-    assert "up to date" in out, out
-    # sngan_paper: no other model starts from it (the U-nets start the other SNGANs)
-    compose(smoke_repo, "experiment=smoke", "train.sngan_paper.max_epochs=1")
-    status = run(["dvc", "status"], smoke_repo)
-    assert "train@sngan_paper:" in status and "train@sngan:" not in status and "rasterise:" not in status, status
-    out = run(["dvc", "repro"], smoke_repo)
-    ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
-    # the semantic stages use other generators; check_params reruns on any change of params.yaml,
-    # but its output is constant, so nothing else reruns because of it
-    assert ran == {"check_params", "train@sngan_paper", "inference_models", "report"}, out
-    curve = (smoke_repo / "reports/train/sngan_paper/metrics.csv").read_text().strip().splitlines()
-    # below the header: the warm start's validation (epoch -1: unet_paper's generator), then the one epoch
-    assert [row.split(",", 1)[0] for row in curve[1:]] == ["-1", "0"], curve
-
-
 def test_inference_table_written(smoke_repo):
     metrics = json.loads((smoke_repo / "reports/inference_models/metrics.json").read_text())
     for method in ("sngan", "unet", "nn", "nn_wall"):
@@ -169,11 +153,3 @@ def test_headline_metrics_are_the_dvc_metrics(smoke_repo):
         json.loads((smoke_repo / "reports/semantic_mapping/metrics.json").read_text())["spcomapgan_words/half/word_acc"]
     shown = run(["dvc", "metrics", "show", "--json"], smoke_repo)
     assert "headline.json" in shown and "reports/inference_models/metrics.json" not in shown
-
-
-def test_changing_infer_reruns_only_inference_and_table(smoke_repo):
-    compose(smoke_repo, "experiment=smoke", "train.sngan_paper.max_epochs=1",
-            "infer.spcomapgan_mrf.n_mrf_sweeps=4")
-    out = run(["dvc", "repro"], smoke_repo)
-    ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
-    assert ran == {"check_params", "infer", "semantic_mapping", "report"}, out
