@@ -44,7 +44,7 @@ from spcomapgan.core.checks import single_thread_blas
 from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 from spcomapgan.sessions.mapping import session_counts
 from spcomapgan.ros.mapserver import read_map
-from spcomapgan.sessions.semantic_map import GridFrame, place_observations
+from spcomapgan.sessions.grid_frame import GridFrame, place_observations
 from spcomapgan.sessions.session import read_session
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -37,11 +37,8 @@ from spcomapgan.ros.mapserver import (
     read_map_values,
     write_map,
 )
-from spcomapgan.sessions.semantic_map import (
-    GridFrame,
-    SemanticMap,
-    full_resolution_source,
-)
+from spcomapgan.sessions.grid_frame import GridFrame, full_resolution_source
+from spcomapgan.sessions.semantic_map import SemanticMap
 from spcomapgan.sessions.session import write_csv_session
 
 CONF = str(ROOT / "conf")

@@ -26,13 +26,8 @@ from spcomapgan.commands.map_session import write_outputs
 from spcomapgan.sessions.mapping import build_semantic_map, class_place_words, session_counts
 from spcomapgan.sessions.query import where_word
 from spcomapgan.sessions.occupancy import OccupancyMap
-from spcomapgan.sessions.semantic_map import (
-    GridFrame,
-    SemanticMap,
-    fit_frame,
-    full_resolution_source,
-    place_observations,
-)
+from spcomapgan.sessions.grid_frame import GridFrame, fit_frame, full_resolution_source, place_observations
+from spcomapgan.sessions.semantic_map import SemanticMap
 from spcomapgan.sessions.session import Origin, Session
 
 CONF = ROOT / "conf"

@@ -212,8 +212,7 @@ def _cmd_query(args: argparse.Namespace) -> int:
     top = min(5, n_words) if args.top is None else args.top
     where = lambda i: f"{args.positions} row {lines[i]}"  # noqa: E731
     _, n_snapped = smap.cells_at(xy, where=where)
-    answers = smap.words_at(xy, top, where=where, among=among)
-    names = smap.place_names_at(xy, among, where=where)
+    names, answers = smap.answers_at(xy, top, where=where, among=among)
     if n_snapped:
         print(f"note: {n_snapped} position(s) lie on no labelled pixel (wall, unknown or outside the home) "
               "and were answered from the nearest labelled pixel", file=sys.stderr)

@@ -6,10 +6,10 @@ the map frame and ``class``, a class name of the checkpoint). The map goes onto 
 ``G x G`` grid exactly as ``map-session`` puts it there (steps 1-3 and 5 of
 :mod:`spcomapgan.sessions.mapping`):
 
-1. **crop** (:func:`~spcomapgan.sessions.semantic_map.fit_frame`): the free components that
+1. **crop** (:func:`~spcomapgan.sessions.grid_frame.fit_frame`): the free components that
    hold a labelled point, plus ``session.margin_m``;
-2. **resample** (:meth:`~spcomapgan.sessions.semantic_map.GridFrame.resample`);
-3. **place** the points (:func:`~spcomapgan.sessions.semantic_map.place_observations`): a
+2. **resample** (:meth:`~spcomapgan.sessions.grid_frame.GridFrame.resample`);
+3. **place** the points (:func:`~spcomapgan.sessions.grid_frame.place_observations`): a
    point off the map is an error naming its row; one on a cell that is not free after
    resampling (a wall, unknown space) moves to the nearest free cell within
    ``session.snap_radius_m`` (counted in ``n_snapped``, a note); a point farther from free
@@ -22,7 +22,7 @@ the map frame and ``class``, a class name of the checkpoint). The map goes onto 
    then has the labelled cells **pinned** to their given class (probability 1): unlike the
    inference-model table, where a model may relabel a seed, here a label is what the user
    knows. ``agreed`` counts the labelled cells whose class the model itself predicted.
-5. **map back** (:func:`~spcomapgan.sessions.semantic_map.full_resolution_source`) to every
+5. **map back** (:func:`~spcomapgan.sessions.grid_frame.full_resolution_source`) to every
    free map pixel.
 
 The result is a :class:`~spcomapgan.sessions.semantic_map.SemanticMap` whose "words" are the
@@ -66,13 +66,8 @@ from spcomapgan.sessions.query import display_scale
 from spcomapgan.sessions.outdir import check_out_dir, owned_dir
 from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.occupancy import OccupancyMap
-from spcomapgan.sessions.semantic_map import (
-    SemanticMap,
-    check_on_map,
-    fit_frame,
-    full_resolution_source,
-    place_observations,
-)
+from spcomapgan.sessions.grid_frame import check_on_map, fit_frame, full_resolution_source, place_observations
+from spcomapgan.sessions.semantic_map import SemanticMap
 
 __all__ = ["CompletedMap", "LabelledPoints", "complete_map", "describe", "labels_png", "read_labelled_points",
            "run_complete"]

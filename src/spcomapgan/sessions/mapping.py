@@ -4,16 +4,16 @@ A session (:mod:`spcomapgan.sessions.session`: positions in metres with image fe
 lives on a ROS map (:mod:`spcomapgan.ros.mapserver`: ``(H, W)`` pixels of ``resolution``
 metres). The models work on a ``G x G`` grid, so the map is
 
-1. **cropped** (:func:`~spcomapgan.sessions.semantic_map.fit_frame`) to the free space of the home (the 4-connected free
+1. **cropped** (:func:`~spcomapgan.sessions.grid_frame.fit_frame`) to the free space of the home (the 4-connected free
    components that hold an observation; the largest one when none does) plus a margin,
    as a square of ``G * block`` pixels centred on it (pixels beyond the map are
    unknown), with ``block = ceil(side / G)`` map pixels per grid cell;
-2. **resampled** (:meth:`~spcomapgan.sessions.semantic_map.GridFrame.resample`): a grid cell is ``OCCUPIED`` when *any* of
+2. **resampled** (:meth:`~spcomapgan.sessions.grid_frame.GridFrame.resample`): a grid cell is ``OCCUPIED`` when *any* of
    its pixels is (max-pooling: a wall of one pixel, straight or diagonal, still separates
    the 4-connected free cells on its two sides, so walls survive), else ``FREE`` when at
    least as many of its pixels are free as unknown, else ``UNKNOWN``;
 3. observations are **placed** on grid cells
-   (:func:`~spcomapgan.sessions.semantic_map.place_observations`): a position off
+   (:func:`~spcomapgan.sessions.grid_frame.place_observations`): a position off
    the map is an error naming the session file and row; one on a cell that is not free
    after resampling moves to the nearest free cell within ``snap_radius_m``, farther ones
    (or ones outside the crop) are dropped with a warning and a count;
@@ -26,7 +26,7 @@ metres). The models work on a ``G x G`` grid, so the map is
    :class:`~spcomapgan.completion.networks.ArrayGenerator` (the same protocol,
    :class:`~spcomapgan.concepts.base.Generator`);
 5. the grid result is **mapped back** to the full map
-   (:func:`~spcomapgan.sessions.semantic_map.full_resolution_source`):
+   (:func:`~spcomapgan.sessions.grid_frame.full_resolution_source`):
    every free map pixel of the crop takes the grid cell it lies in when that cell is free,
    else the cell of the nearest such pixel through free pixels (a 4-connected flood, so a
    pixel next to a wall takes its own side's room), isolated pixels the Euclidean-nearest.
@@ -74,12 +74,8 @@ from spcomapgan.core.grid import FREE, NO_LABEL
 from spcomapgan.core.vocabulary import default_place_words, normalise_place_words
 from spcomapgan.observe.counting import aggregate, count_words, to_counts
 from spcomapgan.sessions.occupancy import clear_small_obstacles
-from spcomapgan.sessions.semantic_map import (
-    SemanticMap,
-    fit_frame,
-    full_resolution_source,
-    place_observations,
-)
+from spcomapgan.sessions.grid_frame import fit_frame, full_resolution_source, place_observations
+from spcomapgan.sessions.semantic_map import SemanticMap
 
 log = logging.getLogger(__name__)
 
@@ -287,7 +283,7 @@ def generator_at(generator, grid_size: int):
     :class:`~spcomapgan.completion.networks.ArrayGenerator`) takes that size, with the same
     weights. The U-Net is fully convolutional, so it completes any grid that its ``depth``
     halvings divide evenly (``session.grid_scale``). The map's cells stay a whole number of map
-    pixels (:func:`~spcomapgan.sessions.semantic_map.fit_frame`), so a larger grid gives finer
+    pixels (:func:`~spcomapgan.sessions.grid_frame.fit_frame`), so a larger grid gives finer
     cells only where the home needs that many; else the home covers less of the grid
     (docs/method.md#taught-homes). ``ValueError`` otherwise."""
     own = getattr(generator, "grid_size", None)

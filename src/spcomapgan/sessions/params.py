@@ -81,7 +81,7 @@ class SessionParams(Params):
     generator: Name | None = None  # a key of `train`
     validation: SessionValidation | None = None
     dictionary: Bool = False  # sessions.mapping.dictionary_vocabulary
-    place_as_read: Bool = False  # sessions.semantic_map.place_observations(source=...)
+    place_as_read: Bool = False  # sessions.grid_frame.place_observations(source=...)
     name_gate_m: NonNegFloat | None = None  # sessions.mapping.gate_in_cells
     # sessions.mapping.scaled_grid_size: the grid side, times the checkpoint's (at most 8x: memory)
     grid_scale: Annotated[Float, Field(gt=0, le=8)] = 1.0

@@ -21,7 +21,7 @@ Positions ``i`` come in the data set's visiting order, :data:`PLACE_SIZE` (15) p
 position ``i`` belongs to place ``i // 15``. Some whole places are misregistered in the source
 (positions on walls or outside the map): the reader keeps every position; mapping snaps an
 observation on a non-free cell to free space within ``session.snap_radius_m`` and skips farther
-ones with a count (:func:`spcomapgan.sessions.semantic_map.place_observations`), and
+ones with a count (:func:`spcomapgan.sessions.grid_frame.place_observations`), and
 :func:`answerable` tells the benchmark which questions can be asked at all.
 """
 
