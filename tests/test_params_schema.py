@@ -134,6 +134,16 @@ def test_a_bad_override_names_the_full_key(override, expected):
     ("report.bar_rate", 0.2, "report.bar_rate: expected one of conditions.rates (0.025, 0.05, 0.1), got 0.2"),
     ("report.train_models", ["sngan", "nope"], "report.train_models[1]: 'nope' is not a key of train"),
     ("session.method_overrides.spcoa.n_concepts", 0, "session.method_overrides.spcoa.n_concepts: must be >= 1, got 0"),
+    # the taught homes' settings, merged over the session's (sessions.taught_homes.taught_settings)
+    ("session.taught_homes.method_overrides.spcomapgan.name_prior", -1,
+     "session.taught_homes.method_overrides.spcomapgan.name_prior: must be >= 0, got -1"),
+    ("session.taught_homes.method_overrides.spcoa", {"n_concepts": 0},
+     "session.taught_homes.method_overrides.spcoa.n_concepts: must be >= 1, got 0"),
+    ("session.taught_homes.method_overrides.spcomapgan_v2", {"name_prior": 1},
+     "session.taught_homes.method_overrides.spcomapgan_v2: no such section infer.spcomapgan_v2"),
+    ("session.taught_homes.session.name_gate_m", -2, "session.taught_homes.session.name_gate_m: must be >= 0, got -2"),
+    ("session.taught_homes.session.grid_scale", 9, "session.taught_homes.session.grid_scale: must be <= 8, got 9"),
+    ("session.taught_homes.session.snap_radius", 1, "session.taught_homes.session.snap_radius: unknown parameter"),
     ("plans.splits.train", -1, "plans.splits.train: must be a count >= 0 for the procedural source, got -1"),
     ("seed", -1, "seed: must be >= 0, got -1"),
 ])

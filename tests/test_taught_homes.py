@@ -577,7 +577,8 @@ def test_a_finer_grid_runs_the_same_generator_on_more_cells(home_dir, smoke_gene
     assert "session.grid_scale: expected a number > 0 that makes" in capsys.readouterr().err
     assert main(["map-session", *common, "--out", str(tmp_path / "bad"), "-o",
                  "session.taught_homes.session.clear_obstacles_m2=-1"]) == 2
-    assert "session.clear_obstacles_m2 -1: max_area_m2: expected a number >= 0" in capsys.readouterr().err
+    # refused when composed, the taught key named in full
+    assert "session.taught_homes.session.clear_obstacles_m2: must be >= 0, got -1" in capsys.readouterr().err
 
 
 def test_the_prior_baseline_answers_the_nearest_teaching_near_it_and_the_largest_class_beyond(home_dir, tmp_path):

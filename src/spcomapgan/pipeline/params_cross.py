@@ -103,14 +103,16 @@ def _observe_problems(v: Mapping[str, Any]) -> Iterator[Problem]:
         yield ("tune", "tour"), f"'{tune.tour}' is not a tour of observe.tours ({', '.join(observe.tours)})"
 
 
-def _override_problems(infer: InferParams, overrides: Mapping[str, Mapping], loc: Loc) -> Iterator[Problem]:
-    """``{method: settings}`` merged over ``infer.<method>`` (session.method_overrides, a search base)."""
+def _override_problems(infer: InferParams, overrides: Mapping[str, Mapping], loc: Loc,
+                       under: Mapping[str, Mapping] | None = None) -> Iterator[Problem]:
+    """``{method: settings}`` merged over ``infer.<method>`` (session.method_overrides, a search base),
+    and over ``under``'s settings of that method where given (the taught homes' over the session's)."""
     sections = infer.sections()
     for method, extra in overrides.items():
         if method not in sections:
             yield loc + (method,), f"no such section infer.{method}"
             continue
-        for sub, msg in method_problems({**sections[method], **extra}, ()):
+        for sub, msg in method_problems({**sections[method], **(under or {}).get(method, {}), **extra}, ()):
             if sub[:1] and sub[0] in extra:
                 yield loc + (method,) + sub, msg
 
@@ -127,6 +129,9 @@ def _infer_problems(v: Mapping[str, Any]) -> Iterator[Problem]:
             yield ("infer", m, "tuned"), "tuned: true, but tune.methods has no entry for it"
     if session:
         yield from _override_problems(infer, session.method_overrides, ("session", "method_overrides"))
+        if session.taught_homes:
+            yield from _override_problems(infer, session.taught_homes.method_overrides,
+                                          ("session", "taught_homes", "method_overrides"), session.method_overrides)
         search = session.validation.search if session.validation else {}
         yield from _override_problems(infer, {m: s.base for m, s in search.items()}, ("session", "validation", "search"))
 

@@ -12,7 +12,7 @@ from pydantic import AfterValidator, Field
 from spcomapgan.completion.train_params import zone_problems
 from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.core.params import (Bool, Float, Name, Names, NonNegFloat, Params, PosFloat, PosInt, Prob, Seed, Str,
-                                    Words, Zones, dispatch)
+                                    Words, Zones, check, dispatch)
 from spcomapgan.observe.params import FEATURES, TOURS, WordsParams
 
 __all__ = ["SearchSpec", "SessionParams", "SessionValidation"]
@@ -96,6 +96,14 @@ class SessionParams(Params):
     teaching_share: Annotated[Float, Field(gt=0, le=1)] = 0.9
 
     def checks(self):
+        # the taught settings replace these keys for a taught home (taught_homes.taught_settings):
+        # each must be a valid value of its key, as the merged settings are checked when they map one
+        taught = self.taught_homes.session if self.taught_homes else {}
+        if taught:
+            merged = {**self.model_dump(exclude={"taught_homes"}, exclude_unset=True), **taught}
+            for sub, msg in check(SessionParams, merged)[1]:
+                if sub[:1] and sub[0] in taught:
+                    yield ("taught_homes", "session") + sub, msg
         if self.arrangement:
             try:
                 ArrangementPrior.from_dict(self.arrangement, "")
