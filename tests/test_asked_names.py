@@ -90,6 +90,22 @@ def test_an_asked_set_of_names(rooms):
     assert far.place_names_at(p, among=["lounge", "restroom"]).tolist() == ["restroom"]
 
 
+def test_answers_at_is_place_names_at_and_words_at_in_one_reading(rooms):
+    smap, wa, wb = rooms
+    xy = np.vstack([wa, wb])
+    for among in (None, ["lounge", "restroom"]):
+        names, words = smap.answers_at(xy, 2, among=among)
+        assert names.tolist() == smap.place_names_at(xy, among).tolist()
+        assert words == smap.words_at(xy, 2, among=among)
+    with pytest.raises(ValueError, match="among: none of kitchen is in the session vocabulary"):
+        smap.answers_at(xy, among=["kitchen"])
+    # a map without words says so (not an error about an `among` nobody gave)
+    mute = dataclasses.replace(smap, vocabulary=[], word_probs=np.zeros((len(smap.word_probs), 0), np.float32),
+                               name_columns=np.zeros(0, np.int64), hearing_names=np.zeros((0, 0), np.float32))
+    with pytest.raises(ValueError, match=r"the session vocabulary has 0 words"):
+        mute.answers_at(xy[:2])
+
+
 def test_recorded_home_answers_among_the_scored_names(smoke_generator):
     """room1ldk4: trial 0's person said ``corridor`` where trial 2's said ``entrance``; a question
     among the scored names answers ``entrance`` there, and every answer is one of them."""

@@ -208,7 +208,7 @@ class SemanticMap:
         """``(place names (N,), words)``: :meth:`place_names_at` and :meth:`words_at` of the same
         positions, from one reading of their cells and the gate (what ``query --positions`` prints)."""
         cells, want, asked, inside, shares = self._gated(xy, among, where)
-        if want.size == 0:
+        if among is not None and want.size == 0:
             raise ValueError(f"among: none of {', '.join(map(str, among))} is in the session vocabulary: "
                              f"{', '.join(self.vocabulary)}")
         p = self._probs(cells, asked, inside, shares)[:, want]
