@@ -2,7 +2,7 @@
 
     python benchmarks/realspace_trials.py [--data ../shared/data/spcomapping_sigverse]
         [--homes room1dk5 room1ldk4] [--checkpoint procedural=data/models/sngan_path/generator.pt]
-        [--checkpoint homes_r2v=PATH ...] [--seeds 0 1 2 3 4] [--out reports/sigverse]
+        [--checkpoint homes_r2v=PATH ...] [--seeds 0 1 ... 9] [--out reports/sigverse]
         [--figures-home room1dk5]
 
 For every home and every held-out trial: learn from the other two trials, predict the place
@@ -65,7 +65,7 @@ def main(argv=None) -> int:
     p.add_argument("--homes", nargs="+", default=["room1dk5", "room1ldk4"])
     p.add_argument("--checkpoint", action="append", metavar="NAME=PATH",
                    help="generator checkpoint (repeatable); default procedural=data/models/sngan_path/generator.pt")
-    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    p.add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
     p.add_argument("--out", type=Path, default=ROOT / "reports" / "sigverse")
     p.add_argument("--figures-home", default="room1dk5", help="home whose map-session figures are written ('' = none)")
     p.add_argument("--conf", type=Path, default=ROOT / "conf")

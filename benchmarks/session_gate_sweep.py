@@ -2,7 +2,7 @@
 
     python benchmarks/session_gate_sweep.py [--raster data/raster]
         [--checkpoint data/models/sngan_path/generator.pt] [--sessions ../shared/data/spcomapping_sigverse]
-        [--gates 0 0.3 0.45 0.6 0.75 1.0] [--seeds 0 1 2 3 4]
+        [--gates 0 0.3 0.45 0.6 0.75 1.0] [--seeds 0 1 ... 9]
 
 A position asked within ``name_gate_m`` metres of a place name said in the session is answered
 with that name (:meth:`~spcomapgan.sessions.semantic_map.SemanticMap.gated_shares`). For every
@@ -96,7 +96,7 @@ def main(argv=None) -> int:
     p.add_argument("--checkpoint", type=Path, default=ROOT / "data" / "models" / "sngan_path" / "generator.pt")
     p.add_argument("--sessions", type=Path, default=ROOT.parent / "shared" / "data" / "spcomapping_sigverse")
     p.add_argument("--gates", type=float, nargs="+", default=[0.0, 0.3, 0.45, 0.6, 0.75, 1.0])
-    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    p.add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
     args = p.parse_args(argv)
     if not args.sessions.is_dir():
         print(f"skipped: the SIGVerse recordings are not at {args.sessions} (pass --sessions)")
