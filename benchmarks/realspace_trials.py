@@ -16,7 +16,8 @@ the nearest-utterance baselines. Every method runs as ``map-session`` does: its
 ``infer.<method>`` section with ``session.method_overrides.<method>`` merged over it (chosen
 on procedural validation homes by ``benchmarks/session_validation.py``; nothing here is tuned
 on these sessions). Accuracy over all scored utterances and over those at least 0.5 m from
-every training utterance.
+every training utterance, and the difference from the nearest utterance with a bootstrap interval
+(:func:`~spcomapgan.sessions.realspace.paired_difference`).
 
 Writes ``<out>/realspace.md`` (the table), ``realspace.csv`` (summary),
 ``realspace_per_run.csv``, ``headline.json`` (accuracy per row, a DVC metric), and with
@@ -114,7 +115,9 @@ def main(argv=None) -> int:
         f"{' '.join(map(str, args.seeds))}). Scored utterances per home: "
         + ", ".join(f"{h} {n} ({far_counts[h]} far)" for h, n in counts.items())
         + ". Far: at least 0.5 m from every utterance of the training trials (where the answer has to come "
-        "from the map's completion). Session settings merged over `infer.<method>` (`session.method_overrides`, "
+        "from the map's completion). Last column: the row's accuracy minus the nearest utterance's on the same "
+        "utterances, with a 95 % bootstrap interval over the utterances (2,000 resamples; utterances of one "
+        "trial are not independent, so a wider one would be fairer, not a narrower). Session settings merged over `infer.<method>` (`session.method_overrides`, "
         "chosen on procedural validation homes, `validation.md`): "
         + ("; ".join(f"{m} `{json.dumps(dict(o), sort_keys=True)}`" for m, o in overrides.items()) or "none")
         + ". Generator checkpoints (sngan_path unless named otherwise): "

@@ -683,14 +683,51 @@ def test_leave_one_trial_out_room1ldk4(room1ldk4, smoke_generator):
     again = leave_one_trial_out(session, occ_map, {}, [], infer, scfg, [0], home="room1ldk4", progress=False)
     base = df[df["method"].isin([BASELINE_EUCLIDEAN, BASELINE_GEODESIC])].reset_index(drop=True)
     assert again.equals(base)
+    # hits: one character per scored utterance, its count the row's
+    assert (df["hits"].str.len() == df["n"]).all() and (df["hits"].str.count("1") == df["correct"]).all()
     summary = summarise(df)
     assert set(summary["method"]) == expected
+    base_acc = float(summary.loc[summary["method"] == BASELINE_EUCLIDEAN, "accuracy"].iloc[0])
+    for r in summary.itertuples(index=False):
+        if r.method == BASELINE_EUCLIDEAN:
+            assert np.isnan(r.vs_nearest)
+        else:
+            assert r.vs_nearest == pytest.approx(r.accuracy - base_acc) and r.vs_nearest_lo <= r.vs_nearest <= r.vs_nearest_hi
+    assert "− nearest utterance (95 % interval)" in markdown_table(summary)
     assert ((summary["accuracy"] >= 0) & (summary["accuracy"] <= 1)).all()
     assert "acc_room1ldk4" in summary.columns and "room1ldk4" in markdown_table(summary)
     assert ((summary["accuracy_far"] >= 0) & (summary["accuracy_far"] <= 1)).all()
     assert "far (>= 0.5 m)" in markdown_table(summary)
     with pytest.raises(ValueError, match="2 trials"):
         leave_one_trial_out(session.select_trials([0]), occ_map, {}, [], infer, scfg, [0], progress=False)
+
+
+def test_paired_difference_resamples_the_same_utterances():
+    import pandas as pd
+
+    from spcomapgan.sessions.realspace import BASELINE_EUCLIDEAN, markdown_table, paired_difference, summarise
+
+    def row(method, seed, held, hits):
+        return {"home": "h", "held_out": held, "method": method, "seed": seed, "n": len(hits),
+                "correct": hits.count("1"), "accuracy": hits.count("1") / len(hits), "n_far": 0, "correct_far": 0,
+                "hits": hits}
+
+    # the baseline right on 10 of 20; the method right on the same 10 and 5 more in one seed, 0 more in the other
+    base = ["1" * 5 + "0" * 5, "1" * 5 + "0" * 5]
+    rows = [row(BASELINE_EUCLIDEAN, -1, h, base[h]) for h in (0, 1)]
+    rows += [row("map", 0, 0, "1" * 10), row("map", 0, 1, base[1]), row("map", 1, 0, base[0]), row("map", 1, 1, base[1])]
+    per_run = pd.DataFrame(rows)
+    diff, lo, hi = paired_difference(per_run, "map")
+    assert diff == pytest.approx(2.5 / 20)  # 5 more in one of two seeds, over 20 utterances
+    assert 0.0 <= lo < diff < hi <= 0.25  # never below 0: the method never loses an utterance
+    assert paired_difference(per_run, "map") == (diff, lo, hi)  # the same resamples
+    assert paired_difference(per_run, BASELINE_EUCLIDEAN) == (0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="no rows of 'mrf'"):
+        paired_difference(per_run, "mrf")
+    table = markdown_table(summarise(per_run))
+    assert f"| {diff:+.3f} [{lo:+.3f}, {hi:+.3f}] |" in table and "| — |" in table
+    # rows without hits (an older per-run file): no such column
+    assert "vs_nearest" not in summarise(per_run.drop(columns="hits")).columns
 
 
 def test_clear_small_obstacles_frees_blobs_below_the_area_and_keeps_walls():

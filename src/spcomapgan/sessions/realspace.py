@@ -142,7 +142,9 @@ def leave_one_trial_out(session, occ_map, generators: Mapping[str, tuple[Any, li
                         session_cfg: Mapping[str, Any], seeds: Sequence[int], home: str = "",
                         progress: bool = True, far_m: float = 0.5) -> pd.DataFrame:
     """Per (held-out trial, method, seed): ``n`` scored utterances, ``correct``, ``accuracy``,
-    and ``n_far`` / ``correct_far`` for those :func:`far_from_training`.
+    ``n_far`` / ``correct_far`` for those :func:`far_from_training`, and ``hits``: one character
+    per scored utterance, in the held-out trial's order, ``1`` where the answer was right (what
+    :func:`paired_difference` resamples).
 
     ``generators``: checkpoint name -> ``(generator, class names)``. Baselines are
     deterministic and get one row per held-out trial (seed ``-1``). Each map is built from
@@ -171,7 +173,8 @@ def leave_one_trial_out(session, occ_map, generators: Mapping[str, tuple[Any, li
                 ok = _norm(pred) == truth
                 rows.append({"home": home, "held_out": int(held), "method": label, "seed": int(seed),
                              "n": int(len(truth)), "correct": int(ok.sum()), "accuracy": float(ok.mean()),
-                             "n_far": int(far.sum()), "correct_far": int(ok[far].sum())})
+                             "n_far": int(far.sum()), "correct_far": int(ok[far].sum()),
+                             "hits": "".join("1" if o else "0" for o in ok)})
 
             add(BASELINE_EUCLIDEAN, -1, nearest_utterance(txy, twords, xy))
             bar.update(1)
@@ -189,10 +192,37 @@ def leave_one_trial_out(session, occ_map, generators: Mapping[str, tuple[Any, li
     return pd.DataFrame(rows)
 
 
+def paired_difference(per_run: pd.DataFrame, method: str, baseline: str = BASELINE_EUCLIDEAN,
+                      n_boot: int = 2000, level: float = 0.95, seed: int = 0) -> tuple[float, float, float]:
+    """``(difference, low, high)``: ``method``'s accuracy minus ``baseline``'s over the same
+    utterances (:func:`summarise`'s accuracy, mean over seeds) and its ``level`` bootstrap interval
+    over the utterances (``n_boot`` resamples with replacement, the seed ``seed``). Utterances of
+    one home and trial are not independent, so the interval is narrower than one over homes would
+    be; with two homes there is none to draw."""
+    folds = per_run.drop_duplicates(["home", "held_out"])[["home", "held_out"]].sort_values(["home", "held_out"])
+
+    def hits(label: str) -> np.ndarray:  # (seeds, utterances): the folds one after another
+        rows = per_run[per_run["method"] == label]
+        if rows.empty:
+            raise ValueError(f"paired_difference: no rows of {label!r}")
+        seeds = sorted(rows["seed"].unique())
+        by = {(r.home, r.held_out, r.seed): r.hits for r in rows.itertuples(index=False)}
+        return np.array([[c == "1" for f in folds.itertuples(index=False) for c in by[(f.home, f.held_out, s)]]
+                         for s in seeds], dtype=np.float64)
+
+    d = hits(method).mean(axis=0) - hits(baseline).mean(axis=0)
+    rng = np.random.default_rng(seed)
+    boot = d[rng.integers(0, d.size, size=(int(n_boot), d.size))].mean(axis=1)
+    lo, hi = np.quantile(boot, [(1 - level) / 2, (1 + level) / 2])
+    return float(d.mean()), float(lo), float(hi)
+
+
 def summarise(per_run: pd.DataFrame) -> pd.DataFrame:
     """Per method: utterance-weighted accuracy over every home and held-out trial (all scored
-    utterances, and the far ones), the mean and standard deviation over seeds, and the accuracy
-    per home."""
+    utterances, and the far ones), the mean and standard deviation over seeds, the accuracy
+    per home, and, where ``per_run`` has its ``hits`` and the Euclidean baseline's rows, the
+    difference from that baseline with its 95 % interval (:func:`paired_difference`;
+    ``vs_nearest``, ``vs_nearest_lo``, ``vs_nearest_hi``; NaN on the baseline's own row)."""
     out = []
     for method, g in per_run.groupby("method", sort=False):
         by_seed = g.groupby("seed")[["correct", "n", "correct_far", "n_far"]].sum()
@@ -206,14 +236,19 @@ def summarise(per_run: pd.DataFrame) -> pd.DataFrame:
         for home, h in g.groupby("home", sort=True):
             hs = h.groupby("seed")[["correct", "n"]].sum()
             row[f"acc_{home}"] = float((hs["correct"] / hs["n"]).mean())
+        if "hits" in per_run.columns and (per_run["method"] == BASELINE_EUCLIDEAN).any():
+            diff = (np.nan,) * 3 if method == BASELINE_EUCLIDEAN else paired_difference(per_run, method)
+            row.update(zip(("vs_nearest", "vs_nearest_lo", "vs_nearest_hi"), diff))
         out.append(row)
     return pd.DataFrame(out)
 
 
 def markdown_table(summary: pd.DataFrame, far_m: float = 0.5) -> str:
     homes = [c[4:] for c in summary.columns if c.startswith("acc_")]
-    head = f"| method | accuracy | sd over seeds | far (>= {far_m:g} m) | " + " | ".join(homes) + " |"
-    sep = "|---|---:|---:|---:|" + "---:|" * len(homes)
+    paired = "vs_nearest" in summary.columns
+    head = (f"| method | accuracy | sd over seeds | far (>= {far_m:g} m) | " + " | ".join(homes)
+            + (" | − nearest utterance (95 % interval) |" if paired else " |"))
+    sep = "|---|---:|---:|---:|" + "---:|" * len(homes) + ("---:|" if paired else "")
     best, best_far = summary["accuracy"].max(), summary["accuracy_far"].max()
 
     def bold(v, top):
@@ -223,8 +258,10 @@ def markdown_table(summary: pd.DataFrame, far_m: float = 0.5) -> str:
     for r in summary.itertuples(index=False):
         d = r._asdict()
         sd = "—" if d["seeds"] <= 1 else f"{d['sd_over_seeds']:.3f}"
+        vs = ("" if not paired else " | —" if np.isnan(d["vs_nearest"])
+              else f" | {d['vs_nearest']:+.3f} [{d['vs_nearest_lo']:+.3f}, {d['vs_nearest_hi']:+.3f}]")
         lines.append(f"| {d['method']} | {bold(d['accuracy'], best)} | {sd} | {bold(d['accuracy_far'], best_far)} | "
-                     + " | ".join(f"{d['acc_' + h]:.3f}" for h in homes) + " |")
+                     + " | ".join(f"{d['acc_' + h]:.3f}" for h in homes) + vs + " |")
     return "\n".join(lines) + "\n"
 
 
