@@ -117,8 +117,8 @@ def main(argv=None) -> int:
         + ". Far: at least 0.5 m from every utterance of the training trials (where the answer has to come "
         "from the map's completion). Last column: the row's accuracy minus the nearest utterance's on the same "
         "utterances, with a 95 % bootstrap interval over the utterances (2,000 resamples; utterances of one "
-        "trial are not independent, so a wider one would be fairer, not a narrower). Session settings merged over `infer.<method>` (`session.method_overrides`, "
-        "chosen on procedural validation homes, `validation.md`): "
+        "trial are not independent, so a wider one would be fairer, not a narrower). Session settings merged "
+        "over `infer.<method>` (`session.method_overrides`, chosen on procedural validation homes, `validation.md`): "
         + ("; ".join(f"{m} `{json.dumps(dict(o), sort_keys=True)}`" for m, o in overrides.items()) or "none")
         + ". Generator checkpoints (sngan_path unless named otherwise): "
         + ", ".join(f"{n} (sha256 {file_sha256(c[2])[:12]})" for n, c in ckpts.items())

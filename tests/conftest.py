@@ -67,15 +67,11 @@ _BUILDS = pytest.StashKey()
 def _background_builds(request, tmp_path_factory, _compose_cache):
     """Queue the builds of the collected modules of BACKGROUND_BUILDS, in the session's order
     (after the composition cache is set: the builds' subprocesses inherit it)."""
-    modules = []
-    for module in dict.fromkeys(item.path.name for item in request.session.items):
-        build = BACKGROUND_BUILDS.get(module)
-        if isinstance(build, tuple):
-            modules.append(build[1])
-        modules.append(module)
+    specs = {m: b if isinstance(b, tuple) else (b,) for m, b in BACKGROUND_BUILDS.items()}  # (target, *after)
+    collected = dict.fromkeys(item.path.name for item in request.session.items)
     jobs = {}
-    for m in dict.fromkeys(m for m in modules if m in BACKGROUND_BUILDS):
-        target, *after = BACKGROUND_BUILDS[m] if isinstance(BACKGROUND_BUILDS[m], tuple) else (BACKGROUND_BUILDS[m],)
+    for m in dict.fromkeys(m for c in collected if c in specs for m in (*specs[c][1:], c)):
+        target, *after = specs[m]
         jobs[m] = (target, tmp_path_factory.mktemp(m.removesuffix(".py")), *(jobs[a][1] for a in after))
     builds = Builds(jobs, tmp_path_factory.mktemp("background") if jobs else None)
     request.config.stash[_BUILDS] = builds

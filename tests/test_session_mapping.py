@@ -692,7 +692,8 @@ def test_leave_one_trial_out_room1ldk4(room1ldk4, smoke_generator):
         if r.method == BASELINE_EUCLIDEAN:
             assert np.isnan(r.vs_nearest)
         else:
-            assert r.vs_nearest == pytest.approx(r.accuracy - base_acc) and r.vs_nearest_lo <= r.vs_nearest <= r.vs_nearest_hi
+            assert r.vs_nearest == pytest.approx(r.accuracy - base_acc)
+            assert r.vs_nearest_lo <= r.vs_nearest <= r.vs_nearest_hi
     assert "− nearest utterance (95 % interval)" in markdown_table(summary)
     assert ((summary["accuracy"] >= 0) & (summary["accuracy"] <= 1)).all()
     assert "acc_room1ldk4" in summary.columns and "room1ldk4" in markdown_table(summary)
@@ -715,7 +716,8 @@ def test_paired_difference_resamples_the_same_utterances():
     # the baseline right on 10 of 20; the method right on the same 10 and 5 more in one seed, 0 more in the other
     base = ["1" * 5 + "0" * 5, "1" * 5 + "0" * 5]
     rows = [row(BASELINE_EUCLIDEAN, -1, h, base[h]) for h in (0, 1)]
-    rows += [row("map", 0, 0, "1" * 10), row("map", 0, 1, base[1]), row("map", 1, 0, base[0]), row("map", 1, 1, base[1])]
+    rows += [row("map", 0, 0, "1" * 10), row("map", 0, 1, base[1])]
+    rows += [row("map", 1, 0, base[0]), row("map", 1, 1, base[1])]
     per_run = pd.DataFrame(rows)
     diff, lo, hi = paired_difference(per_run, "map")
     assert diff == pytest.approx(2.5 / 20)  # 5 more in one of two seeds, over 20 utterances
