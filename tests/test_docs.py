@@ -51,3 +51,18 @@ def test_docstrings_and_comments_cite_the_repository_not_spec(path):
     texts += [t.string for t in tokenize.generate_tokens(io.StringIO(source).readline) if t.type == tokenize.COMMENT]
     bad = [t.strip().splitlines()[0] for t in texts if re.search(r"\bSPEC\b", t)]
     assert not bad, f"{path.relative_to(ROOT)} cites SPEC (cite docs/method.md#<section> instead): {bad}"
+
+
+def test_readme_quotes_the_committed_reports():
+    """The front page's figures are copied from reports/; when a report moves, so must the README."""
+    import pandas as pd
+
+    readme = " ".join(((ROOT / "README.md").read_text()).split())
+    taught = pd.read_csv(ROOT / "reports" / "taught_homes" / "summary.csv").query("teaching == 'random:0.1'")
+    acc = dict(zip(taught["method"], taught["acc"]))
+    arrangement = next(m for m in acc if m.startswith("nearest taught position within") and "arrangement" in m)
+    realspace = pd.read_csv(ROOT / "reports" / "sigverse" / "realspace.csv").set_index("method")["accuracy"]
+    quoted = [f"({acc['SpCoMapGAN (taught homes, dictionary)']:.3f} against {acc[arrangement]:.3f})",
+              f"{realspace['SpCoMapGAN [sngan_path]']:.3f} against {realspace['nearest utterance']:.3f}"]
+    missing = [q for q in quoted if q not in readme]
+    assert not missing, f"README.md no longer quotes reports/ (update its figures): {missing}"
