@@ -129,8 +129,10 @@ def arrangement_for(configured: dict, home: str, arrangement_homes: Path) -> Arr
 
 
 def markdown(summary: pd.DataFrame, n_homes: int, seeds: list[int],
-             fitted_on: dict[str, Sequence[str]] | None = None) -> str:
-    """The table; ``fitted_on``: per scored home, the homes its arrangement prior was fitted on."""
+             fitted_on: dict[str, Sequence[str]] | None = None, per_home: pd.DataFrame | None = None) -> str:
+    """The table; ``fitted_on``: per scored home, the homes its arrangement prior was fitted on;
+    ``per_home`` (:func:`summarise_taught` by home, teaching and method): each teaching's accuracy per
+    home too."""
     lines = [f"# Taught homes ({n_homes} homes; random teaching over seeds {', '.join(map(str, seeds))}, "
              "first-half once)", "",
              "Teach a few positions, ask the room name at every other position within 0.5 m of the free space "
@@ -151,7 +153,23 @@ def markdown(summary: pd.DataFrame, n_homes: int, seeds: list[int],
             lines.append(f"| {r['method']} | {'yes' if r['dictionary'] else 'no'} | " + " | ".join(cells)
                          + f" | {r['seconds']:.2f} |")
         lines.append("")
+        if per_home is not None:
+            lines += per_home_table(per_home[per_home["teaching"] == teaching], part["method"])
     return "\n".join(lines)
+
+
+def per_home_table(rows: pd.DataFrame, methods: Sequence[str]) -> list[str]:
+    """Markdown lines: the accuracy of each of ``methods`` (in that order) per home of ``rows``, the
+    best of each home in bold."""
+    acc = rows.pivot_table(index="method", columns="home", values="acc", sort=True).reindex(list(methods))
+    homes = list(acc.columns)
+    best = acc.max(axis=0)
+    lines = ["Accuracy per home:", "", "| method | " + " | ".join(homes) + " |", "|---|" + "---:|" * len(homes)]
+    for method, r in acc.iterrows():
+        lines.append(f"| {method} | " + " | ".join(
+            "—" if pd.isna(r[h]) else f"**{r[h]:.3f}**" if abs(r[h] - best[h]) < 1e-12 else f"{r[h]:.3f}"
+            for h in homes) + " |")
+    return lines + [""]
 
 
 def main(argv=None) -> int:
@@ -220,10 +238,10 @@ def main(argv=None) -> int:
     io.write_text(out / "per_run.csv", runs.to_csv(index=False))
     io.write_text(out / "summary.csv", summary.to_csv(index=False, float_format="%.4f"))
     io.write_text(out / "per_home.csv", per_home.to_csv(index=False, float_format="%.4f"))
-    io.write_text(out / "table.md", markdown(summary, len(homes), args.seeds, fitted_on))
+    io.write_text(out / "table.md", markdown(summary, len(homes), args.seeds, fitted_on, per_home))
     headline = {f"{r['teaching']}/{r['method']}/acc": round(float(r["acc"]), 4) for _, r in summary.iterrows()}
     io.write_json(out / "headline.json", headline)
-    print(markdown(summary, len(homes), args.seeds, fitted_on))
+    print(markdown(summary, len(homes), args.seeds, fitted_on, per_home))
     print(f"{len(runs)} rows in {time.perf_counter() - t0:.0f} s on {platform.processor() or platform.machine()} "
           f"-> {out}")
     return 0

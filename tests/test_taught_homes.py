@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 from conftest import shared_dataset
@@ -620,3 +621,24 @@ def test_the_benchmark_gives_another_generator_the_main_rows_settings():
     assert (other.checkpoint, main.checkpoint) == ("homes_r2v", "gen")
     assert other.session == main.session and other.dictionary and other.method == main.method
     assert len(rows) == len(specs(cfg)) + 1
+
+
+def test_the_benchmark_table_shows_each_teaching_per_home_with_the_best_in_bold():
+    import sys
+
+    sys.path.insert(0, str(Path(CONF).parent / "benchmarks"))
+    from taught_homes import markdown
+
+    runs = pd.DataFrame([
+        {"home": h, "teaching": t, "seed": 0, "method": m, "dictionary": m == "map", "seconds": 0.1,
+         "n": 10, "correct": c, "n_taught_place": 10, "correct_taught_place": c, "n_untaught_place": 0,
+         "correct_untaught_place": 0, "n_taught": 2, "reproduced": 2}
+        for h, t, m, c in [("A", "random:0.1", "nearest", 6), ("A", "random:0.1", "map", 8),
+                           ("B", "random:0.1", "nearest", 7), ("B", "random:0.1", "map", 5),
+                           ("A", "first:0.5", "nearest", 1), ("A", "first:0.5", "map", 4)]])
+    md = markdown(summarise_taught(runs), 2, [0], None, summarise_taught(runs, by=("home", "teaching", "method")))
+    first, second = md.split("## Teaching `random:0.1`")[1].split("## Teaching `first:0.5`")
+    assert "| method | A | B |" in first and "| nearest | 0.600 | **0.700** |" in first
+    assert "| map | **0.800** | 0.500 |" in first
+    assert "| method | A |" in second and "| map | **0.400** |" in second
+    assert "Accuracy per home" not in markdown(summarise_taught(runs), 2, [0])
