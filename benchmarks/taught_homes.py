@@ -67,6 +67,7 @@ import yaml
 from spcomapgan.commands.fit_arrangement import fit_arrangement
 from spcomapgan.concepts.arrangement import ArrangementPrior
 from spcomapgan.core import io
+from spcomapgan.evaluation.tables import best_mean, mean_std_cell
 from spcomapgan.pipeline.compose import compose
 from spcomapgan.ros.mapserver import read_map
 from spcomapgan.sessions.realspace import named_checkpoints
@@ -163,12 +164,11 @@ def per_home_table(rows: pd.DataFrame, methods: Sequence[str]) -> list[str]:
     best of each home in bold."""
     acc = rows.pivot_table(index="method", columns="home", values="acc", sort=True).reindex(list(methods))
     homes = list(acc.columns)
-    best = acc.max(axis=0)
+    best = {h: best_mean(acc[h]) for h in homes}
     lines = ["Accuracy per home:", "", "| method | " + " | ".join(homes) + " |", "|---|" + "---:|" * len(homes)]
     for method, r in acc.iterrows():
         lines.append(f"| {method} | " + " | ".join(
-            "—" if pd.isna(r[h]) else f"**{r[h]:.3f}**" if abs(r[h] - best[h]) < 1e-12 else f"{r[h]:.3f}"
-            for h in homes) + " |")
+            "—" if pd.isna(r[h]) else mean_std_cell(r[h], None, best[h]) for h in homes) + " |")
     return lines + [""]
 
 

@@ -40,6 +40,7 @@ from spcomapgan.completion.checkpoint import load_generator
 from spcomapgan.completion.networks import ArrayGenerator
 from spcomapgan.core.geodesic import geodesic_seeds
 from spcomapgan.core.grid import FREE
+from spcomapgan.evaluation.tables import best_mean, mean_std_cell
 from spcomapgan.sessions.mapping import build_semantic_map
 
 log = logging.getLogger(__name__)
@@ -249,18 +250,15 @@ def markdown_table(summary: pd.DataFrame, far_m: float = 0.5) -> str:
     head = (f"| method | accuracy | sd over seeds | far (>= {far_m:g} m) | " + " | ".join(homes)
             + (" | − nearest utterance (95 % interval) |" if paired else " |"))
     sep = "|---|---:|---:|---:|" + "---:|" * len(homes) + ("---:|" if paired else "")
-    best, best_far = summary["accuracy"].max(), summary["accuracy_far"].max()
-
-    def bold(v, top):
-        return f"**{v:.3f}**" if abs(v - top) < 1e-12 else f"{v:.3f}"
-
+    best, best_far = best_mean(summary["accuracy"]), best_mean(summary["accuracy_far"])
     lines = [head, sep]
     for r in summary.itertuples(index=False):
         d = r._asdict()
         sd = "—" if d["seeds"] <= 1 else f"{d['sd_over_seeds']:.3f}"
         vs = ("" if not paired else " | —" if np.isnan(d["vs_nearest"])
               else f" | {d['vs_nearest']:+.3f} [{d['vs_nearest_lo']:+.3f}, {d['vs_nearest_hi']:+.3f}]")
-        lines.append(f"| {d['method']} | {bold(d['accuracy'], best)} | {sd} | {bold(d['accuracy_far'], best_far)} | "
+        acc, far = mean_std_cell(d["accuracy"], None, best), mean_std_cell(d["accuracy_far"], None, best_far)
+        lines.append(f"| {d['method']} | {acc} | {sd} | {far} | "
                      + " | ".join(f"{d['acc_' + h]:.3f}" for h in homes) + vs + " |")
     return "\n".join(lines) + "\n"
 
