@@ -52,15 +52,24 @@ def _compose_cache(tmp_path_factory):
 
 
 # the modules whose module fixture is minutes of subprocesses: the function that builds its folder,
-# started when the session starts (tests/background.py) so that it runs beside the tests before it;
-# a build that starts from another module's folder names that module (its build is queued too, first)
+# started when the session starts (tests/background.py) so that it runs on the second core beside
+# the other tests, which run first (pytest_collection_modifyitems); a build that starts from another
+# module's folder names that module (its build is queued too, first)
 BACKGROUND_BUILDS = {
     "test_e2e.py": "test_e2e:build_smoke_repo",
     "test_params_gate.py": "test_params_gate:build_project",
     "test_repro_reruns.py": ("test_repro_reruns:rerun_a_copy", "test_e2e.py"),
     "test_schema_rerun.py": "test_schema_rerun:build_recorded",
+    "test_dvc_remote.py": ("test_dvc_remote:push_and_pull", "test_e2e.py"),
 }
 _BUILDS = pytest.StashKey()
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """The modules that wait for a background build run last, in BACKGROUND_BUILDS' order (the
+    queue's): the foreground runs everything else while the builds run, and waits for none of them."""
+    last = list(BACKGROUND_BUILDS)
+    items.sort(key=lambda item: last.index(item.path.name) + 1 if item.path.name in last else 0)
 
 
 @pytest.fixture(autouse=True, scope="session")

@@ -1,22 +1,21 @@
-"""A DVC remote round trip: build, ``dvc push`` to a local-folder remote, then a fresh clone ``dvc pull``s
-and ``dvc repro`` reruns nothing.
+"""A DVC remote round trip on a copy of :mod:`test_e2e`'s smoke build: ``dvc push`` to a
+local-folder remote, then a fresh ``git clone`` with its own empty cache ``dvc pull``s: its outputs
+are the build's bytes, ``dvc status`` is clean and ``dvc repro`` skips every stage.
 
-In a temporary folder: ``git clone`` this repository's committed HEAD (not the working tree, which
-may hold others' uncommitted edits), compose the smoke configuration into ``params.yaml``,
-``dvc repro`` the leading stages (plans, rasterise, conditions, ``train@unet``: every kind of
-output, a data folder, a model, a plot and ``cache: false`` reports, in well under a minute; the
-whole smoke pipeline trains seven models, which is :mod:`test_e2e`'s job), add a local-folder
-remote as the default, ``dvc push``, and commit the smoke ``params.yaml`` and ``dvc.lock``. A
-second ``git clone`` of that commit, with its own empty cache, ``dvc pull``s: its outputs are the
-first clone's bytes, ``dvc status`` is clean and ``dvc repro`` skips every stage.
+The smoke build is the whole pipeline (plans to report: data folders, seven models, plots and the
+``cache: false`` reports), so every kind of output travels. The commands are half a minute of
+subprocesses, so the background queue (tests/background.py) runs them after the smoke build, on a
+copy of its folder (:func:`push_and_pull`), while the other tests run; the tests here read what
+each command printed and what the two folders hold.
 
 Every command runs with this interpreter: ``dvc`` as ``sys.executable -m dvc``, and the stages'
-``python`` is this one (first on ``PATH``) importing the clone's own ``src/`` (``PYTHONPATH``),
+``python`` is this one (first on ``PATH``) importing the folder's own ``src/`` (``PYTHONPATH``),
 so the code that runs is the code DVC hashes.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -24,19 +23,18 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import ROOT
+from conftest import background_build
 
-TARGETS = ["conditions", "train@unet"]  # with their upstream stages: plans, rasterise (and any checks before them)
-STAGES = {"plans", "rasterise", "conditions", "train@unet"}
+pytestmark = pytest.mark.skipif(shutil.which("git") is None or shutil.which("dvc") is None,
+                                reason="needs git and dvc")
 
-pytestmark = pytest.mark.skipif(shutil.which("git") is None or not (ROOT / ".git").exists(),
-                                reason="needs git and a git checkout of the repository")
+OUTPUT_FOLDERS = ("data", "reports")  # DVC's cached outputs and the cache: false reports beside them
 
 
-def _env(clone: Path) -> dict[str, str]:
+def _env(repo: Path) -> dict[str, str]:
     env = dict(os.environ)
     env["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), env.get("PATH", "")])
-    env["PYTHONPATH"] = str(clone / "src")
+    env["PYTHONPATH"] = str(repo / "src")
     env["DVC_NO_ANALYTICS"] = "1"
     env.setdefault("OMP_NUM_THREADS", "1")
     for key in ("GIT_DIR", "GIT_WORK_TREE", "GIT_INDEX_FILE"):  # a git hook's variables would point at this repository
@@ -58,38 +56,60 @@ def _git(cwd: Path, *args: str) -> str:
     return _run(["git", "-c", "user.name=test", "-c", "user.email=test@example.invalid", *args], cwd)
 
 
-def _outputs(clone: Path) -> dict[str, bytes]:
-    files = [*sorted((clone / "data").rglob("*")), *sorted((clone / "reports" / "rasterise").rglob("*")),
-             *sorted((clone / "reports" / "train" / "unet").rglob("*"))]
-    return {str(p.relative_to(clone)): p.read_bytes() for p in files if p.is_file()}
+def _not_dvc_tmp(folder: str, names: list[str]) -> list[str]:
+    # .dvc/tmp holds the locks of commands running in the smoke build (its tests read it too)
+    return ["tmp"] if Path(folder).name == ".dvc" else []
 
 
-def test_push_then_a_fresh_clone_pulls_and_reruns_nothing(tmp_path):
-    first, second, remote = tmp_path / "first", tmp_path / "second", tmp_path / "remote"
-    _git(tmp_path, "clone", "-q", str(ROOT), str(first))
-    _run([sys.executable, "-m", "spcomapgan.cli", "compose", "experiment=smoke"], first)
-    out = _dvc(first, "repro", *TARGETS)
-    ran = {line.split("'")[1] for line in out.splitlines() if line.startswith("Running stage")}
-    assert STAGES <= ran, out
+def push_and_pull(dest: Path, smoke: Path) -> None:
+    """Copy the smoke build ``smoke`` to ``dest/first``, push its outputs to ``dest/remote`` and
+    commit it; ``git clone`` that commit to ``dest/second`` and pull there. Each command's output
+    is ``dest/<step>.log``; ``dest/clone.json`` says what the fresh clone held before its pull."""
+    if not (smoke / "dvc.lock").is_file():
+        raise AssertionError(f"the smoke build this round trip starts from did not finish: {smoke}")
+    first, second, remote = dest / "first", dest / "second", dest / "remote"
+    shutil.copytree(smoke, first, symlinks=True, ignore=_not_dvc_tmp)
     _dvc(first, "remote", "add", "-d", "local", str(remote))
-    out = _dvc(first, "push", "--with-deps", *TARGETS)
-    assert "pushed" in out, out
-    assert "in sync" in _dvc(first, "status", "--cloud", "--with-deps", *TARGETS)
+    (dest / "push.log").write_text(_dvc(first, "push"))
+    (dest / "cloud_status.log").write_text(_dvc(first, "status", "--cloud"))
     _git(first, "add", "-A")  # params.yaml, dvc.lock, .dvc/config (the remote), the cache: false reports
     _git(first, "commit", "-q", "-m", "smoke outputs, pushed to a local remote")
+    _git(dest, "clone", "-q", str(first), str(second))
+    (dest / "clone.json").write_text(json.dumps({"data": (second / "data").exists(),
+                                                 "cache": (second / ".dvc" / "cache").exists()}))
+    (dest / "pull.log").write_text(_dvc(second, "pull"))
+    (dest / "status.log").write_text(_dvc(second, "status"))
+    (dest / "repro.log").write_text(_dvc(second, "repro"))
+    (dest / "git_status.log").write_text(_git(second, "status", "--porcelain"))
 
-    _git(tmp_path, "clone", "-q", str(first), str(second))
-    assert not (second / "data").exists() and not (second / ".dvc" / "cache").exists()
-    out = _dvc(second, "pull", "--with-deps", *TARGETS)
-    assert "fetched" in out or "added" in out, out
-    built, pulled = _outputs(first), _outputs(second)
-    assert any(f.startswith("data/models/unet/") for f in pulled) and any(f.startswith("data/raster/") for f in pulled)
+
+@pytest.fixture(scope="module")
+def round_trip(request) -> Path:
+    return background_build(request, "test_dvc_remote.py")
+
+
+def _outputs(repo: Path) -> dict[str, bytes]:
+    files = [p for folder in OUTPUT_FOLDERS for p in sorted((repo / folder).rglob("*")) if p.is_file()]
+    return {str(p.relative_to(repo)): p.read_bytes() for p in files}
+
+
+def test_push_then_a_fresh_clone_pulls_the_same_bytes(round_trip):
+    assert "pushed" in (round_trip / "push.log").read_text()
+    assert "in sync" in (round_trip / "cloud_status.log").read_text()
+    assert json.loads((round_trip / "clone.json").read_text()) == {"data": False, "cache": False}
+    pull = (round_trip / "pull.log").read_text()
+    assert "fetched" in pull or "added" in pull, pull
+    built, pulled = _outputs(round_trip / "first"), _outputs(round_trip / "second")
+    assert any(f.startswith("data/models/") for f in pulled) and any(f.startswith("data/raster/") for f in pulled)
     assert sorted(pulled) == sorted(built)
     assert not [f for f in built if built[f] != pulled[f]], "pulled outputs differ from the pushed ones"
 
-    assert "Data and pipelines are up to date." in _dvc(second, "status", "--with-deps", *TARGETS)
-    out = _dvc(second, "repro", *TARGETS)
+
+def test_the_pulled_clone_is_up_to_date_and_reruns_nothing(round_trip):
+    assert "Data and pipelines are up to date." in (round_trip / "status.log").read_text()
+    out = (round_trip / "repro.log").read_text()
     assert "Running stage" not in out, out
-    assert all(f"Stage '{s}' didn't change, skipping" in out for s in ran), out
+    stages = {line.split("'")[1] for line in out.splitlines() if line.endswith("didn't change, skipping")}
+    assert {"plans", "rasterise", "conditions", "train@unet", "infer", "report"} <= stages, out
     assert "Data and pipelines are up to date." in out, out
-    assert _git(second, "status", "--porcelain").strip() == "", "the pulled clone's git tree changed"
+    assert (round_trip / "git_status.log").read_text().strip() == "", "the pulled clone's git tree changed"

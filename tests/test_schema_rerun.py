@@ -11,6 +11,10 @@ deps changed: ``check_params`` (all of them) and each section's stages, each wit
 upstream section (``rasterise``) the downstream stages are not among them: they would rerun only
 if rasterise's outputs changed. Rerunning ``check_params`` writes its constant text again, so
 afterwards only the section's own stages are out of date.
+
+The commands are half a minute of subprocesses, so the background queue (tests/background.py)
+runs them (:func:`build_recorded`, each edit on a copy of the recorded project) while the other
+tests run; the tests here read what they recorded.
 """
 
 from __future__ import annotations
@@ -84,7 +88,19 @@ def _placeholders(project: Path) -> None:
     _run(project, sys.executable, "-c", code)
 
 
-def build_recorded(project: Path) -> None:
+def _new_field(project: Path, module: str, model: str) -> str:
+    """A harmless new optional parameter of ``model`` in its params module; returns the dep's path."""
+    path = project / "src" / "spcomapgan" / module
+    text = path.read_text()
+    head = f"class {model}(Params):\n"
+    assert text.count(head) == 1, (module, model)
+    body = text.index('"""\n', text.index(head) + len(head) + 4) + 4  # after the class docstring
+    path.write_text(text[:body] + "\n    note: str | None = None  # a new parameter (tests/test_schema_rerun.py)\n"
+                    + text[body:])
+    return f"src/spcomapgan/{module}"
+
+
+def _record(project: Path) -> None:
     """The project copy in ``project`` with every stage recorded in dvc.lock and ``dvc status`` clean."""
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
     for name in ("src", "stages", "conf"):
@@ -100,6 +116,35 @@ def build_recorded(project: Path) -> None:
     assert _status(project) == {}
 
 
+def _as_lists(status: dict[str, set[str]]) -> dict[str, list[str]]:
+    return {stage: sorted(deps) for stage, deps in status.items()}
+
+
+def build_recorded(dest: Path) -> None:
+    """The recorded project (``dest/recorded``), then on copies of it the two edits the tests
+    read: every section of :data:`EDITS` edited at once (``all_sections.json``: the deps of each
+    section and ``dvc status``), and the report section's edit with ``dvc repro check_params``
+    (``check_params.json``: its output, whether ``data/params_checked.txt`` kept its bytes and the
+    ``dvc status`` after)."""
+    recorded = dest / "recorded"
+    _record(recorded)
+
+    project = dest / "all_sections"
+    shutil.copytree(recorded, project, symlinks=True)
+    deps = {section: _new_field(project, module, model) for section, (module, model, _) in EDITS.items()}
+    (dest / "all_sections.json").write_text(json.dumps({"deps": deps, "status": _as_lists(_status(project))}))
+
+    project = dest / "check_params"
+    shutil.copytree(recorded, project, symlinks=True)
+    checked = project / "data" / "params_checked.txt"
+    before = checked.read_bytes()
+    dep = _new_field(project, *EDITS["report"][:2])
+    out = _dvc(project, "repro", "check_params")
+    (dest / "check_params.json").write_text(json.dumps({
+        "dep": dep, "output": out, "constant": checked.read_bytes() == before,
+        "status": _as_lists(_status(project))}))
+
+
 @pytest.fixture(scope="module")
 def recorded(request) -> Path:
     """:func:`build_recorded`'s folder, built in the background from the session's start
@@ -107,41 +152,19 @@ def recorded(request) -> Path:
     return background_build(request, "test_schema_rerun.py")
 
 
-def _new_field(project: Path, module: str, model: str) -> str:
-    """A harmless new optional parameter of ``model`` in its params module; returns the dep's path."""
-    path = project / "src" / "spcomapgan" / module
-    text = path.read_text()
-    head = f"class {model}(Params):\n"
-    assert text.count(head) == 1, (module, model)
-    body = text.index('"""\n', text.index(head) + len(head) + 4) + 4  # after the class docstring
-    path.write_text(text[:body] + "\n    note: str | None = None  # a new parameter (tests/test_schema_rerun.py)\n"
-                    + text[body:])
-    return f"src/spcomapgan/{module}"
-
-
-@pytest.fixture
-def project(recorded, tmp_path) -> Path:
-    """A copy of :func:`recorded` for one test to edit."""
-    dest = tmp_path / "project"
-    shutil.copytree(recorded, dest, symlinks=True)
-    return dest
-
-
-def test_a_section_schema_edit_changes_only_its_stages(project):
+def test_a_section_schema_edit_changes_only_its_stages(recorded):
     # every section of EDITS edited at once, one `dvc status`: each stage names exactly its own
     # section's schema as changed (one that depended on another section's would name that file too),
     # check_params names them all, every other stage is up to date
-    deps = {section: _new_field(project, module, model) for section, (module, model, _) in EDITS.items()}
-    want = {stage: {deps[section]} for section, (_, _, stages) in EDITS.items() for stage in stages}
-    want["check_params"] = set(deps.values())
-    assert _status(project) == want
+    got = json.loads((recorded / "all_sections.json").read_text())
+    deps = got["deps"]
+    want = {stage: [deps[section]] for section, (_, _, stages) in EDITS.items() for stage in stages}
+    want["check_params"] = sorted(deps.values())
+    assert got["status"] == want
 
 
-def test_check_params_output_is_constant_so_only_the_sections_stages_rerun(project):
-    checked = project / "data" / "params_checked.txt"
-    before = checked.read_bytes()
-    dep = _new_field(project, *EDITS["report"][:2])
-    out = _dvc(project, "repro", "check_params")
-    assert "Running stage 'check_params'" in out, out
-    assert checked.read_bytes() == before
-    assert _status(project) == {"report": {dep}}  # no stage depends on the edit through data/params_checked.txt
+def test_check_params_output_is_constant_so_only_the_sections_stages_rerun(recorded):
+    got = json.loads((recorded / "check_params.json").read_text())
+    assert "Running stage 'check_params'" in got["output"], got["output"]
+    assert got["constant"]
+    assert got["status"] == {"report": [got["dep"]]}  # no stage depends on the edit through data/params_checked.txt
