@@ -51,11 +51,12 @@ def _compose_cache(tmp_path_factory):
         os.environ["SPCOMAPGAN_CACHE_DIR"] = old
 
 
-# the modules whose module fixture is minutes of subprocesses: the function that builds its folder,
+# the modules whose fixture is a minute or more of subprocesses or compilation: the function that builds its folder,
 # started when the session starts (tests/background.py) so that it runs on the second core beside
 # the other tests, which run first (pytest_collection_modifyitems); a build that starts from another
 # module's folder names that module (its build is queued too, first)
 BACKGROUND_BUILDS = {
+    "test_training_compile.py": "test_training_compile:train_compiled",
     "test_e2e.py": "test_e2e:build_smoke_repo",
     "test_params_gate.py": "test_params_gate:build_project",
     "test_repro_reruns.py": ("test_repro_reruns:rerun_a_copy", "test_e2e.py"),

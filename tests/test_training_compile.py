@@ -3,10 +3,14 @@ schedule counts (``ConditionDataModule.train_batches``)."""
 
 from __future__ import annotations
 
+import os
+import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
+from conftest import background_build
 from test_training import NAMES, TINY, checkpoint_digest, synthetic_maps
 
 from spcomapgan.completion import runtime
@@ -71,19 +75,43 @@ def test_train_batches_is_what_the_loader_yields(n, batch, world, drop_last, exp
 
 
 
-@pytest.mark.skipif(not resolve_compile("auto", "cpu"),
+COMPILER = resolve_compile("auto", "cpu")
+
+
+def train_compiled(dest: Path) -> None:
+    """One eager and two compiled trainings of the same tiny U-net, their folders ``dest/eager``,
+    ``dest/compiled0`` and ``dest/compiled1``, with an inductor cache of their own (the first
+    compiled run compiles, the second finds the kernels on disk). Seconds of compilation, so the
+    background queue (tests/background.py) runs it while the other tests run; nothing where
+    ``compile: auto`` is off (no C++ compiler)."""
+    if not COMPILER:
+        return
+    old = os.environ.get("TORCHINDUCTOR_CACHE_DIR")
+    os.environ["TORCHINDUCTOR_CACHE_DIR"] = str(dest / "inductor")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            train, val = synthetic_maps(24, g=8), synthetic_maps(4, g=8, seed=1)
+            cfg = dict(mode="unet", max_epochs=2, batch_size=8, drop_last=True, seed_propagation=True,
+                       progress_bar=False, lr=1e-3, lr_schedule="cosine", **TINY)
+            train_model(train, val, NAMES, cfg, dest / "eager")
+            for i in range(2):
+                train_model(train, val, NAMES, {**cfg, "compile": True}, dest / f"compiled{i}")
+    finally:
+        if old is None:
+            os.environ.pop("TORCHINDUCTOR_CACHE_DIR", None)
+        else:
+            os.environ["TORCHINDUCTOR_CACHE_DIR"] = old
+
+
+@pytest.mark.skipif(not COMPILER,
                     reason="compile: auto is off here: torch.compile on CPU needs a C++ compiler ($CXX, g++, c++ or clang++) on the PATH, and not Windows")
-def test_compiled_training_is_deterministic_and_writes_an_eager_checkpoint(tmp_path, monkeypatch):
-    # its own inductor cache: the first run compiles, the second finds the kernels on disk
-    monkeypatch.setenv("TORCHINDUCTOR_CACHE_DIR", str(tmp_path / "inductor"))
-    train, val = synthetic_maps(24, g=8), synthetic_maps(4, g=8, seed=1)
-    cfg = dict(mode="unet", max_epochs=2, batch_size=8, drop_last=True, seed_propagation=True, progress_bar=False,
-               lr=1e-3, lr_schedule="cosine", **TINY)
-    eager = train_model(train, val, NAMES, cfg, tmp_path / "eager")
-    runs = [train_model(train, val, NAMES, {**cfg, "compile": True}, tmp_path / f"compiled{i}") for i in range(2)]
-    assert checkpoint_digest(runs[0]) == checkpoint_digest(runs[1])
-    (g_eager, meta_eager), (g_comp, meta) = load_generator(eager), load_generator(runs[0])
+def test_compiled_training_is_deterministic_and_writes_an_eager_checkpoint(request):
+    runs = background_build(request, "test_training_compile.py")
+    assert checkpoint_digest(runs / "compiled0" / "generator.pt") == checkpoint_digest(runs / "compiled1" / "generator.pt")
+    (g_eager, meta_eager), (g_comp, meta) = load_generator(runs / "eager" / "generator.pt"), \
+        load_generator(runs / "compiled0" / "generator.pt")
     assert list(g_comp.state_dict()) == list(g_eager.state_dict())  # in place: no "_orig_mod." names
     assert meta["training"]["compile"] is True and "compile" not in meta_eager["training"]
-    rows = (tmp_path / "compiled0" / "metrics.csv").read_text().splitlines()[1:]
+    rows = (runs / "compiled0" / "metrics.csv").read_text().splitlines()[1:]
     assert len(rows) == 2 and np.isfinite([float(r.split(",")[5]) for r in rows]).all()  # validated (eager forward)
