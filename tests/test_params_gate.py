@@ -83,10 +83,7 @@ def build_project(dest: Path) -> None:
     _run([sys.executable, "-m", "dvc", "repro", "conditions"], repo)
     params = (repo / "params.yaml").read_text()
     (repo / "params.yaml").write_text(params.replace(NOISE, NOISE_CHANGED))
-    try:
-        proc = _run([sys.executable, "-m", "dvc", "repro", "conditions"], repo)
-    finally:
-        (repo / "params.yaml").write_text(params)
+    proc = _run([sys.executable, "-m", "dvc", "repro", "conditions"], repo)
     ran = [ln.split("'")[1] for ln in proc.stdout.splitlines() if ln.startswith("Running stage")]
     (dest / "good_change.json").write_text(json.dumps({"noise_lines": params.count(NOISE), "ran": ran,
                                                        "output": proc.stdout}))

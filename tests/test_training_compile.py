@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import warnings
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -86,22 +87,14 @@ def train_compiled(dest: Path) -> None:
     ``compile: auto`` is off (no C++ compiler)."""
     if not COMPILER:
         return
-    old = os.environ.get("TORCHINDUCTOR_CACHE_DIR")
-    os.environ["TORCHINDUCTOR_CACHE_DIR"] = str(dest / "inductor")
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            train, val = synthetic_maps(24, g=8), synthetic_maps(4, g=8, seed=1)
-            cfg = dict(mode="unet", max_epochs=2, batch_size=8, drop_last=True, seed_propagation=True,
-                       progress_bar=False, lr=1e-3, lr_schedule="cosine", **TINY)
-            train_model(train, val, NAMES, cfg, dest / "eager")
-            for i in range(2):
-                train_model(train, val, NAMES, {**cfg, "compile": True}, dest / f"compiled{i}")
-    finally:
-        if old is None:
-            os.environ.pop("TORCHINDUCTOR_CACHE_DIR", None)
-        else:
-            os.environ["TORCHINDUCTOR_CACHE_DIR"] = old
+    with mock.patch.dict(os.environ, {"TORCHINDUCTOR_CACHE_DIR": str(dest / "inductor")}), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        train, val = synthetic_maps(24, g=8), synthetic_maps(4, g=8, seed=1)
+        cfg = dict(mode="unet", max_epochs=2, batch_size=8, drop_last=True, seed_propagation=True,
+                   progress_bar=False, lr=1e-3, lr_schedule="cosine", **TINY)
+        train_model(train, val, NAMES, cfg, dest / "eager")
+        for i in range(2):
+            train_model(train, val, NAMES, {**cfg, "compile": True}, dest / f"compiled{i}")
 
 
 @pytest.mark.skipif(not COMPILER,
