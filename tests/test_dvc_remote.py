@@ -8,52 +8,23 @@ subprocesses, so the background queue (tests/background.py) runs them after the 
 copy of its folder (:func:`push_and_pull`), while the other tests run; the tests here read what
 each command printed and what the two folders hold.
 
-Every command runs with this interpreter: ``dvc`` as ``sys.executable -m dvc``, and the stages'
-``python`` is this one (first on ``PATH``) importing the folder's own ``src/`` (``PYTHONPATH``),
-so the code that runs is the code DVC hashes.
+Every command runs as :mod:`projects` says: this interpreter's DVC, the folder's own code.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 from conftest import background_build
+from projects import dvc, git, printed
 
 pytestmark = pytest.mark.skipif(shutil.which("git") is None or shutil.which("dvc") is None,
                                 reason="needs git and dvc")
 
 OUTPUT_FOLDERS = ("data", "reports")  # DVC's cached outputs and the cache: false reports beside them
-
-
-def _env(repo: Path) -> dict[str, str]:
-    env = dict(os.environ)
-    env["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), env.get("PATH", "")])
-    env["PYTHONPATH"] = str(repo / "src")
-    env["DVC_NO_ANALYTICS"] = "1"
-    env.setdefault("OMP_NUM_THREADS", "1")
-    for key in ("GIT_DIR", "GIT_WORK_TREE", "GIT_INDEX_FILE"):  # a git hook's variables would point at this repository
-        env.pop(key, None)
-    return env
-
-
-def _run(args: list[str], cwd: Path) -> str:
-    proc = subprocess.run(args, cwd=cwd, env=_env(cwd), capture_output=True, text=True)
-    assert proc.returncode == 0, f"{' '.join(map(str, args))} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
-    return proc.stdout + proc.stderr
-
-
-def _dvc(cwd: Path, *args: str) -> str:
-    return _run([sys.executable, "-m", "dvc", *args], cwd)
-
-
-def _git(cwd: Path, *args: str) -> str:
-    return _run(["git", "-c", "user.name=test", "-c", "user.email=test@example.invalid", *args], cwd)
 
 
 def _not_dvc_tmp(folder: str, names: list[str]) -> list[str]:
@@ -69,18 +40,18 @@ def push_and_pull(dest: Path, smoke: Path) -> None:
         raise AssertionError(f"the smoke build this round trip starts from did not finish: {smoke}")
     first, second, remote = dest / "first", dest / "second", dest / "remote"
     shutil.copytree(smoke, first, symlinks=True, ignore=_not_dvc_tmp)
-    _dvc(first, "remote", "add", "-d", "local", str(remote))
-    (dest / "push.log").write_text(_dvc(first, "push"))
-    (dest / "cloud_status.log").write_text(_dvc(first, "status", "--cloud"))
-    _git(first, "add", "-A")  # params.yaml, dvc.lock, .dvc/config (the remote), the cache: false reports
-    _git(first, "commit", "-q", "-m", "smoke outputs, pushed to a local remote")
-    _git(dest, "clone", "-q", str(first), str(second))
+    dvc(first, "remote", "add", "-d", "local", str(remote), threads=1)
+    (dest / "push.log").write_text(printed(dvc(first, "push", threads=1)))
+    (dest / "cloud_status.log").write_text(printed(dvc(first, "status", "--cloud", threads=1)))
+    git(first, "add", "-A")  # params.yaml, dvc.lock, .dvc/config (the remote), the cache: false reports
+    git(first, "commit", "-q", "-m", "smoke outputs, pushed to a local remote")
+    git(dest, "clone", "-q", str(first), str(second))
     (dest / "clone.json").write_text(json.dumps({"data": (second / "data").exists(),
                                                  "cache": (second / ".dvc" / "cache").exists()}))
-    (dest / "pull.log").write_text(_dvc(second, "pull"))
-    (dest / "status.log").write_text(_dvc(second, "status"))
-    (dest / "repro.log").write_text(_dvc(second, "repro"))
-    (dest / "git_status.log").write_text(_git(second, "status", "--porcelain"))
+    (dest / "pull.log").write_text(printed(dvc(second, "pull", threads=1)))
+    (dest / "status.log").write_text(printed(dvc(second, "status", threads=1)))
+    (dest / "repro.log").write_text(printed(dvc(second, "repro", threads=1)))
+    (dest / "git_status.log").write_text(printed(git(second, "status", "--porcelain")))
 
 
 @pytest.fixture(scope="module")

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import ROOT, background_build
+from projects import dvc, git
 
 from spcomapgan.cli import main
 from spcomapgan.core import io
@@ -25,12 +26,6 @@ PINNED_TABLES = ("inference_models", "semantic_mapping", "tune")
 PINNED_TOLERANCE = 1e-4  # the metrics files round to 4 decimals
 
 pytestmark = pytest.mark.skipif(shutil.which("dvc") is None, reason="dvc is not installed")
-
-
-def run(cmd: list[str], cwd) -> str:
-    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
-    assert proc.returncode == 0, f"{' '.join(cmd)} failed:\n{proc.stdout}\n{proc.stderr}"
-    return proc.stdout + proc.stderr
 
 
 def compose(repo, *overrides: str) -> None:
@@ -52,9 +47,9 @@ def build_smoke_repo(dest: Path) -> None:
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / rel)
     (dest / "dvc.lock").unlink(missing_ok=True)
-    run(["git", "init", "-q"], dest)
+    git(dest, "init", "-q")
     compose(dest, "experiment=smoke")
-    run(["dvc", "repro"], dest)
+    dvc(dest, "repro")
 
 
 @pytest.fixture(scope="module")
@@ -151,5 +146,5 @@ def test_headline_metrics_are_the_dvc_metrics(smoke_repo):
     sm = json.loads((smoke_repo / "reports/semantic_mapping/headline.json").read_text())
     assert len(sm) == 16 and sm["half/spcomapgan_words/word_acc"] == \
         json.loads((smoke_repo / "reports/semantic_mapping/metrics.json").read_text())["spcomapgan_words/half/word_acc"]
-    shown = run(["dvc", "metrics", "show", "--json"], smoke_repo)
+    shown = dvc(smoke_repo, "metrics", "show", "--json").stdout
     assert "headline.json" in shown and "reports/inference_models/metrics.json" not in shown

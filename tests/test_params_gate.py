@@ -13,27 +13,14 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import shutil
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
 from conftest import ROOT, background_build
-
-
-# dvc exp run commits in the copy: a clean CI machine may have no git identity
-GIT_IDENTITY = {"GIT_AUTHOR_NAME": "test", "GIT_AUTHOR_EMAIL": "test@example.invalid",
-                "GIT_COMMITTER_NAME": "test", "GIT_COMMITTER_EMAIL": "test@example.invalid"}
-
-
-def _run(args, cwd, check=True):
-    proc = subprocess.run(args, cwd=cwd, capture_output=True, text=True, timeout=900, env={**os.environ, **GIT_IDENTITY})
-    if check and proc.returncode != 0:
-        raise AssertionError(f"{' '.join(map(str, args))} failed:\n{proc.stdout}\n{proc.stderr}")
-    return proc
+from projects import dvc, git, run
 
 
 # a value out of range and one of the wrong type through `dvc exp run` (about 9 s each); every
@@ -62,28 +49,28 @@ def build_project(dest: Path) -> None:
         shutil.copy(ROOT / name, repo / name)
     (repo / "conf" / "config.yaml").write_text(
         (repo / "conf" / "config.yaml").read_text().replace("  - experiment: null", "  - experiment: smoke"))
-    _run([sys.executable, "-m", "spcomapgan.cli", "compose"], repo)
-    _run(["git", "init", "-q"], repo)
-    _run([sys.executable, "-m", "dvc", "init", "-q"], repo)
-    _run([sys.executable, "-m", "dvc", "config", "hydra.enabled", "true"], repo)
-    _run([sys.executable, "-m", "dvc", "repro", "rasterise"], repo)
-    _run(["git", "add", "-A"], repo)
-    _run(["git", "commit", "-q", "-m", "smoke"], repo)
+    run([sys.executable, "-m", "spcomapgan.cli", "compose"], repo)
+    git(repo, "init", "-q")
+    dvc(repo, "init", "-q")
+    dvc(repo, "config", "hydra.enabled", "true")
+    dvc(repo, "repro", "rasterise")
+    git(repo, "add", "-A")
+    git(repo, "commit", "-q", "-m", "smoke")
 
     for name, (override, _) in BAD.items():
         before = _raster_digest(repo)
         t0 = time.perf_counter()
-        proc = _run([sys.executable, "-m", "dvc", "exp", "run", "-S", override], repo, check=False)
+        proc = dvc(repo, "exp", "run", "-S", override, check=False)
         seconds = time.perf_counter() - t0
         (dest / f"{name}.json").write_text(json.dumps({
             "returncode": proc.returncode, "output": proc.stdout + proc.stderr, "seconds": seconds,
             "raster_before": before, "raster_after": _raster_digest(repo)}))
-        _run(["git", "checkout", "--", "params.yaml"], repo)
+        git(repo, "checkout", "--", "params.yaml")
 
-    _run([sys.executable, "-m", "dvc", "repro", "conditions"], repo)
+    dvc(repo, "repro", "conditions")
     params = (repo / "params.yaml").read_text()
     (repo / "params.yaml").write_text(params.replace(NOISE, NOISE_CHANGED))
-    proc = _run([sys.executable, "-m", "dvc", "repro", "conditions"], repo)
+    proc = dvc(repo, "repro", "conditions")
     ran = [ln.split("'")[1] for ln in proc.stdout.splitlines() if ln.startswith("Running stage")]
     (dest / "good_change.json").write_text(json.dumps({"noise_lines": params.count(NOISE), "ran": ran,
                                                        "output": proc.stdout}))

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import pytest
 from conftest import background_build
-from test_e2e import compose, run
+from projects import dvc, printed
+from test_e2e import compose
 
 pytestmark = pytest.mark.skipif(shutil.which("dvc") is None, reason="dvc is not installed")
 
@@ -30,12 +31,12 @@ def rerun_a_copy(dest: Path, smoke: Path) -> None:
         raise AssertionError(f"the smoke build these reruns start from did not finish: {smoke}")
     repo = dest / "repo"
     shutil.copytree(smoke, repo, symlinks=True)
-    (dest / "status.log").write_text(run(["dvc", "status"], repo))
+    (dest / "status.log").write_text(printed(dvc(repo, "status")))
     compose(repo, *TRAIN_CHANGE)
-    (dest / "train_status.log").write_text(run(["dvc", "status"], repo))
-    (dest / "train_repro.log").write_text(run(["dvc", "repro"], repo))
+    (dest / "train_status.log").write_text(printed(dvc(repo, "status")))
+    (dest / "train_repro.log").write_text(printed(dvc(repo, "repro")))
     compose(repo, *INFER_CHANGE)
-    (dest / "infer_repro.log").write_text(run(["dvc", "repro"], repo))
+    (dest / "infer_repro.log").write_text(printed(dvc(repo, "repro")))
 
 
 @pytest.fixture(scope="module")

@@ -20,14 +20,13 @@ tests run; the tests here read what they recorded.
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 from conftest import ROOT, background_build
+from projects import dvc, run
 
 TRAIN = {f"train@{m}" for m in ("sngan", "sngan_noise", "unet", "unet_noise", "unet_paper", "sngan_paper", "sngan_path")}
 
@@ -43,28 +42,10 @@ EDITS = {
 pytest.importorskip("dvc", reason="dvc is not installed")
 
 
-def _env(project: Path) -> dict[str, str]:
-    env = dict(os.environ)
-    env["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), env.get("PATH", "")])
-    env["PYTHONPATH"] = str(project / "src")  # the stages import the copy's code, the code DVC hashes
-    env["DVC_NO_ANALYTICS"] = "1"
-    return env
-
-
-def _run(project: Path, *args: str) -> str:
-    proc = subprocess.run(list(args), cwd=project, env=_env(project), capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, f"{' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
-    return proc.stdout
-
-
-def _dvc(project: Path, *args: str) -> str:
-    return _run(project, sys.executable, "-m", "dvc", *args)
-
-
 def _status(project: Path) -> dict[str, set[str]]:
     """``{stage: the deps ``dvc status`` names as changed}`` of every stage that is not up to date."""
     out: dict[str, set[str]] = {}
-    for stage, entries in json.loads(_dvc(project, "status", "--json")).items():
+    for stage, entries in json.loads(dvc(project, "status", "--json").stdout).items():
         changed = set()
         for entry in entries:
             assert isinstance(entry, dict) and set(entry) <= {"changed deps"}, (stage, entries)
@@ -85,7 +66,7 @@ def _placeholders(project: Path) -> None:
             "        target = p if p.suffix else p / 'placeholder'\n"
             "        target.parent.mkdir(parents=True, exist_ok=True)\n"
             "        target.write_text(f'placeholder of {p}\\n')\n")
-    _run(project, sys.executable, "-c", code)
+    run([sys.executable, "-c", code], project)
 
 
 def _new_field(project: Path, module: str, model: str) -> str:
@@ -109,10 +90,10 @@ def _record(project: Path) -> None:
         shutil.copy(ROOT / name, project / name)
     for name in ("homes_r2v", "sigverse"):  # the report's by-hand sections, deps of the report stage
         shutil.copytree(ROOT / "reports" / name, project / "reports" / name)
-    _dvc(project, "init", "-q", "--no-scm")
-    _run(project, sys.executable, "stages/check_params.py")
+    dvc(project, "init", "-q", "--no-scm")
+    run([sys.executable, "stages/check_params.py"], project)
     _placeholders(project)
-    _dvc(project, "commit", "-f", "-q")
+    dvc(project, "commit", "-f", "-q")
     assert _status(project) == {}
 
 
@@ -139,7 +120,7 @@ def build_recorded(dest: Path) -> None:
     checked = project / "data" / "params_checked.txt"
     before = checked.read_bytes()
     dep = _new_field(project, *EDITS["report"][:2])
-    out = _dvc(project, "repro", "check_params")
+    out = dvc(project, "repro", "check_params").stdout
     (dest / "check_params.json").write_text(json.dumps({
         "dep": dep, "output": out, "constant": checked.read_bytes() == before,
         "status": _as_lists(_status(project))}))
