@@ -6,6 +6,9 @@ A synthetic taught home is written in the SpCoTMHP layout (two rooms of the test
 
 from __future__ import annotations
 
+import importlib
+import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +43,14 @@ pytestmark = pytest.mark.filterwarnings("ignore::UserWarning")
 
 NAMES = ("キッチン", "寝室", "リビング", "トイレ")
 ALIASES = {"kitchen": ["キッチン", "ダイニング"], "bedroom": ["寝室"], "living_room": ["リビング"], "toilet": ["トイレ"]}
+
+
+def taught_benchmark():
+    """``benchmarks/taught_homes.py`` as a module (the benchmarks are scripts, not a package)."""
+    folder = str(Path(CONF).parent / "benchmarks")
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+    return importlib.import_module("taught_homes")
 
 
 def write_taught_home(root, n_places: int = 4, seed: int = 0, extra_names: int = 0):
@@ -583,9 +594,6 @@ def test_a_finer_grid_runs_the_same_generator_on_more_cells(home_dir, smoke_gene
 
 
 def test_the_prior_baseline_answers_the_nearest_teaching_near_it_and_the_largest_class_beyond(home_dir, tmp_path):
-    import json
-    import sys
-
     from spcomapgan.sessions.taught_eval import PriorBaseline
 
     prior = PriorBaseline(2.0, "寝室")
@@ -600,9 +608,7 @@ def test_the_prior_baseline_answers_the_nearest_teaching_near_it_and_the_largest
     assert row["dictionary"].all() and (row["reproduced"] == row["n_taught"]).all()
     assert row.loc["first:0.5", "correct_untaught_place"] == 0  # no bedroom among the never-visited places
     # the benchmark picks the largest class of the train split and the taught settings' gate
-    sys.path.insert(0, str(Path(CONF).parent / "benchmarks"))
-    from taught_homes import prior_baseline
-
+    prior_baseline = taught_benchmark().prior_baseline
     stats = tmp_path / "stats.json"
     stats.write_text(json.dumps({"splits": {"train": {"class_cell_fraction": {"kitchen": 0.2, "bedroom": 0.5}}}}))
     assert prior_baseline(stats, ["kitchen", "bedroom"], {"aliases": ALIASES, "taught_homes": {
@@ -610,11 +616,7 @@ def test_the_prior_baseline_answers_the_nearest_teaching_near_it_and_the_largest
 
 
 def test_the_benchmark_gives_another_generator_the_main_rows_settings():
-    import sys
-
-    sys.path.insert(0, str(Path(CONF).parent / "benchmarks"))
-    from taught_homes import specs
-
+    specs = taught_benchmark().specs
     cfg = {"aliases": ALIASES, "taught_homes": {"session": {"name_gate_m": 1.5}}}
     rows = {r.label: r for r in specs(cfg, ["homes_r2v"])}
     main, other = rows["SpCoMapGAN (taught homes, dictionary)"], rows["SpCoMapGAN (taught homes, dictionary, homes_r2v generator)"]
@@ -624,11 +626,7 @@ def test_the_benchmark_gives_another_generator_the_main_rows_settings():
 
 
 def test_the_benchmark_table_shows_each_teaching_per_home_with_the_best_in_bold():
-    import sys
-
-    sys.path.insert(0, str(Path(CONF).parent / "benchmarks"))
-    from taught_homes import markdown
-
+    markdown = taught_benchmark().markdown
     runs = pd.DataFrame([
         {"home": h, "teaching": t, "seed": 0, "method": m, "dictionary": m == "map", "seconds": 0.1,
          "n": 10, "correct": c, "n_taught_place": 10, "correct_taught_place": c, "n_untaught_place": 0,
