@@ -36,14 +36,14 @@ def project_env(project: Path, threads: int | None = None) -> dict[str, str]:
     return env
 
 
-def run(args, cwd: Path, *, check: bool = True, project: Path | None = None, threads: int | None = None,
+def run(args, cwd: Path, *, check: bool = True, threads: int | None = None,
         timeout: float = TIMEOUT_S) -> subprocess.CompletedProcess:
-    """``args`` run in ``cwd`` with :func:`project_env` of ``project`` (default ``cwd``), output
-    captured as text; with ``check`` a non-zero exit is an ``AssertionError`` that shows the
-    command and everything it printed."""
+    """``args`` run in the project copy ``cwd`` with its :func:`project_env`, output captured as
+    text; with ``check`` a non-zero exit is an ``AssertionError`` that shows the command and
+    everything it printed."""
     args = [str(a) for a in args]
-    proc = subprocess.run(args, cwd=cwd, env=project_env(project or cwd, threads), capture_output=True,
-                          text=True, timeout=timeout)
+    proc = subprocess.run(args, cwd=cwd, env=project_env(cwd, threads), capture_output=True, text=True,
+                          timeout=timeout)
     if check and proc.returncode != 0:
         raise AssertionError(f"{' '.join(args)} failed ({proc.returncode}) in {cwd}:\n{proc.stdout}\n{proc.stderr}")
     return proc
