@@ -609,6 +609,8 @@ session:
       max_distance: 0.5
       class_to_place: {living_room: living, kitchen: kitchen, bedroom: bedroom, bathroom: shower, toilet: toilet,
         washroom: washroom, entrance: entrance, corridor: corridor, closet: closet, balcony: null}
+    view: cell
+    conventions: {}
     words:
       p_speak: 0.3
       p_primary: 1.0

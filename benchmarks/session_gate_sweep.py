@@ -2,7 +2,7 @@
 
     python benchmarks/session_gate_sweep.py [--raster data/raster]
         [--checkpoint data/models/sngan_path/generator.pt] [--sessions ../shared/data/spcomapping_sigverse]
-        [--gates 0 0.3 0.45 0.6 0.75 1.0] [--seeds 0 1 ... 9]
+        [--gates 0 0.3 0.45 0.6 0.75 1.0] [--seeds 0 1 ... 9] [-o session.validation.view=along ...]
 
 A position asked within ``name_gate_m`` metres of a place name said in the session is answered
 with that name (:meth:`~spcomapgan.sessions.semantic_map.SemanticMap.gated_shares`). For every
@@ -12,13 +12,16 @@ this prints
 - the procedural validation of ``benchmarks/session_validation.py`` (``session.validation``: 10
   homes x 3 tours, leave one trial out, cells as positions; ``score`` the mean of the accuracy and
   the far accuracy): the gate applied to each held-out utterance's cell from the training
-  utterances of a place word;
+  utterances of a place word; and, beyond the gate, the map's accuracy against the nearest
+  utterance's (and how many utterances lie there);
 - the leave-one-trial-out accuracy on the shared SIGVerse recordings
   (:mod:`spcomapgan.sessions.realspace`; every seed of ``--seeds``), through map-session's mapping
   and its gate at positions, each answer one of ``session.eval_place_names`` as there.
 
 Both are validation data (the held-back recordings score the choice); the gate chosen has the best
-mean of the two SpCoMapGAN figures. Skips with a message when the recordings are absent.
+mean of the two SpCoMapGAN figures. Skips with a message when the recordings are absent. ``-o``
+overrides the configuration (Hydra syntax), e.g. the tours' ``session.validation.view`` or
+``session.validation.conventions`` (:mod:`spcomapgan.sessions.validation`).
 """
 
 from __future__ import annotations
@@ -45,7 +48,8 @@ METHODS = ("spcomapgan", "spcomapgan_mrf")
 
 
 def procedural(homes, method, section, generator, classes, place_words, scfg, far_m, gates):
-    """``{gate: score}`` on the procedural tours (module docstring)."""
+    """``{gate: (score, map beyond the gate, nearest utterance beyond it, utterances beyond it)}`` on the
+    procedural tours (module docstring)."""
     words = {w.lower() for ws in place_words for w in ws}
     run = sampler_runner(method, section, generator, classes, place_words)
     truth, pred, near, dist, far = [], [], [], [], []
@@ -64,7 +68,9 @@ def procedural(homes, method, section, generator, classes, place_words, scfg, fa
     out = {}
     for gate in gates:
         ok = np.where(dist <= gate, near, pred) == truth
-        out[gate] = (ok.mean() + ok[far].mean()) / 2
+        beyond = dist > gate
+        out[gate] = ((ok.mean() + ok[far].mean()) / 2, (pred == truth)[beyond].mean() if beyond.any() else np.nan,
+                     (near == truth)[beyond].mean() if beyond.any() else np.nan, int(beyond.sum()))
     return out
 
 
@@ -97,26 +103,30 @@ def main(argv=None) -> int:
     p.add_argument("--sessions", type=Path, default=ROOT.parent / "shared" / "data" / "spcomapping_sigverse")
     p.add_argument("--gates", type=float, nargs="+", default=[0.0, 0.3, 0.45, 0.6, 0.75, 1.0])
     p.add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
+    p.add_argument("-o", "--override", action="append", default=[], metavar="KEY=VALUE",
+                   help="a configuration override (Hydra syntax), e.g. session.validation.view=along")
     args = p.parse_args(argv)
     if not args.sessions.is_dir():
         print(f"skipped: the SIGVerse recordings are not at {args.sessions} (pass --sessions)")
         return 0
     torch.set_num_threads(1)
-    cfg = compose(ROOT / "conf")
+    cfg = compose(ROOT / "conf", args.override)
     scfg = {**dict(cfg["session"]), "name_gate_m": None}
     infer_cfg = session_infer_config(cfg["infer"], scfg)
     vcfg = dict(scfg["validation"])
     generator, classes, _ = named_checkpoints([f"gen={args.checkpoint}"])["gen"]
     place_words = class_place_words(classes, scfg.get("aliases"))
     homes = synthesise_homes(args.raster, vcfg, classes, base_dir=ROOT)
-    print("| method | gate (m) | procedural score | SIGVerse leave-one-trial-out | mean |\n|---|---:|---:|---:|---:|")
+    print("| method | gate (m) | procedural score | beyond the gate: map / nearest utterance (n) "
+          "| SIGVerse leave-one-trial-out | mean |\n|---|---:|---:|---:|---:|---:|")
     for method in METHODS:
         proc = procedural(homes, method, infer_cfg[method], generator, classes, place_words, scfg,
                           float(vcfg["far_m"]), args.gates)
         real = recordings(args.sessions, method, generator, classes, cfg["infer"], scfg, args.seeds, args.gates)
         for gate in args.gates:
-            mean = (proc[gate] + real[gate]) / 2
-            print(f"| {method} | {gate:g} | {proc[gate]:.3f} | {real[gate]:.3f} | {mean:.3f} |")
+            score, map_beyond, near_beyond, n_beyond = proc[gate]
+            print(f"| {method} | {gate:g} | {score:.3f} | {map_beyond:.3f} / {near_beyond:.3f} ({n_beyond}) "
+                  f"| {real[gate]:.3f} | {(score + real[gate]) / 2:.3f} |")
     return 0
 
 

@@ -2,7 +2,7 @@
 
     python benchmarks/session_validation.py [--checkpoint sngan_path=data/models/sngan_path/generator.pt]
         [--checkpoint sngan_open=data/models/sngan_open/generator.pt] [--methods spcomapgan spcoa]
-        [--homes 10] [--out reports/sigverse]
+        [--homes 10] [--out reports/sigverse] [-o session.validation.view=along ...]
 
 Session-like observations (``session.validation``: real Places205 features from the shared
 SIGVerse bank, one-word utterances) on the first validation homes of ``data/raster``; per
@@ -14,7 +14,9 @@ leave-one-trial-out place-name accuracy (see :mod:`spcomapgan.sessions.validatio
 generator are searched with every ``--checkpoint``; the checkpoint whose best SpCoMapGAN point
 scores highest is the one ``map-session`` should use (``checkpoint`` in the JSON, and the
 command in docs/robots.md). The recorded homes are not read except for the feature bank's rows. Skips
-with a message when the bank is absent.
+with a message when the bank is absent. ``-o`` overrides the configuration (Hydra syntax), e.g.
+``session.validation.view`` or ``+session.validation.conventions.<class>=[...]``; give such a run
+its own ``--out``, since the committed reports are the default validation's.
 """
 
 from __future__ import annotations
@@ -75,9 +77,11 @@ def main(argv=None) -> int:
     p.add_argument("--homes", type=int, default=None, help="override session.validation.homes")
     p.add_argument("--out", type=Path, default=ROOT / "reports" / "sigverse")
     p.add_argument("--conf", type=Path, default=ROOT / "conf")
+    p.add_argument("-o", "--override", action="append", default=[], metavar="KEY=VALUE",
+                   help="a configuration override (Hydra syntax), e.g. session.validation.view=along")
     args = p.parse_args(argv)
 
-    cfg = compose(args.conf)
+    cfg = compose(args.conf, args.override)
     infer_cfg, session_cfg = cfg["infer"], cfg["session"]
     vcfg = dict(session_cfg["validation"])
     bank = (ROOT / vcfg["features"]["root"]).resolve()

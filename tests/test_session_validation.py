@@ -18,10 +18,13 @@ from spcomapgan.observe.observations import Observations
 from spcomapgan.sessions.mapping import session_infer_config
 from spcomapgan.sessions.validation import (
     ValidationHome,
+    camera_classes,
     coordinate_search,
     evaluate_point,
     nearest_utterance_cells,
+    person_vocab,
     summary,
+    synthesise_homes,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -149,6 +152,98 @@ def test_evaluate_point_nearest_utterance_and_far_subset():
         return lambda h, counts, seed: np.full(h.occupancy.shape, word, dtype=object)
 
     assert summary(evaluate_point([home], always("kitchen"), ["kitchen", "bedroom"], 100, 0.25))["accuracy"] == 0.5
+
+
+# ------------------------------------------------------------------ views and people's words
+
+
+def test_camera_classes_look_along_the_way_up_to_the_first_wall():
+    occ, labels, _ = three_rooms()
+    occ[4, 6] = FREE  # a door from the living room (cols 2-5) to the kitchen (7-10); bedroom walled off
+    labels[4, 6] = 0
+    G = occ.shape[1]
+    pad = np.full((G, G), UNKNOWN, np.int8)  # square grids, as the raster store's
+    pad[:10] = occ
+    occ = pad
+    lab = np.full((G, G), -1)
+    lab[:10] = labels
+    row4 = [4 * G + c for c in (2, 3, 4, 4)]  # along row 4 towards the door, then standing still
+    row3 = [3 * G + c for c in (2, 3, 4, 5)]  # along row 3, into the wall beside the door (the last
+    # step faces it: its camera sees its own room)
+    back = [4 * G + c for c in (5, 4, 3, 2)]  # away from the door
+    rng = np.random.default_rng(0)
+    np.testing.assert_array_equal(camera_classes(occ, lab, row4, "cell", rng), [0, 0, 0, 0])
+    # through the door the ray crosses the kitchen to its far wall (col 11); still, a step keeps its way
+    np.testing.assert_array_equal(camera_classes(occ, lab, row4, "far", rng), [1, 1, 1, 1])
+    np.testing.assert_array_equal(camera_classes(occ, lab, row3, "far", rng), [0, 0, 0, 0])
+    np.testing.assert_array_equal(camera_classes(occ, lab, back, "far", rng), [0, 0, 0, 0])
+    many = np.tile(row4, 200)[: 4 * 200].reshape(200, 4)[:, :3].reshape(-1)  # repeated short walks
+    seen = camera_classes(occ, lab, many, "along", np.random.default_rng(1))
+    assert set(np.unique(seen)) == {0, 1}  # a random point of the ray: the living room or the kitchen
+    np.testing.assert_array_equal(seen, camera_classes(occ, lab, many, "along", np.random.default_rng(1)))
+    # the ray from col 2 holds 5 living-room cells (its own and the door's included) and 4 kitchen cells
+    assert 0.3 < (seen[::3] == 1).mean() < 0.6
+    with pytest.raises(ValueError, match="view"):
+        camera_classes(occ, lab, row4, "sideways", rng)
+
+
+def test_person_vocab_gives_each_person_one_word_per_class():
+    vocab = {"bathroom": {"names": ["shower"], "objects": ["bathtub"]}, "kitchen": ["kitchen"]}
+    conventions = {"bathroom": ["shower", "washroom"], "entrance": ["entrance", "corridor"]}
+    drawn = [person_vocab(vocab, conventions, np.random.default_rng(s)) for s in range(40)]
+    for v in drawn:
+        assert v["bathroom"]["objects"] == ["bathtub"] and v["kitchen"] == {"names": ["kitchen"]}
+        assert len(v["bathroom"]["names"]) == 1 and len(v["entrance"]["names"]) == 1
+    assert {v["bathroom"]["names"][0] for v in drawn} == {"shower", "washroom"}
+    assert {v["entrance"]["names"][0] for v in drawn} == {"entrance", "corridor"}
+    assert vocab["bathroom"]["names"] == ["shower"]  # not changed in place
+
+
+def _raster(tmp_path):
+    occ, labels, rooms = three_rooms()
+    occ[4, [6, 11]] = FREE  # doors: living room - kitchen - bedroom
+    labels[4, 6], rooms[4, 6], labels[4, 11], rooms[4, 11] = 0, 0, 1, 1
+    G = occ.shape[1]
+    grids = [np.full((G, G), fill, dt) for fill, dt in ((UNKNOWN, np.int8), (-1, np.int8), (-1, np.int16))]
+    for grid, part in zip(grids, (occ, labels, rooms)):
+        grid[:10] = part
+    (tmp_path / "val").mkdir()
+    np.savez(tmp_path / "val" / "shard_00000.npz", occupancy=grids[0][None], labels=grids[1][None],
+             rooms=grids[2][None], plan_ids=np.array(["three_rooms"]), metres_per_cell=np.array([0.2], np.float32))
+    return tmp_path
+
+
+def test_synthesise_homes_with_views_and_conventions(tmp_path):
+    raster = _raster(tmp_path)
+    classes = ["living_room", "kitchen", "bedroom"]
+    cfg = {"homes": 1, "trials": list(range(8)), "n_steps": 40, "tour": {"policy": "detour"},
+           "features": {"name": "place_model"},
+           "words": {"p_speak": 1.0, "p_primary": 1.0, "templates": {"place": ["{place}"]},
+                     "template_weights": {"place": 1.0}}}
+    plain = synthesise_homes(raster, cfg, classes)
+    same = synthesise_homes(raster, {**cfg, "view": "cell", "conventions": {}}, classes)
+    for a, b in zip(plain[0].trials, same[0].trials):
+        np.testing.assert_array_equal(a.features, b.features)
+        assert a.words == b.words
+    conv = {"living_room": ["living", "lounge"], "bedroom": ["bedroom", "den"]}
+    people = synthesise_homes(raster, {**cfg, "conventions": conv, "view": "far"}, classes)
+    said = {cls: set() for cls in conv}
+    for a, b in zip(plain[0].trials, people[0].trials):
+        np.testing.assert_array_equal(a.cells, b.cells)  # the same tours
+        for cls, k in (("living_room", 0), ("bedroom", 2)):
+            words = {w for w, c in zip(b.words, b.word_class) if c == k}
+            assert len(words) <= 1, words  # one person, one word for the place
+            said[cls] |= words
+        assert {w for w, c in zip(b.words, b.word_class) if c == 1} <= {"kitchen"}
+    assert said == {"living_room": {"living", "lounge"}, "bedroom": {"bedroom", "den"}}
+    again = synthesise_homes(raster, {**cfg, "conventions": conv, "view": "far"}, classes)
+    for a, b in zip(people[0].trials, again[0].trials):
+        np.testing.assert_array_equal(a.features, b.features)
+        assert a.words == b.words
+    with pytest.raises(ValueError, match="session.validation.conventions: unknown classes \\['garage'\\]"):
+        synthesise_homes(raster, {**cfg, "conventions": {"garage": ["garage"]}}, classes)
+    with pytest.raises(ValueError, match="session.validation.view"):
+        synthesise_homes(raster, {**cfg, "view": "up"}, classes)
 
 
 # ------------------------------------------------------------------ session overrides

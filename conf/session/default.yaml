@@ -101,6 +101,13 @@ validation:
     max_distance: 0.5
     class_to_place: {living_room: living, kitchen: kitchen, bedroom: bedroom, bathroom: shower, toilet: toilet,
                      washroom: washroom, entrance: entrance, corridor: corridor, closet: closet, balcony: null}
+  # the images show the robot's own cell (cell), or what the camera looks at along the way: a
+  # random point (along) or the far end (far) of the ray to the first wall (benchmarks/LOG.md:
+  # along and far give the tours the recordings' shape, but the recordings do not support them)
+  view: cell
+  # per class, the names people use for it: each tour's person says one of them, drawn per tour
+  # (e.g. {bathroom: [shower, washroom]}); {}: everyone says the vocabulary's names
+  conventions: {}
   # utterances as sparse as the recordings: one word each, a place name (70 %), an object (25 %)
   # or "wall" (5 %), said at 30 % of the steps
   words:

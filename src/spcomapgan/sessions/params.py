@@ -45,6 +45,10 @@ class SessionValidation(Params):
     far_m: NonNegFloat
     features: dict[str, Any]
     words: WordsParams
+    # sessions.validation.camera_classes / person_vocab: images of what the camera looks at, and
+    # each tour's person's own word for some classes (class -> the names people use for it)
+    view: Literal["cell", "along", "far"] = "cell"
+    conventions: dict[Str, Annotated[list[Str], Field(min_length=1)]] = {}
     passes: PosInt = 1
     search: dict[Name, SearchSpec] = {}
 

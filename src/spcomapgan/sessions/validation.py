@@ -14,6 +14,11 @@ training utterance (``far_m`` metres).
 :func:`coordinate_search` walks a method's ``grid`` one parameter at a time (each in turn
 takes the value that scores best with the others at their current choice, ties to the
 earlier value), so every tried point is also a row of the sensitivity table.
+
+Two options make the tours less tidy than the observe stage's (both off by default): ``view``
+draws each image for the class the camera looks at along the way instead of the robot's own
+cell (:func:`camera_classes`), and ``conventions`` gives each tour's person a word of their own
+for some classes (:func:`person_vocab`), as two people naming one place differently.
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from spcomapgan.completion.open_plan import open_interior_walls, zone_of_class
+from spcomapgan.core.grid import FREE
 from spcomapgan.observe.counts import aggregate_observations
 from spcomapgan.observe.features import features_model_from_config
 from spcomapgan.observe.observations import Observations, synthesise
@@ -36,8 +42,10 @@ from spcomapgan.raster.shards import load_split
 from spcomapgan.sessions.mapping import fit_method
 from spcomapgan.sessions.realspace import far_from, nearest_utterance
 
-__all__ = ["TrialFold", "ValidationHome", "coordinate_search", "evaluate_point", "nearest_utterance_cells",
-           "sampler_runner", "summary", "synthesise_homes", "trial_folds"]
+__all__ = ["VIEWS", "TrialFold", "ValidationHome", "camera_classes", "coordinate_search", "evaluate_point",
+           "nearest_utterance_cells", "person_vocab", "sampler_runner", "summary", "synthesise_homes", "trial_folds"]
+
+VIEWS = ("cell", "along", "far")
 
 
 @dataclass
@@ -55,11 +63,19 @@ class ValidationHome:
 
 def synthesise_homes(raster_dir, cfg: Mapping[str, Any], classes: Sequence[str], base_dir=None) -> list[ValidationHome]:
     """The validation homes of ``cfg`` (``homes``, ``trials`` seeds, ``n_steps``, ``tour``,
-    ``features``, ``words``), toured once per trial seed; with probability ``p_open_all`` a home
-    loses every interior wall, else with ``p_open`` the walls inside a zone (``open_zones``;
-    :func:`~spcomapgan.completion.open_plan.open_interior_walls`, one draw per home)."""
+    ``features``, ``words``, ``view``, ``conventions``), toured once per trial seed; with
+    probability ``p_open_all`` a home loses every interior wall, else with ``p_open`` the walls
+    inside a zone (``open_zones``; :func:`~spcomapgan.completion.open_plan.open_interior_walls`,
+    one draw per home). ``view`` other than ``"cell"``: each tour's images are drawn again for
+    :func:`camera_classes`; ``conventions``: each tour's words come from :func:`person_vocab`."""
     features = features_model_from_config(dict(cfg["features"]), list(classes), base_dir=base_dir)
     words = word_model_from_config(dict(cfg["words"]), list(classes))
+    view, conventions = str(cfg.get("view") or "cell"), dict(cfg.get("conventions") or {})
+    if view not in VIEWS:
+        raise ValueError(f"session.validation.view: expected one of {list(VIEWS)}, got {view!r}")
+    unknown = sorted(set(conventions) - set(classes))
+    if unknown:
+        raise ValueError(f"session.validation.conventions: unknown classes {unknown} (the generator's: {list(classes)})")
     split = load_split(raster_dir, "val", limit=int(cfg["homes"]))
     p_open, p_open_all = float(cfg.get("p_open", 0.0)), float(cfg.get("p_open_all", 0.0))
     zone = zone_of_class(list(classes), cfg.get("open_zones"))
@@ -74,10 +90,81 @@ def synthesise_homes(raster_dir, cfg: Mapping[str, Any], classes: Sequence[str],
         trials = []
         for seed in cfg["trials"]:
             rng = np.random.default_rng(np.random.SeedSequence([int(seed), h, 7]))
-            trials.append(synthesise(occ, lab, rooms, list(classes), rng, int(cfg["n_steps"]), features, words,
-                                     tour=dict(cfg.get("tour") or {})))
+            person = words
+            if conventions:
+                vocab = person_vocab(cfg["words"].get("vocab"), conventions,
+                                     np.random.default_rng(np.random.SeedSequence([int(seed), h, 17])))
+                person = word_model_from_config({**dict(cfg["words"]), "vocab": vocab}, list(classes))
+            obs = synthesise(occ, lab, rooms, list(classes), rng, int(cfg["n_steps"]), features, person,
+                             tour=dict(cfg.get("tour") or {}))
+            if view != "cell":
+                view_rng = np.random.default_rng(np.random.SeedSequence([int(seed), h, 11]))
+                seen = camera_classes(occ, lab, obs.cells, view, view_rng)
+                seen = np.where(seen >= 0, seen, obs.view_class)
+                obs = replace(obs, features=np.asarray(features.sample(seen, view_rng)))
+            trials.append(obs)
         homes.append(ValidationHome(str(pid), occ, lab, float(split["metres_per_cell"][h]), trials))
     return homes
+
+
+def person_vocab(vocab: Mapping[str, Any] | None, conventions: Mapping[str, Sequence[str]],
+                 rng: np.random.Generator) -> dict[str, Any]:
+    """``vocab`` (a word model's, :class:`~spcomapgan.observe.words.WordModel`) with one person's
+    words: for each class of ``conventions`` (class -> the names people use for it) the place name
+    is one of its names, drawn uniformly (classes in sorted order) and said every time."""
+    out = {k: (dict(v) if isinstance(v, Mapping) else {"names": list(v)}) for k, v in dict(vocab or {}).items()}
+    for cls in sorted(conventions):
+        names = list(conventions[cls])
+        out[cls] = {**out.get(cls, {}), "names": [str(names[int(rng.integers(len(names)))])]}
+    return out
+
+
+def camera_classes(occupancy: np.ndarray, labels: np.ndarray, cells: np.ndarray, view: str,
+                   rng: np.random.Generator) -> np.ndarray:
+    """``(T,)`` the class each step's camera looks at, for a path of flat cells ``cells`` ``(T,)`` on
+    ``(G, G)`` grids: on the ray from the step's cell (included) along the direction of travel (to
+    the step's next other cell; the last steps keep the way they came) up to the first cell that is
+    not free, a uniformly drawn labelled point (``view="along"``) or the last one (``"far"``);
+    ``"cell"``: the cell's own label. ``-1`` where the ray meets no labelled cell."""
+    G = occupancy.shape[0]
+    cells = np.asarray(cells, dtype=np.int64)
+    own = labels.reshape(-1)[cells].astype(np.int64)
+    if view == "cell" or cells.size == 0:
+        return own
+    if view not in VIEWS:
+        raise ValueError(f"view: expected one of {list(VIEWS)}, got {view!r}")
+    rc = np.stack(np.divmod(cells, G), axis=1).astype(np.float64)
+    # each step looks at the start of the next run of cells; a run with none after it, the way it came
+    start = np.r_[True, cells[1:] != cells[:-1]]
+    run = np.cumsum(start) - 1
+    firsts = np.flatnonzero(start)
+    heading = np.zeros((firsts.size, 2))
+    heading[:-1] = rc[firsts[1:]] - rc[firsts[:-1]]
+    if firsts.size > 1:
+        heading[-1] = heading[-2]
+    else:
+        heading[-1] = (0.0, 1.0)  # a robot that never moves looks along its row
+    heading /= np.linalg.norm(heading, axis=1, keepdims=True)
+    d = heading[run]
+    free = occupancy == FREE
+    seen = np.full(cells.size, -1, np.int64)
+    count = np.zeros(cells.size, np.int64)
+    alive = np.ones(cells.size, bool)
+    for s in np.arange(0, 4 * G + 1) * 0.5:  # the step's own cell, then half-cell steps across the grid
+        r, c = np.rint(rc + d * s).astype(np.int64).T
+        inside = (r >= 0) & (r < G) & (c >= 0) & (c < G)
+        alive &= inside
+        alive[alive] &= free[r[alive], c[alive]]
+        if not alive.any():
+            break
+        lab = np.full(cells.size, -1, np.int64)
+        lab[alive] = labels[r[alive], c[alive]]
+        hit = lab >= 0
+        count += hit
+        # "along": reservoir sampling, each labelled point kept with probability 1 / (points so far)
+        take = hit if view == "far" else hit & (rng.random(cells.size) * count < 1)
+        seen[take] = lab[take]
+    return seen
 
 
 def _concat(trials: Sequence[Observations]) -> Observations:
