@@ -109,6 +109,9 @@ BAD_OVERRIDES = [
     ("infer.n_jobs=0", "infer.n_jobs: expected a count >= 1, or -1 for every core"),
     ("tune.n_jobs=0", "tune.n_jobs: expected a count >= 1, or -1 for every core"),
     ("infer.n_jobs=1.5", "infer.n_jobs: expected an integer, got 1.5"),
+    ("session.validation.view=up", "session.validation.view: expected 'cell', 'along' or 'far', got 'up'"),
+    ("+session.validation.conventions.bathroom=[]",
+     "session.validation.conventions.bathroom: expected at least 1 item(s), got []"),
 ]
 
 
