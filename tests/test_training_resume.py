@@ -123,7 +123,10 @@ def test_killed_training_resumes_byte_identically(tmp_path, raster, reference, c
     cfg = smoke_cfg()
     root = tmp_path / "run"
     p = layout(root)
-    cmd, env = driver(tmp_path, raster, root, cfg, block_epoch=1)
+    # the killed process cannot remove its temporary folders: keep them under this test's folder
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    cmd, env = driver(tmp_path, raster, root, cfg, block_epoch=1, env={"TMPDIR": str(scratch)})
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 120
