@@ -37,40 +37,14 @@ from torch.utils.data import DataLoader, Dataset, default_collate
 from spcomapgan.completion.datamodule import ConditionDataModule, SeedFeatureCollate
 from spcomapgan.completion.networks import count_parameters
 from spcomapgan.completion.runtime import resolve_precision
+from spcomapgan.completion.synthetic import box_homes
 from spcomapgan.completion.training import DEFAULTS, MapCompletionModule
-from spcomapgan.core.grid import FREE, OCCUPIED, UNKNOWN
 from spcomapgan.core.memory import keep_freed_memory, unfilled_empty_tensors
 
 
 def synthetic_maps(n: int, grid: int, n_classes: int, seed: int = 0) -> dict[str, np.ndarray]:
-    """Homes made of an outer wall and 2-5 rectangular rooms split by walls with a few door gaps."""
-    rng = np.random.default_rng(seed)
-    occ = np.full((n, grid, grid), UNKNOWN, np.int8)
-    lab = np.full((n, grid, grid), -1, np.int8)
-    rooms = np.full((n, grid, grid), -1, np.int16)
-    for i in range(n):
-        m = int(rng.integers(1, max(2, grid // 8)))
-        r0, c0, r1, c1 = m, m, grid - m, grid - m
-        occ[i, r0:r1, c0:c1] = OCCUPIED
-        boxes = [(r0 + 1, c0 + 1, r1 - 1, c1 - 1)]
-        for _ in range(int(rng.integers(1, 5))):
-            j = int(np.argmax([(b[2] - b[0]) * (b[3] - b[1]) for b in boxes]))
-            a, b, c, d = boxes.pop(j)
-            horiz = (c - a) > (d - b)
-            lo, hi = (a, c) if horiz else (b, d)
-            if hi - lo < 8:
-                boxes.append((a, b, c, d))
-                break
-            s = int(rng.integers(lo + 3, hi - 3))
-            boxes += [(a, b, s, d), (s + 1, b, c, d)] if horiz else [(a, b, c, s), (a, s + 1, c, d)]
-        for k, (a, b, c, d) in enumerate(boxes):
-            occ[i, a:c, b:d] = FREE
-            rooms[i, a:c, b:d] = k
-            lab[i, a:c, b:d] = int(rng.integers(n_classes))
-        wall = np.argwhere(occ[i, r0 + 1 : r1 - 1, c0 + 1 : c1 - 1] == OCCUPIED)
-        for r, c in wall[rng.permutation(len(wall))[: max(1, len(wall) // 12)]]:
-            occ[i, r0 + 1 + r, c0 + 1 + c] = FREE
-    return {"occupancy": occ, "labels": lab, "rooms": rooms}
+    """Homes made of an outer wall and 2-5 rectangular rooms with door gaps, each room a random class."""
+    return box_homes(n, grid, n_classes, seed=seed)
 
 
 class _FixedBatches(Dataset):

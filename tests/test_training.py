@@ -22,6 +22,7 @@ from spcomapgan.completion.checkpoint import (
 )
 from spcomapgan.completion.datamodule import ConditionDataModule
 from spcomapgan.completion.networks import UNetGenerator
+from spcomapgan.completion.synthetic import box_homes
 from spcomapgan.completion.training import (
     METRIC_COLUMNS,
     MapCompletionModule,
@@ -41,39 +42,8 @@ pytestmark = pytest.mark.filterwarnings("ignore::UserWarning", "ignore::Deprecat
 
 
 def synthetic_maps(n: int, g: int = G, n_classes: int = N_CLASSES, seed: int = 0) -> dict[str, np.ndarray]:
-    """Homes: outer wall, 2-5 rectangular rooms split by walls, a few door gaps.
-
-    The class of a room follows its size, so the task is learnable.
-    """
-    rng = np.random.default_rng(seed)
-    occ = np.full((n, g, g), UNKNOWN, np.int8)
-    lab = np.full((n, g, g), -1, np.int8)
-    rooms = np.full((n, g, g), -1, np.int16)
-    for i in range(n):
-        m = int(rng.integers(1, max(2, g // 8)))
-        r0, c0, r1, c1 = m, m, g - m, g - m
-        occ[i, r0:r1, c0:c1] = OCCUPIED
-        boxes = [(r0 + 1, c0 + 1, r1 - 1, c1 - 1)]
-        for _ in range(int(rng.integers(1, 5))):
-            j = int(np.argmax([(b[2] - b[0]) * (b[3] - b[1]) for b in boxes]))
-            a, b, c, d = boxes.pop(j)
-            horiz = (c - a) > (d - b)
-            lo, hi = (a, c) if horiz else (b, d)
-            if hi - lo < 8:
-                boxes.append((a, b, c, d))
-                break
-            s = int(rng.integers(lo + 3, hi - 3))
-            boxes += [(a, b, s, d), (s + 1, b, c, d)] if horiz else [(a, b, c, s), (a, s + 1, c, d)]
-        areas = [(c - a) * (d - b) for a, b, c, d in boxes]
-        rank = np.argsort(np.argsort(areas)[::-1])
-        for k, (a, b, c, d) in enumerate(boxes):
-            occ[i, a:c, b:d] = FREE
-            rooms[i, a:c, b:d] = k
-            lab[i, a:c, b:d] = min(int(rank[k]), n_classes - 1)
-        wall = np.argwhere(occ[i, r0 + 1 : r1 - 1, c0 + 1 : c1 - 1] == OCCUPIED)
-        for r, c in wall[rng.permutation(len(wall))[: max(1, len(wall) // 12)]]:
-            occ[i, r0 + 1 + r, c0 + 1 + c] = FREE
-    return {"occupancy": occ, "labels": lab, "rooms": rooms}
+    """Tiny rectangular homes whose room class follows its size, so the task is learnable."""
+    return box_homes(n, g, n_classes, seed=seed, labels="by_size")
 
 
 @pytest.fixture(scope="module")
@@ -84,6 +54,23 @@ def train_arrays():
 @pytest.fixture(scope="module")
 def val_arrays():
     return synthetic_maps(8, seed=1)
+
+
+def test_box_homes_label_rooms_by_size_or_at_random():
+    homes = box_homes(6, G, N_CLASSES, seed=2, labels="by_size")
+    for occ, lab, rooms in zip(homes["occupancy"], homes["labels"], homes["rooms"]):
+        assert np.array_equal(rooms >= 0, lab >= 0) and np.all(occ[rooms >= 0] == FREE)
+        ids = np.unique(rooms[rooms >= 0])
+        sizes = np.array([(rooms == k).sum() for k in ids])
+        classes = np.array([lab[rooms == k][0] for k in ids])
+        assert np.array_equal(classes[np.argsort(-sizes, kind="stable")], np.sort(classes)), (sizes, classes)
+    drawn = box_homes(6, G, N_CLASSES, seed=2)
+    # the random classes draw from the same generator, so only the first home's layout is shared
+    assert np.array_equal(drawn["rooms"][0], homes["rooms"][0]) and not np.array_equal(drawn["labels"], homes["labels"])
+    assert drawn["labels"].max() < N_CLASSES and all(np.array_equal(a, b) for a, b in
+                                                      zip(drawn.values(), box_homes(6, G, N_CLASSES, seed=2).values()))
+    with pytest.raises(ValueError, match=r"^labels: expected one of \('random', 'by_size'\), got 'size'$"):
+        box_homes(1, G, N_CLASSES, labels="size")
 
 
 def _cfg(**kw):

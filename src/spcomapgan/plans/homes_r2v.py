@@ -85,7 +85,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spcomapgan.plans.model import Plan, PlanError, Room, plan_id_from_path, segments
+from spcomapgan.plans.model import Plan, PlanError, Room, plan_id_from_path, read_plan_text, segments
 
 __all__ = ["read_homes_r2v", "list_homes_r2v", "WALL_THICKNESS_M", "FALLBACK_EXTENT_DOORS"]
 
@@ -154,12 +154,7 @@ def read_homes_r2v(path: Path, root: Path, category_map: Mapping[str, str | None
     src = str(path)
     plan_id = plan_id_from_path(path, root)
     icon_set = frozenset(icons)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PlanError(src, "file", f"cannot read: {exc}") from exc
-    if not text.strip():
-        raise PlanError(src, "file", "file is empty")
+    text = read_plan_text(path)
 
     walls: list[list[list[float]]] = []
     doors: list[list[list[float]]] = []

@@ -62,7 +62,7 @@ from typing import Any
 
 import numpy as np
 
-from spcomapgan.plans.model import Plan, PlanError, Room, plan_id_from_path, polygon_area
+from spcomapgan.plans.model import Plan, PlanError, Room, plan_id_from_path, polygon_area, read_plan_text
 
 __all__ = ["read_houseexpo", "list_houseexpo"]
 
@@ -151,12 +151,7 @@ def read_houseexpo(path: Path, root: Path, category_map: Mapping[str, str | None
     path, root = Path(path), Path(root)
     src = str(path)
     plan_id = plan_id_from_path(path, root)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PlanError(src, "file", f"cannot read: {exc}") from exc
-    if not text.strip():
-        raise PlanError(src, "file", "file is empty")
+    text = read_plan_text(path)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:

@@ -193,3 +193,15 @@ def plan_id_from_path(path: Path, root: Path) -> str:
         except ValueError:
             raise ValueError(f"plan file {str(path)!r} is not below root {str(root)!r}") from None
     return rel.with_suffix("").as_posix()
+
+
+def read_plan_text(path: Path) -> str:
+    """A plan file's text (UTF-8); an unreadable or empty file is a :class:`PlanError` on its
+    ``file`` field."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PlanError(str(path), "file", f"cannot read: {exc}") from exc
+    if not text.strip():
+        raise PlanError(str(path), "file", "file is empty")
+    return text
