@@ -278,6 +278,24 @@ def _parse_answer(text):
     return rows[0], rows[1:]
 
 
+def test_provenance_heard_at_a_hearing_and_the_map_far_from_every_one(outputs):
+    smap = SemanticMap.load(outputs["spcomapgan"])
+    hxy = np.asarray(smap.hearing_xy)
+    assert len(hxy) and smap.name_gate_m > 0
+    heard, heard_m = smap.provenance_at(hxy)
+    assert heard.all() and heard_m == pytest.approx(0.0, abs=1e-9)
+    rr, cc = np.nonzero(smap.source >= 0)
+    xy = smap.map_geometry().pixel_to_world(rr, cc)
+    d = np.sqrt(((xy[:, None] - hxy[None]) ** 2).sum(axis=2)).min(axis=1)
+    far = xy[np.argmax(d)][None]
+    heard, heard_m = smap.provenance_at(far)
+    assert not heard[0] and heard_m[0] == pytest.approx(d.max()) and d.max() > smap.name_gate_m
+    other = [w for w in smap.vocabulary if w not in {smap.vocabulary[c] for c in smap.name_columns}][:1]
+    assert other, "the session says words that are no place name"
+    heard, heard_m = smap.provenance_at(hxy[:1], among=other)  # no place name asked: nothing was heard
+    assert not heard[0] and np.isinf(heard_m[0])
+
+
 def test_query_positions(outputs, probe_points, tmp_path, capsys):
     out = outputs["spcomapgan"]
     smap = SemanticMap.load(out)
@@ -287,13 +305,16 @@ def test_query_positions(outputs, probe_points, tmp_path, capsys):
     assert _query(out, "--positions", path, "--top", 3) == 0
     captured = capsys.readouterr()
     header, rows = _parse_answer(captured.out)
-    assert header == ["x", "y", "place_name", "word_1", "p_1", "word_2", "p_2", "word_3", "p_3"]
+    assert header == ["x", "y", "place_name", "answer_from", "heard_m", "word_1", "p_1", "word_2", "p_2", "word_3", "p_3"]
     assert len(rows) == len(probe_points)
     expect = smap.words_at(probe_points, 3)
     assert [r[2] for r in rows] == list(smap.place_names_at(probe_points))  # the map's answer
+    heard, heard_m = smap.provenance_at(probe_points)
+    assert [r[3] for r in rows] == ["heard" if h else "map" for h in heard]
+    assert [float(r[4]) for r in rows] == pytest.approx(heard_m, abs=1e-3)
     for row, (x, y), ans in zip(rows, probe_points, expect):
         assert float(row[0]) == pytest.approx(x, abs=1e-4) and float(row[1]) == pytest.approx(y, abs=1e-4)
-        words, ps = row[3::2], [float(p) for p in row[4::2]]
+        words, ps = row[5::2], [float(p) for p in row[6::2]]
         assert len(set(words)) == 3 and set(words) <= set(smap.vocabulary)
         assert ps == sorted(ps, reverse=True) and all(0 <= p <= 1 for p in ps)
         assert words == [w for w, _ in ans] and ps == pytest.approx([p for _, p in ans], abs=1e-6)
@@ -301,11 +322,14 @@ def test_query_positions(outputs, probe_points, tmp_path, capsys):
     asked = sorted({r[2] for r in rows if r[2]})[:1] + [w for w in smap.vocabulary if w not in {r[2] for r in rows}][:1]
     assert _query(out, "--positions", path, "--among", ",".join(asked)) == 0
     header, rows = _parse_answer(capsys.readouterr().out)
-    assert header == ["x", "y", "place_name", "word_1", "p_1", "word_2", "p_2"]
+    assert header == ["x", "y", "place_name", "answer_from", "heard_m", "word_1", "p_1", "word_2", "p_2"]
     assert [r[2] for r in rows] == list(smap.place_names_at(probe_points, among=asked))
+    heard, heard_m = smap.provenance_at(probe_points, among=asked)
+    assert [r[3] for r in rows] == ["heard" if h else "map" for h in heard]
+    assert [float(r[4]) if r[4] else np.inf for r in rows] == pytest.approx(heard_m, abs=1e-3)
     for r in rows:
-        assert r[2] in asked and {r[3], r[5]} == set(asked)
-        assert float(r[4]) + float(r[6]) == pytest.approx(1.0, abs=1e-5)
+        assert r[2] in asked and {r[5], r[7]} == set(asked)
+        assert float(r[6]) + float(r[8]) == pytest.approx(1.0, abs=1e-5)
     assert _query(out, "--positions", path, "--among", "no_such_word") == 2
     assert "among: none of no_such_word" in one_error_line(capsys.readouterr().err)
     assert _query(out, "--where", asked[0], "--among", *asked) == 2
@@ -316,13 +340,13 @@ def test_query_positions(outputs, probe_points, tmp_path, capsys):
     # default --top: min(5, V); --top = V gives the whole distribution
     assert _query(out, "--positions", path) == 0
     header, _ = _parse_answer(capsys.readouterr().out)
-    assert len(header) == 3 + 2 * min(5, V)
+    assert len(header) == 5 + 2 * min(5, V)
     assert _query(out, "--positions", path, "--top", V) == 0
     header, rows = _parse_answer(capsys.readouterr().out)
-    assert len(header) == 3 + 2 * V
+    assert len(header) == 5 + 2 * V
     for row in rows:
-        assert sorted(row[3::2]) == sorted(smap.vocabulary)
-        assert sum(float(p) for p in row[4::2]) == pytest.approx(1.0, abs=1e-4)
+        assert sorted(row[5::2]) == sorted(smap.vocabulary)
+        assert sum(float(p) for p in row[6::2]) == pytest.approx(1.0, abs=1e-4)
 
 
 @pytest.mark.parametrize("top", ["V+1", "0"])
@@ -368,7 +392,7 @@ def test_query_header_spacing_and_extra_columns(outputs, probe_points, tmp_path,
     path = _positions(tmp_path, f" X , Y ,note\n{x0}, {y0},hello\n")
     assert _query(out, "--positions", path, "--top", 1) == 0
     header, rows = _parse_answer(capsys.readouterr().out)
-    assert header == ["x", "y", "place_name", "word_1", "p_1"] and len(rows) == 1
+    assert header == ["x", "y", "place_name", "answer_from", "heard_m", "word_1", "p_1"] and len(rows) == 1
 
 
 def test_query_error_row_counts_blank_lines(outputs, probe_points, tmp_path, capsys):
@@ -626,9 +650,9 @@ def test_console_script_map_session_and_query(synthetic_home, checkpoint, tmp_pa
                        capture_output=True, text=True, timeout=300)
     assert q.returncode == 0, q.stderr
     header, rows = _parse_answer(q.stdout)
-    assert header == ["x", "y", "place_name", "word_1", "p_1", "word_2", "p_2"]
-    assert [r[2] for r in rows] == [r[3] for r in rows] == ["restroom", "restroom", "lounge", "lounge"]
-    assert all(float(r[4]) >= float(r[6]) for r in rows)
+    assert header == ["x", "y", "place_name", "answer_from", "heard_m", "word_1", "p_1", "word_2", "p_2"]
+    assert [r[2] for r in rows] == [r[5] for r in rows] == ["restroom", "restroom", "lounge", "lounge"]
+    assert all(float(r[6]) >= float(r[8]) for r in rows)
 
 
 def test_map_session_refuses_a_folder_that_is_not_its_output(sigverse, checkpoint, tmp_path, capsys):

@@ -68,7 +68,7 @@ def test_light_commands_import_no_torch_lightning_sklearn(mapped, tmp_path, comm
     shutil.copytree(src, out)
     argv, expect = {
         "compose": (["compose", "--print", "--conf", CONF], "infer:"),
-        "query --positions": (["query", out, "--positions", positions], "x,y,place_name,word_1,p_1"),
+        "query --positions": (["query", out, "--positions", positions], "x,y,place_name,answer_from,heard_m,word_1,p_1"),
         "query --where": (["query", out, "--where", "restroom"], f"wrote {out / 'where_restroom.png'}"),
         "export": (["export", out], "semantic_regions.yaml"),
         "export --keepout": (["export", out, "--keepout", "bathroom"], "keepout_mask.yaml"),

@@ -302,6 +302,8 @@ def test_complete_two_rooms(two_rooms, homes_checkpoint, tmp_path, capsys):
     smap = SemanticMap.load(tmp_path / "a")
     xy = a["label_xy"][:2]
     assert [w[0][0] for w in smap.words_at(xy, top=1)] == ["bathroom", "bedroom"]
+    heard, heard_m = smap.provenance_at(xy)  # labelled classes are no hearings: every answer is the map's
+    assert not heard.any() and np.isinf(heard_m).all()
     for name in ("semantic_map.png", "labels.png", "uncertainty.png", "regions.md", "session.json"):
         assert (tmp_path / "a" / name).stat().st_size > 0, name
     # deterministic

@@ -411,6 +411,9 @@ def test_map_session_taught_home_flag_maps_a_csv_session_as_a_taught_home_folder
     lines = capsys.readouterr().out.strip().splitlines()[1:]
     said = [line.split(",")[2] for line in lines]
     assert said == [str(home.names[i]) for i in taught_at]
+    # ... and says so: heard there, a quarter of a metre from the teaching (or nearer, to another one)
+    assert [line.split(",")[3] for line in lines] == ["heard"] * 3
+    assert all(0 <= float(line.split(",")[4]) <= 0.25 + 1e-3 for line in lines)
     # the wall-aware gate of docs/robots.md: the cells' own, no gate at positions
     assert main([*csv_args, "--taught-home", "--out", str(tmp_path / "geo"), "-o",
                  "+session.taught_homes.method_overrides.spcomapgan.name_gate_metric=geodesic"]) == 0

@@ -14,6 +14,7 @@ import csv
 import dataclasses
 import errno
 import logging
+import math
 import sys
 import time
 import warnings
@@ -213,16 +214,17 @@ def _cmd_query(args: argparse.Namespace) -> int:
     where = lambda i: f"{args.positions} row {lines[i]}"  # noqa: E731
     _, n_snapped = smap.cells_at(xy, where=where)
     names, answers = smap.answers_at(xy, top, where=where, among=among)
+    heard, heard_m = smap.provenance_at(xy, among=among)
     if n_snapped:
         print(f"note: {n_snapped} position(s) lie on no labelled pixel (wall, unknown or outside the home) "
               "and were answered from the nearest labelled pixel", file=sys.stderr)
     w = csv.writer(sys.stdout, lineterminator="\n")
-    header = ["x", "y", "place_name"]
+    header = ["x", "y", "place_name", "answer_from", "heard_m"]
     for i in range(1, top + 1):
         header += [f"word_{i}", f"p_{i}"]
     w.writerow(header)
-    for (x, y), name, ans in zip(xy, names, answers):
-        row = [f"{x:.6g}", f"{y:.6g}", name]
+    for (x, y), name, ans, h, m in zip(xy, names, answers, heard, heard_m):
+        row = [f"{x:.6g}", f"{y:.6g}", name, "heard" if h else "map", f"{m:.3f}" if math.isfinite(m) else ""]
         for word, p in ans:
             row += [word, f"{p:.6f}"]
         w.writerow(row)

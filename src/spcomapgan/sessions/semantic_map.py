@@ -134,15 +134,9 @@ class SemanticMap:
         (default all), and only hearings of those names count (a question among some names)."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         cols = np.arange(len(self.name_columns)) if names is None else np.asarray(names, dtype=np.intp)
-        none = np.zeros(len(xy), dtype=bool), np.zeros((len(xy), cols.size))
-        if self.name_gate_m <= 0 or len(self.hearing_xy) == 0:
-            return none
-        H = np.asarray(self.hearing_names, dtype=np.float64)[:, cols]
-        heard = H.sum(axis=1) > 0
-        if not heard.any():
-            return none
-        H, hxy = H[heard] / H[heard].sum(axis=1, keepdims=True), np.asarray(self.hearing_xy)[heard]
-        d = np.sqrt(((xy[:, None, :] - hxy[None, :, :]) ** 2).sum(axis=2))
+        H, d = self._hearing_distances(xy, cols)
+        if self.name_gate_m <= 0 or len(H) == 0:
+            return np.zeros(len(xy), dtype=bool), np.zeros((len(xy), cols.size))
         dmin = d.min(axis=1)
         shares = (d <= dmin[:, None] + POOL_M).astype(np.float64) @ H
         shares /= shares.sum(axis=1, keepdims=True)
@@ -150,6 +144,30 @@ class SemanticMap:
                  else np.full(cols.size, self.name_gate_m))
         reach = np.where(shares >= shares.max(axis=1, keepdims=True) - 1e-9, gates[None, :], 0.0).max(axis=1)
         return dmin <= reach, shares
+
+    def _hearing_distances(self, xy: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(H (M, n), d (N, M))``: the hearings of the names ``cols`` (indices into
+        :attr:`name_columns`), each row its names' shares, and the metres from each position to each."""
+        if len(self.hearing_xy) == 0:
+            return np.zeros((0, cols.size)), np.zeros((len(xy), 0))
+        H = np.asarray(self.hearing_names, dtype=np.float64)[:, cols]
+        heard = H.sum(axis=1) > 0
+        H, hxy = H[heard] / H[heard].sum(axis=1, keepdims=True), np.asarray(self.hearing_xy)[heard]
+        return H, np.sqrt(((xy[:, None, :] - hxy[None, :, :]) ** 2).sum(axis=2))
+
+    def provenance_at(self, xy, among: Sequence[str] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``(heard (N,) bool, heard_m (N,))``: where each answer of :meth:`place_names_at` comes
+        from, for a robot deciding whether to trust it or ask. ``heard``: the position lies within
+        the naming gate of a hearing, so the answer is a name said there; else it is the map's
+        (its completion, for a place nobody named nearby). ``heard_m``: metres from the position to
+        the nearest hearing of a place name (of ``among``'s, with ``among``), ``inf`` where none was
+        heard (``query --positions`` prints both: docs/robots.md)."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        asked = self.asked_columns(among)[1]
+        cols = np.arange(len(self.name_columns)) if asked is None else asked
+        d = self._hearing_distances(xy, cols)[1]
+        nearest = d.min(axis=1) if d.shape[1] else np.full(len(xy), np.inf)
+        return self.gated_shares(xy, asked)[0], nearest
 
     def asked_columns(self, among: Sequence[str] | None) -> tuple[np.ndarray, np.ndarray]:
         """``(words, names)``: the vocabulary columns of the names ``among`` (case-insensitive; those
