@@ -305,7 +305,8 @@ def test_query_positions(outputs, probe_points, tmp_path, capsys):
     assert _query(out, "--positions", path, "--top", 3) == 0
     captured = capsys.readouterr()
     header, rows = _parse_answer(captured.out)
-    assert header == ["x", "y", "place_name", "answer_from", "heard_m", "word_1", "p_1", "word_2", "p_2", "word_3", "p_3"]
+    assert header == ["x", "y", "place_name", "answer_from", "heard_m",
+                      "word_1", "p_1", "word_2", "p_2", "word_3", "p_3"]
     assert len(rows) == len(probe_points)
     expect = smap.words_at(probe_points, 3)
     assert [r[2] for r in rows] == list(smap.place_names_at(probe_points))  # the map's answer
