@@ -168,6 +168,13 @@ def test_page_embeds_the_map(which, request):
     for j, word in enumerate(smap.vocabulary):
         _, chosen = where_word(out, word)
         assert [p[0] for p in data["where"][j]] == [row["region"] for row in chosen], word
+    # the hearings the hover's provenance line reads: the map's place names and gates, each hearing exact
+    hear = data["hearings"]
+    assert hear["names"] == [smap.vocabulary[j] for j in smap.name_columns] and len(hear["xy"]) > 0
+    assert hear["gates_m"] == pytest.approx(list(smap.name_gates_m) or [smap.name_gate_m] * len(hear["names"]))
+    heard = np.asarray(smap.hearing_names).sum(axis=1) > 0
+    assert np.array_equal(hear["xy"], np.asarray(smap.hearing_xy)[heard])
+    assert np.allclose(np.asarray(hear["shares"]).sum(axis=1), 1.0)
 
 
 def test_page_bytes_are_deterministic_and_written_atomically(two_rooms, tmp_path, tmp_path_factory, monkeypatch):
@@ -237,8 +244,19 @@ def hover(page, row: int, col: int) -> dict:
         return {hidden: tip.hidden, row: tip.getAttribute('data-row'), col: tip.getAttribute('data-col'),
                 pos: (document.getElementById('tip-pos') || {}).textContent,
                 entropy: (document.getElementById('tip-entropy') || {}).textContent,
+                heard: (document.getElementById('tip-heard') || {getAttribute: function () { return null; }})
+                    .getAttribute('data-heard'),
+                heard_m: (document.getElementById('tip-heard') || {getAttribute: function () { return null; }})
+                    .getAttribute('data-heard-m'),
                 words: Array.prototype.map.call(rows, function (r) { return r.getAttribute('data-word'); })};
     }())""")
+
+
+def assert_provenance(smap: SemanticMap, shown: dict, xy: np.ndarray) -> None:
+    """The hover's line on where the answer comes from is :meth:`SemanticMap.provenance_at`'s."""
+    heard, heard_m = smap.provenance_at(xy)
+    assert shown["heard"] == ("heard" if heard[0] else "map"), (shown, heard, heard_m)
+    assert (shown["heard_m"] == "" if np.isinf(heard_m[0]) else abs(float(shown["heard_m"]) - heard_m[0]) < 1e-4)
 
 
 def click_word(page, word: str) -> None:
@@ -279,6 +297,12 @@ def test_page_in_chromium(which, request, browser):
         pos = re.fullmatch(r"x (-?\d+\.\d\d) m, y (-?\d+\.\d\d) m", shown["pos"])  # 2 decimals (ties differ)
         assert pos and np.abs(np.array(pos.groups(), float) - xy[0]).max() <= 0.005 + 1e-9, (shown["pos"], xy)
         assert shown["entropy"] == f"entropy {float(smap.entropy[r, c]):.3f} nats"
+        assert_provenance(smap, shown, xy)
+    # at a hearing the answer is the name heard there (both maps heard some)
+    hr, hc = geo.world_to_pixel(np.asarray(smap.hearing_xy)[:1])
+    shown = hover(page, int(hr[0]), int(hc[0]))
+    assert shown["heard"] == "heard"
+    assert_provenance(smap, shown, geo.pixel_to_world(hr, hc))
     # a wall pixel next to the home: no cell, no words
     wall = np.argwhere(ndimage.binary_dilation(smap.source >= 0) & (smap.occupancy == OCCUPIED))
     wr, wc = (int(v) for v in wall[len(wall) // 2])

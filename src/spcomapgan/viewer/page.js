@@ -131,6 +131,45 @@
     return [M.origin[0] + c * mx - s * my, M.origin[1] + s * mx + c * my];
   }
 
+  /* where the answer at a position comes from, as SemanticMap.provenance_at: a name heard within
+     the naming gate of the nearest hearing (equally near hearings pooled), else the map's */
+  var HR = D.hearings;
+  function provenance(x, y) {
+    var n = HR.xy.length, dmin = Infinity, d = [], i, j;
+    for (i = 0; i < n; i++) {
+      var dx = x - HR.xy[i][0], dy = y - HR.xy[i][1];
+      d.push(Math.sqrt(dx * dx + dy * dy));
+      if (d[i] < dmin) { dmin = d[i]; }
+    }
+    if (!n) { return { heard: false, dist: Infinity, names: [] }; }
+    var sh = HR.names.map(function () { return 0; }), total = 0, best = 0, reach = 0, top = [];
+    for (i = 0; i < n; i++) {
+      if (d[i] <= dmin + HR.pool_m) {
+        for (j = 0; j < sh.length; j++) { sh[j] += HR.shares[i][j]; total += HR.shares[i][j]; }
+      }
+    }
+    for (j = 0; j < sh.length; j++) { sh[j] /= total; best = Math.max(best, sh[j]); }
+    for (j = 0; j < sh.length; j++) {
+      if (sh[j] >= best - 1e-9) {
+        top.push(HR.names[j]);
+        if (HR.gates_m.length) { reach = Math.max(reach, HR.gates_m[j]); }
+      }
+    }
+    return { heard: HR.gates_m.length > 0 && dmin <= reach, dist: dmin, names: top };
+  }
+
+  function provenanceLine(xy) {
+    var p = provenance(xy[0], xy[1]), quoted = p.names.map(function (w) { return '\u201c' + w + '\u201d'; });
+    var text = p.heard ? 'heard here: ' + quoted.join(' / ') + ', ' + p.dist.toFixed(2) + ' m away'
+      : isFinite(p.dist) ? 'the map\u2019s answer: the nearest place name heard is ' + p.dist.toFixed(2) + ' m away'
+        : 'the map\u2019s answer: no place name was heard';
+    var line = el('div', text, p.heard ? 'heard' : 'inferred');
+    line.id = 'tip-heard';
+    line.setAttribute('data-heard', p.heard ? 'heard' : 'map');
+    line.setAttribute('data-heard-m', isFinite(p.dist) ? p.dist.toFixed(4) : '');
+    return line;
+  }
+
   function wordTable(cell) {
     var table = el('table'), shown = {};
     table.id = 'tip-words';
@@ -176,6 +215,7 @@
       var cls = el('div', (k >= 0 ? D.classes[k].name : 'no class') + (name ? ' \u00b7 \u201c' + name + '\u201d' : ''));
       cls.id = 'tip-class';
       tip.appendChild(cls);
+      tip.appendChild(provenanceLine(xy));
       var e = C.entropy[cell];
       var ent = el('div', 'entropy ' + (e === null ? 'n/a' : e.toFixed(3)) + ' nats');
       ent.id = 'tip-entropy';

@@ -11,8 +11,9 @@ map is drawn on a canvas from JSON embedded in the page. It shows
   labelled at its centroid with its id, class and place name, and a legend;
 * on hover, in a panel beside the map (the pixel marked on the map), the grid cell behind
   the pixel: its ``top_words`` most probable words with ``p(word | cell)``, its posterior
-  entropy (nats), class, place name, region, and the pixel centre's map-frame ``x, y`` in
-  metres;
+  entropy (nats), class, place name, region, the pixel centre's map-frame ``x, y`` in
+  metres, and where ``query --positions`` takes its answer there (a name heard within the naming
+  gate, or the map's; :meth:`~spcomapgan.sessions.semantic_map.SemanticMap.provenance_at`);
 * the session vocabulary as a list: choosing a word draws ``p(word | position)`` as
   :func:`~spcomapgan.sessions.query.where_word` does (viridis, ``0`` to the crop's
   maximum) and lists the regions where the word is most probable (the rule of
@@ -26,8 +27,9 @@ class, place name, entropy (the 3 decimals shown), region, the ids of its
 ``k = top_words`` top words (ranked on the float32 ``word_probs``, so the page's order is
 the map's) and the whole ``p(word | cell)`` row quantised to uint16 (``round(p * 65535)``,
 base64); per region its class, place name, area and centroid; per word the regions of its
-``query --where`` answer. room1dk5 (36,864 window pixels, 2,001 used cells, 14 words):
-254 kB, 98 kB of it the pixel index and 75 kB the word table. Binary blocks are base64url
+``query --where`` answer; the hearings of place names and the naming gates (:func:`hearing_data`).
+room1dk5 (36,864 window pixels, 2,001 used cells, 14 words, 42 hearings): 258 kB, 98 kB of it
+the pixel index, 75 kB the word table and 4 kB the hearings. Binary blocks are base64url
 (no ``/``) and the JSON escapes ``<``, ``>`` and ``&``, so the file holds no URL, no ``//``
 and no ``</script>`` inside data. The bytes depend only on the map (no timings, no dates)
 and the file is written atomically.
@@ -50,10 +52,10 @@ from spcomapgan.core import io
 from spcomapgan.core.grid import FREE, OCCUPIED
 from spcomapgan.core.render import UNKNOWN_BGR, UNLABELLED_BGR, WALL_BGR, class_colours
 from spcomapgan.viewer.headless import HeadlessPage
-from spcomapgan.sessions.semantic_map import TIMING_KEYS, SemanticMap, most_probable_regions
+from spcomapgan.sessions.semantic_map import POOL_M, TIMING_KEYS, SemanticMap, most_probable_regions
 
-__all__ = ["HTML_NAME", "READY", "page_data", "screenshot_page", "semantic_map_html", "where_regions",
-           "write_semantic_map_html"]
+__all__ = ["HTML_NAME", "READY", "hearing_data", "page_data", "screenshot_page", "semantic_map_html",
+           "where_regions", "write_semantic_map_html"]
 
 HTML_NAME = "semantic_map.html"
 CODE_OUTSIDE, CODE_WALL, CODE_FREE, CODE_CELL0 = 0, 1, 2, 3
@@ -156,7 +158,26 @@ def page_data(smap: SemanticMap, title: str, region: np.ndarray | None = None,
         },
         "regions": regions,
         "where": where_regions(rows, list(smap.vocabulary), min_area),
+        "hearings": hearing_data(smap),
     }
+
+
+def hearing_data(smap: SemanticMap) -> dict[str, Any]:
+    """Where place names were heard, for the hover's line on where the answer comes from
+    (:meth:`SemanticMap.provenance_at`, by :meth:`SemanticMap.gated_shares`' rule): the place names
+    (``names``, the vocabulary's name columns), each name's gate in metres (``gates_m``; none when the
+    map has no gate), and per hearing with a place name its position ``xy`` (metres, exact) and its
+    names' ``shares``; hearings within ``pool_m`` of the nearest one pool."""
+    cols = np.asarray(smap.name_columns, dtype=np.intp)
+    names = [str(smap.vocabulary[c]) for c in cols]
+    gates = (np.asarray(smap.name_gates_m, dtype=np.float64) if len(smap.name_gates_m)
+             else np.full(cols.size, float(smap.name_gate_m)))
+    H = np.asarray(smap.hearing_names, dtype=np.float64).reshape(len(smap.hearing_xy), cols.size)
+    heard = H.sum(axis=1) > 0
+    shares = H[heard] / H[heard].sum(axis=1, keepdims=True)
+    return {"names": names, "gates_m": [float(g) for g in gates] if smap.name_gate_m > 0 else [],
+            "pool_m": POOL_M, "xy": np.asarray(smap.hearing_xy, dtype=np.float64)[heard].tolist(),
+            "shares": shares.tolist()}
 
 
 def _summary(meta: dict[str, Any], frame, n_words: int) -> str:
@@ -227,8 +248,9 @@ it is most probable (as <code>spcomapgan query --where WORD</code>).</p>
 </section>
 <aside>
 <h2>At the cursor</h2>
-<div id="info"><p id="tip-idle">Hover the map: the grid cell behind the pixel, its most probable words
-with p(word | cell), its entropy, and the position in metres (map frame).</p><div id="tip" hidden></div></div>
+<div id="info"><p id="tip-idle">Hover the map: the grid cell behind the pixel, whether a place name was heard
+there or the map answers, its most probable words with p(word | cell), its entropy, and the position in
+metres (map frame).</p><div id="tip" hidden></div></div>
 <h2>Words</h2>
 <ul id="words">
 <li><button type="button" data-word="" aria-pressed="true" class="classes">classes (no word)</button></li>
