@@ -193,6 +193,14 @@ def test_replayed_session_gives_map_sessions_map_and_goals(ros, room1dk5, checkp
     pr, pc = ref.map_geometry().world_to_pixel(np.array([[goal.pose.position.x, goal.pose.position.y]]))
     assert region[int(pr[0]), int(pc[0])] == answer["region"]  # inside the region, on a free pixel
     assert ref.occupancy[int(pr[0]), int(pc[0])] == 0
+    said = np.asarray(ref.hearing_xy)[np.asarray(ref.hearing_names)[:, ref.asked_columns(["kitchen"])[1][0]] > 0]
+    nearest = np.sqrt(((said - [goal.pose.position.x, goal.pose.position.y]) ** 2).sum(axis=1)).min()
+    assert answer["heard_m"] == pytest.approx(nearest, abs=1e-3)  # how far from where "kitchen" was said
+    # a word that is no place name: no distance to a hearing
+    n_goals = len(r.goals)
+    ask.publish(String(data="tv"))
+    r.spin(until=lambda: r.replies[-1]["word"] == "tv" and len(r.goals) > n_goals)
+    assert r.replies[-1]["goal"] and r.replies[-1]["heard_m"] is None
     # a word never heard: a reply saying so, no goal
     n_goals = len(r.goals)
     ask.publish(String(data="garage"))

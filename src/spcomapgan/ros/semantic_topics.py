@@ -116,8 +116,11 @@ def reachable_point(smap: SemanticMap, region: np.ndarray, region_id: int) -> tu
 def where_goal(smap: SemanticMap | None, region: np.ndarray | None, rows: list[dict[str, Any]] | None,
                word: str) -> dict[str, Any]:
     """The answer to "where is ``word``": ``{"word", "goal": bool, ...}``. With a goal: ``x``, ``y``
-    (the reachable point), ``region``, ``class``, ``place_name``, ``p`` (p(word | region)) and
-    ``alternatives`` (the other regions ``query --where`` lists); without: ``reason``."""
+    (the reachable point), ``region``, ``class``, ``place_name``, ``p`` (p(word | region)),
+    ``heard_m`` (metres from the goal to the nearest place the word was said as a place name,
+    :meth:`SemanticMap.provenance_at`: a goal far from every hearing is the map's inference; ``None``
+    for a word that is no place name) and ``alternatives`` (the other regions ``query --where``
+    lists); without: ``reason``."""
     text = " ".join(str(word).split())
     if not text:
         return {"word": text, "goal": False, "reason": "empty question: send a word, e.g. kitchen"}
@@ -133,6 +136,8 @@ def where_goal(smap: SemanticMap | None, region: np.ndarray | None, rows: list[d
     ranked = most_probable_regions(rows, [w], smap.region_settings[0])[0]
     best, p = ranked[0]
     x, y = reachable_point(smap, region, int(best["region"]))
+    heard_m = float(smap.provenance_at(np.array([[x, y]]), among=[w])[1][0])
     return {"word": w, "goal": True, "x": x, "y": y, "region": int(best["region"]), "class": best["class"],
             "place_name": best["place_name"], "p": round(float(p), 6),
+            "heard_m": round(heard_m, 3) if np.isfinite(heard_m) else None,
             "alternatives": [{"region": int(r["region"]), "p": round(float(q), 6)} for r, q in ranked[1:]]}
