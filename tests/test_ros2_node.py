@@ -210,6 +210,37 @@ def test_replayed_session_gives_map_sessions_map_and_goals(ros, room1dk5, checkp
     assert len(r.goals) == n_goals
 
 
+@pytest.mark.parametrize("shut_down", [True, False])
+def test_a_ctrl_c_that_races_the_executor_saves_and_returns(mapper, tmp_path, monkeypatch, shut_down):
+    """rclpy's signal handler can shut the context down while the executor builds its wait set,
+    which then raises RCLError, a RuntimeError: run_node treats that as the Ctrl-C it is and saves.
+    The same error while the context is still valid is a failure and propagates (after the save)."""
+    from spcomapgan.ros import node as node_module
+
+    class RacingExecutor(SingleThreadedExecutor):
+        def spin(self):
+            if shut_down:
+                rclpy.shutdown()
+            raise RuntimeError("failed to initialize wait set: the given context is not valid, either rcl_init() "
+                               "was not called or rcl_shutdown() was called.")
+
+    monkeypatch.setattr(node_module, "SingleThreadedExecutor", RacingExecutor)
+    options = NodeOptions(checkpoint=mapper.checkpoint, session_out=tmp_path / "session", refit_workers=1,
+                          pose_type="geometry_msgs/msg/PoseStamped", features_topic="/place_features",
+                          features_type="std_msgs/msg/Float64MultiArray")
+    try:
+        if shut_down:
+            meta, smap = node_module.run_node(options, mapper, [])
+            assert smap is None and meta["counts"] == {"images": 0, "utterances": 0}
+        else:
+            with pytest.raises(RuntimeError, match="wait set"):
+                node_module.run_node(options, mapper, [])
+        assert (tmp_path / "session" / "session.json").is_file() and not rclpy.ok()
+    finally:
+        if rclpy.ok():  # the default context run_node initialised, whatever failed
+            rclpy.shutdown()
+
+
 def test_where_before_any_map_and_goal_rules(mapper, room1dk5, checkpoint, tmp_path):
     assert not where_goal(None, None, None, "kitchen")["goal"]
     assert "no semantic map yet" in where_goal(None, None, None, "kitchen")["reason"]

@@ -515,6 +515,12 @@ def run_node(options: NodeOptions, mapper: LiveMapper, args: Sequence[str] | Non
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # rclpy's signal handler shuts the context down from its own thread; a spin caught between
+        # its check and its wait set fails with RCLError (a RuntimeError), "the given context is not
+        # valid": that is the same Ctrl-C, not a failure (ros2/rclpy#398)
+        if rclpy.ok():
+            raise
     finally:
         node.stop()
         meta = node.save()  # the command prints where (the context may be shut down: no rosout now)
