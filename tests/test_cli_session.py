@@ -39,6 +39,7 @@ from spcomapgan.ros.mapserver import (
     read_map_values,
     write_map,
 )
+from spcomapgan.sessions.query import ask_positions
 from spcomapgan.sessions.semantic_map import NPZ_NAME, SemanticMap
 from spcomapgan.sessions.session import read_session, write_csv_session
 
@@ -294,6 +295,40 @@ def test_provenance_heard_at_a_hearing_and_the_map_far_from_every_one(outputs):
     assert other, "the session says words that are no place name"
     heard, heard_m = smap.provenance_at(hxy[:1], among=other)  # no place name asked: nothing was heard
     assert not heard[0] and np.isinf(heard_m[0])
+
+
+def test_ask_positions_most_uncertain_first_spread_from_the_hearings_and_each_other(outputs, capsys):
+    smap = SemanticMap.load(outputs["spcomapgan"])
+    heard = np.asarray(smap.hearing_xy)[np.asarray(smap.hearing_names).sum(axis=1) > 0]
+    assert len(heard)
+    rows = ask_positions(smap, 4, spread_m=0.5)
+    assert 1 <= len(rows) <= 4 and rows == ask_positions(smap, 4, spread_m=0.5)  # deterministic
+    xy = np.array([[r["x"], r["y"]] for r in rows])
+    assert (np.sqrt(((xy[:, None] - heard[None]) ** 2).sum(-1)) > 0.5).all()
+    pair = np.sqrt(((xy[:, None] - xy[None]) ** 2).sum(-1))
+    assert (pair[~np.eye(len(xy), dtype=bool)] > 0.5).all()
+    ent = [r["entropy"] for r in rows]
+    assert ent == sorted(ent, reverse=True)  # each pick the most uncertain of what is left
+    # the first: the most uncertain cell of those beyond the spread from every hearing, at a free position
+    cells = smap.cells_at(xy)[0]
+    assert np.allclose(ent, smap.cell_entropy.reshape(-1)[cells], atol=1e-6)
+    rr, cc = np.nonzero(smap.source >= 0)
+    px = smap.map_geometry().pixel_to_world(rr, cc)
+    far = np.sqrt(((px[:, None] - heard[None]) ** 2).sum(-1)).min(1) > 0.5
+    assert ent[0] == pytest.approx(float(smap.cell_entropy.reshape(-1)[smap.source[rr[far], cc[far]]].max()), abs=1e-6)
+    assert [r["place_name"] for r in rows] == list(smap.place_names_at(xy))
+    assert [r["heard_m"] for r in rows] == pytest.approx(list(smap.provenance_at(xy)[1]))
+    # a spread wider than the home: nothing is that far from every hearing
+    assert ask_positions(smap, 3, spread_m=1e3) == []
+    # the command prints the same rows
+    assert _query(outputs["spcomapgan"], "--ask", 4, "--spread", 0.5) == 0
+    header, printed = _parse_answer(capsys.readouterr().out)
+    assert header == ["x", "y", "place_name", "entropy", "heard_m"]
+    assert np.allclose([[float(r[0]), float(r[1])] for r in printed], xy, atol=1e-4)
+    assert [r[2] for r in printed] == [r["place_name"] for r in rows]
+    assert _query(outputs["spcomapgan"], "--ask", 3, "--spread", 1e3) == 0
+    captured = capsys.readouterr()
+    assert _parse_answer(captured.out)[1] == [] and "0 of 3 position(s)" in captured.err
 
 
 def test_query_positions(outputs, probe_points, tmp_path, capsys):

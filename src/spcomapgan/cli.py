@@ -191,13 +191,27 @@ def _read_positions(path: Path):
 
 
 def _cmd_query(args: argparse.Namespace) -> int:
-    from spcomapgan.sessions.query import where_word  # lazy (no torch / scikit-learn: not sessions.mapping)
+    from spcomapgan.sessions.query import ask_positions, where_word  # lazy (no torch / scikit-learn)
     from spcomapgan.sessions.semantic_map import SemanticMap  # lazy
 
-    if (args.positions is None) == (args.where is None):
-        raise ValueError("query: give exactly one of --positions POSITIONS_CSV or --where WORD")
-    if args.among is not None and args.where is not None:
+    if sum(q is not None for q in (args.positions, args.where, args.ask)) != 1:
+        raise ValueError("query: give exactly one of --positions POSITIONS_CSV, --where WORD or --ask N")
+    if args.among is not None and args.positions is None:
         raise ValueError("query: --among goes with --positions (it chooses the answer at each position)")
+    if args.spread is not None and args.ask is None:
+        raise ValueError("query: --spread goes with --ask (how far apart the positions to ask lie)")
+    if args.ask is not None:
+        smap = SemanticMap.load(args.out_dir)
+        rows = ask_positions(smap, args.ask, *([] if args.spread is None else [args.spread]))
+        w = csv.writer(sys.stdout, lineterminator="\n")
+        w.writerow(["x", "y", "place_name", "entropy", "heard_m"])
+        for r in rows:
+            w.writerow([f"{r['x']:.6g}", f"{r['y']:.6g}", r["place_name"], f"{r['entropy']:.4f}",
+                        f"{r['heard_m']:.3f}" if math.isfinite(r["heard_m"]) else ""])
+        if len(rows) < args.ask:
+            print(f"note: {len(rows)} of {args.ask} position(s): no other cell lies that far from every hearing "
+                  "and earlier position", file=sys.stderr)
+        return 0
     if args.where is not None:
         path, rows = where_word(args.out_dir, args.where)
         for r in rows:
@@ -394,6 +408,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="answer which of these place names (space- or comma-separated): place_name is one of "
                         "them and the words listed are only these, their probabilities normalised over them")
     p.add_argument("--where", default=None, metavar="WORD", help="write OUT_DIR/where_<WORD>.png and print its regions")
+    p.add_argument("--ask", type=int, default=None, metavar="N",
+                   help="where to ask a person for the place name next: N positions where the map is least sure, "
+                        "each far from every place name heard and from each other (CSV x,y,place_name,entropy,heard_m)")
+    p.add_argument("--spread", type=float, default=None, metavar="M",
+                   help="with --ask: metres between the positions and from every hearing (default 1.5)")
     p.set_defaults(func=_cmd_query)
 
     p = sub.add_parser(

@@ -58,6 +58,54 @@ def heat_png(smap: SemanticMap, values: np.ndarray, title: str, vmax: float | No
     return np.vstack([caption(img, title), bar])
 
 
+ASK_SPREAD_M = 1.5
+
+
+def ask_positions(smap: SemanticMap, n: int, spread_m: float = ASK_SPREAD_M) -> list[dict[str, Any]]:
+    """Where to ask a person for the place name next (``spcomapgan query --ask N``): up to ``n``
+    positions, greedily the map's most uncertain cells (highest posterior entropy, ties by cell
+    index) farther than ``spread_m`` metres from every hearing of a place name and from each earlier
+    pick; fewer when no cell is left that far. A cell's position is its pixel nearest the centroid
+    of its pixels (a free position of the map). Rows: ``x``, ``y`` (metres, map frame),
+    ``entropy`` (nats), ``place_name`` (the map's answer there, :meth:`SemanticMap.place_names_at`)
+    and ``heard_m`` (:meth:`SemanticMap.provenance_at`). Chosen on the shared taught homes:
+    benchmarks/LOG.md, "Where to ask"."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"ask: expected a number of positions >= 1, got {n!r}")
+    if not (isinstance(spread_m, (int, float)) and np.isfinite(spread_m) and spread_m >= 0):
+        raise ValueError(f"spread: expected metres >= 0, got {spread_m!r}")
+    rr, cc = np.nonzero(smap.source >= 0)
+    if rr.size == 0:
+        return []
+    cells, inv = np.unique(smap.source[rr, cc], return_inverse=True)
+    px = smap.map_geometry().pixel_to_world(rr, cc)
+    count = np.bincount(inv).astype(np.float64)
+    centre = np.column_stack([np.bincount(inv, px[:, 0]), np.bincount(inv, px[:, 1])]) / count[:, None]
+    off = ((px - centre[inv]) ** 2).sum(axis=1)
+    nearest = np.lexsort((off, inv))[np.r_[0, np.cumsum(np.bincount(inv))[:-1]]]  # per cell, its pixel nearest
+    xy = px[nearest]
+    entropy = np.nan_to_num(smap.cell_entropy.reshape(-1)[cells].astype(np.float64), nan=-np.inf)
+    heard = np.asarray(smap.hearing_xy, dtype=np.float64).reshape(-1, 2)
+    heard = heard[np.asarray(smap.hearing_names, dtype=np.float64).reshape(len(heard), -1).sum(axis=1) > 0]
+    far = (np.sqrt(((xy[:, None, :] - heard[None]) ** 2).sum(axis=2)).min(axis=1) if len(heard)
+           else np.full(len(xy), np.inf))
+    picks: list[int] = []
+    for _ in range(n):  # n picks, each a vectorised pass over the cells
+        left = np.flatnonzero(far > spread_m)
+        if left.size == 0:
+            break
+        j = int(left[np.argmax(entropy[left])])
+        picks.append(j)
+        far = np.minimum(far, np.sqrt(((xy - xy[j]) ** 2).sum(axis=1)))
+    if not picks:
+        return []
+    at = xy[picks]
+    names = smap.place_names_at(at)
+    heard_m = smap.provenance_at(at)[1]
+    return [{"x": float(x), "y": float(y), "entropy": float(e), "place_name": str(name), "heard_m": float(m)}
+            for (x, y), e, name, m in zip(at, entropy[picks], names, heard_m)]
+
+
 def where_word(out_dir: str | Path, word: str) -> tuple[Path, list[dict[str, Any]]]:
     """``spcomapgan query --where WORD``: the heat map ``where_<WORD>.png`` of ``p(WORD | position)``
     and the regions where the word is most probable (``p`` at least half the best region's),
