@@ -29,10 +29,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
-import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from taught_homes import arrangement_for, specs  # noqa: E402  (the taught-homes benchmark's main row)
+from taught_homes import main_row_homes  # noqa: E402  (the taught-homes benchmark's main row)
 
 from spcomapgan.pipeline.compose import compose  # noqa: E402
 from spcomapgan.ros.mapserver import read_map  # noqa: E402
@@ -40,13 +39,7 @@ from spcomapgan.sessions.mapping import build_semantic_map  # noqa: E402
 from spcomapgan.sessions.realspace import _norm, named_checkpoints, nearest_utterance, place_utterances  # noqa: E402
 from spcomapgan.sessions.session import read_session  # noqa: E402
 from spcomapgan.sessions.taught_eval import QUESTION_RADIUS_M  # noqa: E402
-from spcomapgan.sessions.taught_homes import (  # noqa: E402
-    answerable,
-    is_taught_home,
-    read_taught_home,
-    taught_session,
-    teach_index,
-)
+from spcomapgan.sessions.taught_homes import answerable, taught_session, teach_index  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -79,14 +72,8 @@ def recordings(data: Path, generator, classes, cfg, seeds) -> tuple[np.ndarray, 
 
 def taught(data: Path, generator, classes, cfg, protocol: str, seeds) -> tuple[np.ndarray, int]:
     """As :func:`recordings`, the nearest taught position for the nearest utterance."""
-    scfg = dict(cfg["session"])
-    scfg["aliases"] = yaml.safe_load((ROOT / "conf" / "session" / "aliases" / "ja.yaml").read_text(encoding="utf-8"))
     rows, runs = [], 0
-    for name in sorted(d.name for d in data.iterdir() if is_taught_home(d)):
-        home = read_taught_home(data / name)
-        occ = read_map(home.map_yaml)
-        home_cfg = {**scfg, "arrangement": arrangement_for(scfg["arrangement"], name, data).to_dict()}
-        main_row = specs(home_cfg)[0]
+    for home, occ, method, run_cfg in main_row_homes(dict(cfg["session"]), data):
         truth = np.asarray(home.names, dtype=object)
         ok = answerable(occ, home.xy, QUESTION_RADIUS_M)
         for seed in seeds if protocol.startswith("random:") else [0]:
@@ -94,8 +81,8 @@ def taught(data: Path, generator, classes, cfg, protocol: str, seeds) -> tuple[n
             asked = ok.copy()
             asked[idx] = False
             xy = home.xy[asked]
-            smap = quiet_map(taught_session(home, idx), occ, generator, classes, main_row.method, cfg["infer"],
-                             {**home_cfg, **dict(main_row.session or {})}, int(seed))
+            smap = quiet_map(taught_session(home, idx), occ, generator, classes, method, cfg["infer"], run_cfg,
+                             int(seed))
             heard, heard_m = smap.provenance_at(xy)
             near = nearest_utterance(home.xy[idx], truth[idx], xy) == truth[asked]
             rows.append(np.column_stack([smap.place_names_at(xy) == truth[asked], heard, heard_m, near]))

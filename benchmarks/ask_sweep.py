@@ -24,24 +24,16 @@ from pathlib import Path
 
 import numpy as np
 import torch
-import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from taught_homes import arrangement_for, specs  # noqa: E402  (the taught-homes benchmark's main row)
+from taught_homes import main_row_homes  # noqa: E402  (the taught-homes benchmark's main row)
 
 from spcomapgan.pipeline.compose import compose  # noqa: E402
-from spcomapgan.ros.mapserver import read_map  # noqa: E402
 from spcomapgan.sessions.mapping import build_semantic_map  # noqa: E402
 from spcomapgan.sessions.query import ask_positions  # noqa: E402
 from spcomapgan.sessions.realspace import named_checkpoints, nearest_utterance  # noqa: E402
 from spcomapgan.sessions.taught_eval import QUESTION_RADIUS_M  # noqa: E402
-from spcomapgan.sessions.taught_homes import (  # noqa: E402
-    answerable,
-    is_taught_home,
-    read_taught_home,
-    taught_session,
-    teach_index,
-)
+from spcomapgan.sessions.taught_homes import answerable, taught_session, teach_index  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -88,23 +80,16 @@ def main(argv=None) -> int:
         return 2
     torch.set_num_threads(1)
     cfg = compose(ROOT / "conf", [])
-    scfg = dict(cfg["session"])
-    scfg["aliases"] = yaml.safe_load((ROOT / "conf" / "session" / "aliases" / "ja.yaml").read_text(encoding="utf-8"))
     generator, classes, _ = named_checkpoints([f"gen={args.checkpoint}"])["gen"]
     scores, away = {}, {}
-    for name in sorted(d.name for d in args.taught.iterdir() if is_taught_home(d)):
-        home = read_taught_home(args.taught / name)
-        occ = read_map(home.map_yaml)
-        home_cfg = {**scfg, "arrangement": arrangement_for(scfg["arrangement"], name, args.taught).to_dict()}
-        main_row = specs(home_cfg)[0]
-        run_cfg = {**home_cfg, **dict(main_row.session or {})}
+    for home, occ, method, run_cfg in main_row_homes(dict(cfg["session"]), args.taught):
         truth = np.asarray(home.names, dtype=object)
         ok = answerable(occ, home.xy, QUESTION_RADIUS_M)
 
         def mapped(teach, seed):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # dropped-observation counts are in the map's meta
-                return build_semantic_map(taught_session(home, teach), occ, generator, classes, main_row.method,
+                return build_semantic_map(taught_session(home, teach), occ, generator, classes, method,
                                           cfg["infer"], run_cfg, int(seed))
 
         for seed in args.seeds:

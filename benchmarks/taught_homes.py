@@ -129,6 +129,19 @@ def arrangement_for(configured: dict, home: str, arrangement_homes: Path) -> Arr
     return fit_arrangement(others, prior.bin, prior.n_bins, prior.smoothing / len(prior.homes))
 
 
+def main_row_homes(session_cfg: dict, data: Path):
+    """Per taught home below ``data``: ``(home, its map, the main row's method, the main row's session
+    settings)``, with the Japanese aliases and the arrangement prior refitted without the home, as
+    :func:`main` scores it (for the probes that rebuild its maps: answer_provenance.py, ask_sweep.py)."""
+    cfg = {**session_cfg, "aliases": yaml.safe_load((ROOT / "conf" / "session" / "aliases" / "ja.yaml")
+                                                    .read_text(encoding="utf-8"))}
+    for name in sorted(d.name for d in data.iterdir() if is_taught_home(d)):
+        home = read_taught_home(data / name)
+        home_cfg = {**cfg, "arrangement": arrangement_for(cfg["arrangement"], name, data).to_dict()}
+        row = specs(home_cfg)[0]
+        yield home, read_map(home.map_yaml), row.method, {**home_cfg, **dict(row.session or {})}
+
+
 def markdown(summary: pd.DataFrame, n_homes: int, seeds: list[int],
              fitted_on: dict[str, Sequence[str]] | None = None, per_home: pd.DataFrame | None = None) -> str:
     """The table; ``fitted_on``: per scored home, the homes its arrangement prior was fitted on;
