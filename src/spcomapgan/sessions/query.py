@@ -85,10 +85,8 @@ def ask_positions(smap: SemanticMap, n: int, spread_m: float = ASK_SPREAD_M) -> 
     nearest = np.lexsort((off, inv))[np.r_[0, np.cumsum(np.bincount(inv))[:-1]]]  # per cell, its pixel nearest
     xy = px[nearest]
     entropy = np.nan_to_num(smap.cell_entropy.reshape(-1)[cells].astype(np.float64), nan=-np.inf)
-    heard = np.asarray(smap.hearing_xy, dtype=np.float64).reshape(-1, 2)
-    heard = heard[np.asarray(smap.hearing_names, dtype=np.float64).reshape(len(heard), -1).sum(axis=1) > 0]
-    far = (np.sqrt(((xy[:, None, :] - heard[None]) ** 2).sum(axis=2)).min(axis=1) if len(heard)
-           else np.full(len(xy), np.inf))
+    heard_m = smap.provenance_at(xy)[1]
+    far = heard_m.copy()  # from every hearing and, as picks come, from each of them
     picks: list[int] = []
     for _ in range(n):  # n picks, each a vectorised pass over the cells
         left = np.flatnonzero(far > spread_m)
@@ -100,10 +98,8 @@ def ask_positions(smap: SemanticMap, n: int, spread_m: float = ASK_SPREAD_M) -> 
     if not picks:
         return []
     at = xy[picks]
-    names = smap.place_names_at(at)
-    heard_m = smap.provenance_at(at)[1]
     return [{"x": float(x), "y": float(y), "entropy": float(e), "place_name": str(name), "heard_m": float(m)}
-            for (x, y), e, name, m in zip(at, entropy[picks], names, heard_m)]
+            for (x, y), e, name, m in zip(at, entropy[picks], smap.place_names_at(at), heard_m[picks])]
 
 
 def where_word(out_dir: str | Path, word: str) -> tuple[Path, list[dict[str, Any]]]:

@@ -126,34 +126,48 @@ class SemanticMap:
             raise ValueError("the semantic map has no labelled pixel")
         return cells, int(nearest.sum())
 
+    @property
+    def name_gate_radii(self) -> np.ndarray:
+        """``(n,)`` the naming gate of each of :attr:`name_columns`, metres: ``name_gates_m``, or
+        ``name_gate_m`` for every name where the map has no per-name gates."""
+        if len(self.name_gates_m):
+            return np.asarray(self.name_gates_m, dtype=np.float64)
+        return np.full(len(self.name_columns), float(self.name_gate_m))
+
+    def place_name_hearings(self, cols: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``(shares (M, n), xy (M, 2))``: the hearings of the place names ``cols`` (indices into
+        :attr:`name_columns`; default all), only those that heard one of them, each row the shares
+        of its names (summing to 1), and where they were heard (metres)."""
+        cols = np.arange(len(self.name_columns)) if cols is None else np.asarray(cols, dtype=np.intp)
+        if len(self.hearing_xy) == 0:
+            return np.zeros((0, cols.size)), np.zeros((0, 2))
+        H = np.asarray(self.hearing_names, dtype=np.float64)[:, cols]
+        heard = H.sum(axis=1) > 0
+        return H[heard] / H[heard].sum(axis=1, keepdims=True), np.asarray(self.hearing_xy, dtype=np.float64)[heard]
+
     def gated_shares(self, xy, names: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """``(inside (N,) bool, shares (N, n))``: the names' shares heard at the nearest hearing of
         each position ``xy`` ``(N, 2)`` (metres), pooled over the hearings equally near (two trials
         recorded at one pose that heard two names there count both), for the positions within the
         gate of the pooled hearing's most heard name. ``names``: indices into :attr:`name_columns`
         (default all), and only hearings of those names count (a question among some names)."""
+        return self._gate(xy, names)[:2]
+
+    def _gate(self, xy, names: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`gated_shares` and ``(N,)`` the metres to the nearest hearing (``inf``: none), from
+        one pass over the hearings."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         cols = np.arange(len(self.name_columns)) if names is None else np.asarray(names, dtype=np.intp)
-        H, d = self._hearing_distances(xy, cols)
+        H, hxy = self.place_name_hearings(cols)
+        d = np.sqrt(((xy[:, None, :] - hxy[None, :, :]) ** 2).sum(axis=2))
+        dmin = d.min(axis=1) if len(H) else np.full(len(xy), np.inf)
         if self.name_gate_m <= 0 or len(H) == 0:
-            return np.zeros(len(xy), dtype=bool), np.zeros((len(xy), cols.size))
-        dmin = d.min(axis=1)
+            return np.zeros(len(xy), dtype=bool), np.zeros((len(xy), cols.size)), dmin
         shares = (d <= dmin[:, None] + POOL_M).astype(np.float64) @ H
         shares /= shares.sum(axis=1, keepdims=True)
-        gates = (np.asarray(self.name_gates_m, dtype=np.float64)[cols] if len(self.name_gates_m)
-                 else np.full(cols.size, self.name_gate_m))
+        gates = self.name_gate_radii[cols]
         reach = np.where(shares >= shares.max(axis=1, keepdims=True) - 1e-9, gates[None, :], 0.0).max(axis=1)
-        return dmin <= reach, shares
-
-    def _hearing_distances(self, xy: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(H (M, n), d (N, M))``: the hearings of the names ``cols`` (indices into
-        :attr:`name_columns`), each row its names' shares, and the metres from each position to each."""
-        if len(self.hearing_xy) == 0:
-            return np.zeros((0, cols.size)), np.zeros((len(xy), 0))
-        H = np.asarray(self.hearing_names, dtype=np.float64)[:, cols]
-        heard = H.sum(axis=1) > 0
-        H, hxy = H[heard] / H[heard].sum(axis=1, keepdims=True), np.asarray(self.hearing_xy)[heard]
-        return H, np.sqrt(((xy[:, None, :] - hxy[None, :, :]) ** 2).sum(axis=2))
+        return dmin <= reach, shares, dmin
 
     def provenance_at(self, xy, among: Sequence[str] | None = None) -> tuple[np.ndarray, np.ndarray]:
         """``(heard (N,) bool, heard_m (N,))``: where each answer of :meth:`place_names_at` comes
@@ -162,12 +176,8 @@ class SemanticMap:
         (its completion, for a place nobody named nearby). ``heard_m``: metres from the position to
         the nearest hearing of a place name (of ``among``'s, with ``among``), ``inf`` where none was
         heard (``query --positions`` prints both: docs/robots.md)."""
-        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-        asked = self.asked_columns(among)[1]
-        cols = np.arange(len(self.name_columns)) if asked is None else asked
-        d = self._hearing_distances(xy, cols)[1]
-        nearest = d.min(axis=1) if d.shape[1] else np.full(len(xy), np.inf)
-        return self.gated_shares(xy, asked)[0], nearest
+        inside, _, heard_m = self._gate(xy, self.asked_columns(among)[1])
+        return inside, heard_m
 
     def asked_columns(self, among: Sequence[str] | None) -> tuple[np.ndarray, np.ndarray]:
         """``(words, names)``: the vocabulary columns of the names ``among`` (case-insensitive; those

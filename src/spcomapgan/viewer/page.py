@@ -168,16 +168,10 @@ def hearing_data(smap: SemanticMap) -> dict[str, Any]:
     (``names``, the vocabulary's name columns), each name's gate in metres (``gates_m``; none when the
     map has no gate), and per hearing with a place name its position ``xy`` (metres, exact) and its
     names' ``shares``; hearings within ``pool_m`` of the nearest one pool."""
-    cols = np.asarray(smap.name_columns, dtype=np.intp)
-    names = [str(smap.vocabulary[c]) for c in cols]
-    gates = (np.asarray(smap.name_gates_m, dtype=np.float64) if len(smap.name_gates_m)
-             else np.full(cols.size, float(smap.name_gate_m)))
-    H = np.asarray(smap.hearing_names, dtype=np.float64).reshape(len(smap.hearing_xy), cols.size)
-    heard = H.sum(axis=1) > 0
-    shares = H[heard] / H[heard].sum(axis=1, keepdims=True)
-    return {"names": names, "gates_m": [float(g) for g in gates] if smap.name_gate_m > 0 else [],
-            "pool_m": POOL_M, "xy": np.asarray(smap.hearing_xy, dtype=np.float64)[heard].tolist(),
-            "shares": shares.tolist()}
+    shares, xy = smap.place_name_hearings()
+    return {"names": [str(smap.vocabulary[c]) for c in smap.name_columns],
+            "gates_m": smap.name_gate_radii.tolist() if smap.name_gate_m > 0 else [],
+            "pool_m": POOL_M, "xy": xy.tolist(), "shares": shares.tolist()}
 
 
 def _summary(meta: dict[str, Any], frame, n_words: int) -> str:
